@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(rosa VERSION 0.1.0 DESCRIPTION "ROSA ground-station suite" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(ROSA_BUILD_GUI "Build the Qt Widgets apps and their tests" ON)
+option(ROSA_BUILD_BENCH "Build the benchmark and evaluation programs" ON)
+option(ROSA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(ROSA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RosaOptions)
+include(RosaTesting)
+
+# Third-party packages, all from Debian 12 (scripts/setup.sh installs them).
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Core Network)
+if(ROSA_BUILD_GUI)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Gui Test)
+endif()
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+if(ROSA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  pkg_check_modules(LIBZMQ REQUIRED IMPORTED_TARGET libzmq)
+endif()
+
+enable_testing()
+
+# Every folder below libs/, apps/, tests/ and bench/ with a CMakeLists.txt is a component.
+# Targets may link components defined later: CMake resolves target names at generate time.
+foreach(area libs apps tests bench)
+  file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${area}/*)
+  list(SORT children)
+  foreach(child IN LISTS children)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endforeach()

@@ -1,0 +1,13 @@
+// `rosa`: the suite's command line. `rosa --help` lists the subcommands.
+#include "rosa/cli/command.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"rosa: the ROSA ground-station suite from the shell", "rosa"};
+    app.set_version_flag("--version", "rosa 0.1.0");
+    rosa::cli::registerPtuCommands(app);
+    rosa::cli::registerVisionCommands(app);
+    rosa::cli::registerHubCommands(app);
+    rosa::cli::registerMarkerCommands(app);
+    rosa::cli::registerRoverCommands(app);
+    return rosa::cli::runApp(app, argc, argv);
+}

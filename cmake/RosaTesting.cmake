@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# rosa_test(NAME ptu_driver SOURCES ... LINK ... [LABELS ...] [TIMEOUT s]): a GoogleTest
+# executable whose tests ctest lists one by one. GUI tests run with the offscreen platform.
+function(rosa_test)
+  cmake_parse_arguments(ARG "GUI" "NAME;TIMEOUT" "SOURCES;LINK;LABELS" ${ARGN})
+  if(ARG_GUI AND NOT ROSA_BUILD_GUI)
+    return()
+  endif()
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  add_executable(test_${ARG_NAME} ${ARG_SOURCES})
+  if(ARG_GUI)
+    # A QApplication exists for the whole run (tests/support/gui_test_main.cpp).
+    set(main_lib rosa::gui_test_main)
+  else()
+    set(main_lib GTest::gtest_main)
+  endif()
+  target_link_libraries(test_${ARG_NAME} PRIVATE ${ARG_LINK} GTest::gtest GTest::gmock
+                        ${main_lib} rosa::test_support rosa::project_options)
+  set(env "ROSA_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "ROSA_BINARY_DIR=${PROJECT_BINARY_DIR}"
+      "QT_QPA_PLATFORM=offscreen")
+  gtest_discover_tests(test_${ARG_NAME}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "${env}")
+endfunction()
