@@ -1,8 +1,10 @@
-#include "rosa/cli/command.h"
+#include "hub_commands.h"
 
 namespace rosa::cli {
 
-// This group's subcommands are added here as their libraries land.
-void registerHubCommands(CLI::App& /*app*/) {}
+void registerHubCommands(CLI::App& app) {
+    registerHubServerCommand(app);
+    registerHubctlCommand(app);
+}
 
 }  // namespace rosa::cli

@@ -1,8 +1,10 @@
-#include "rosa/cli/command.h"
+#include "ptu_commands.h"
 
 namespace rosa::cli {
 
-// This group's subcommands are added here as their libraries land.
-void registerPtuCommands(CLI::App& /*app*/) {}
+void registerPtuCommands(CLI::App& app) {
+    registerPtuDriverCommands(app);
+    registerPtuSimCommand(app);
+}
 
 }  // namespace rosa::cli

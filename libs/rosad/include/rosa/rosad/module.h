@@ -10,11 +10,7 @@
 #include <vector>
 
 #include "rosa/core/clock.h"
-
-namespace rosa::hub {
-class Client;
-struct Message;
-}  // namespace rosa::hub
+#include "rosa/hub/client.h"
 
 namespace rosa::rosad {
 
@@ -42,6 +38,9 @@ public:
     virtual void stop() = 0;
     // Called when the hub link is lost (true) or back (false): a lost link stops the rover.
     virtual void linkChanged(bool lost) { (void)lost; }
+    // The services this module offers and takes (rosad declares them all on the hub, so
+    // ground modules can discover the rover's). Asked once, after start().
+    virtual std::vector<hub::Service> services() const { return {}; }
 };
 
 }  // namespace rosa::rosad

@@ -2,6 +2,7 @@
 // A ByteStream for unit tests: the test feeds bytes the "device" sends, reads back what the
 // code under test wrote, and can make the link fail. Replies can be scripted per write.
 
+#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -12,7 +13,7 @@
 namespace rosa::serial {
 
 class ScriptedStream final : public ByteStream {
-public:
+  public:
     // Called with each write; returns bytes to queue for reading (may be empty).
     using Responder = std::function<std::string(std::string_view written)>;
 
@@ -21,14 +22,15 @@ public:
     void discardInput() override;
     std::string description() const override { return "scripted stream"; }
 
-    void feed(std::string_view bytes);      // bytes the device sends
+    void feed(std::string_view bytes);       // bytes the device sends
     void setResponder(Responder responder);  // reply to each write
     std::string written() const;             // everything written so far
     std::string takeWritten();               // ... and forget it
     void failLink(bool failed = true);       // later reads and writes throw LinkLostError
 
-private:
+  private:
     mutable std::mutex mutex_;
+    std::condition_variable changed_;
     std::string input_;
     std::string output_;
     Responder responder_;

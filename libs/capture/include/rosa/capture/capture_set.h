@@ -1,0 +1,81 @@
+#pragma once
+// Capture sets: a folder of 8-bit PNG frames and the manifest capture.json
+// ("rosa-capture/1", docs/capture-format.md).
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rosa::capture {
+
+// Any problem with a capture set; the message names the file and what was wrong.
+class CaptureError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+enum class Camera { Left, Right };
+// The marker board's LEDs: middle-rear 80 mm, middle-front 170 mm, front forward.
+enum class Led { Rear, Middle, Front };
+
+inline constexpr const char* kManifestName = "capture.json";
+inline constexpr const char* kFormat = "rosa-capture/1";
+
+const char* toString(Camera camera);
+const char* toString(Led led);
+Camera cameraFromString(const std::string& name);  // throws std::invalid_argument
+Led ledFromString(const std::string& name);        // throws std::invalid_argument
+// Where each LED sits along the rover's forward axis from the middle LED, mm.
+double ledOffsetMm(Led led);
+inline constexpr Led kAllLeds[] = {Led::Rear, Led::Middle, Led::Front};
+
+struct Frame {
+    Camera camera = Camera::Left;
+    std::vector<Led> lit;  // empty: the all-off background frame
+    std::string file;      // relative to the set's folder
+};
+
+struct Manifest {
+    cv::Size imageSize{640, 480};
+    double panDeg = 0;
+    double tiltDeg = 0;
+    std::vector<Frame> frames;
+    std::optional<nlohmann::json> truth;  // what a simulator knew (optional)
+
+    // The frame of `camera` with exactly `lit` lit, or nullptr.
+    const Frame* find(Camera camera, const std::vector<Led>& lit) const;
+    // LEDs that have a lit frame in both cameras, in kAllLeds order.
+    std::vector<Led> ledsCaptured() const;
+};
+
+nlohmann::json toJson(const Manifest& manifest);
+// `origin` names the file in errors.
+Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin);
+
+// Reads dir/capture.json and checks every listed image exists. Throws CaptureError.
+Manifest readManifest(const std::filesystem::path& dir);
+// Loads one frame as 8-bit grey, checking its size against the manifest.
+cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& manifest, const Frame& frame);
+
+// A set with its frames in memory: images[i] belongs to manifest.frames[i].
+struct CaptureSet {
+    Manifest manifest;
+    std::vector<cv::Mat> images;
+
+    const cv::Mat* image(Camera camera, const std::vector<Led>& lit) const;
+};
+
+CaptureSet readCaptureSet(const std::filesystem::path& dir);
+
+// Writes the set into `dir`, which must not exist yet or be empty (never overwrites a set).
+// Every file is written atomically, the manifest last, so a reader never sees a manifest
+// whose images are missing. Throws CaptureError.
+void writeCaptureSet(const std::filesystem::path& dir, const CaptureSet& set);
+
+}  // namespace rosa::capture

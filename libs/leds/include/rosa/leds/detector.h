@@ -1,0 +1,65 @@
+#pragma once
+// LED detection by background subtraction (thesis section 5.1, and better): the frame
+// with the LED lit minus the frame with every LED off, a threshold set from the
+// difference image's own noise, connected components, and a centroid.
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace rosa::leds {
+
+enum class CentroidMethod {
+    PlainMean,          // the thesis: mean of the blob's pixel coordinates
+    IntensityWeighted,  // weights = background-corrected difference inside the blob mask
+};
+
+enum class DetectionStatus {
+    Ok,
+    NoBlob,     // nothing above the threshold
+    Ambiguous,  // two or more blobs of comparable signal
+    Saturated,  // the lit frame clips inside the blob: the centroid would be biased
+    TooLarge,   // the blob covers more than maxAreaFraction of the image (a light changed)
+    BadInput,   // frames of different sizes or types, or empty
+};
+
+const char* toString(DetectionStatus status);
+
+struct DetectorSettings {
+    CentroidMethod method = CentroidMethod::IntensityWeighted;
+    // Threshold = median(difference) + thresholdSigmas * noise, the noise estimated from
+    // the median absolute deviation of a sample of the difference image, so that a small
+    // change of ambient light (an offset) and sensor noise do not make blobs. Six sigma
+    // keeps false pixels below ~1 per 10^9, i.e. none in a 640x480 frame.
+    double thresholdSigmas = 6.0;
+    // Lower limit of the threshold above the median, in grey levels (for noise-free input).
+    double minThreshold = 3.0;
+    // A second blob with at least this fraction of the first's signal makes the result
+    // Ambiguous.
+    double ambiguityRatio = 0.25;
+    double maxAreaFraction = 0.02;
+    int saturationLevel = 255;
+    // Sampling step (both axes) for the background statistics.
+    int statisticsStep = 4;
+};
+
+struct Detection {
+    DetectionStatus status = DetectionStatus::NoBlob;
+    cv::Point2d centroid{0, 0};  // valid only when status == Ok
+    int area = 0;                // pixels of the chosen blob
+    double peak = 0;             // highest background-corrected difference in the blob
+    double signal = 0;           // summed background-corrected difference in the blob
+    double noise = 0;            // robust sigma of the difference image
+    double contrast = 0;         // peak / noise
+    double threshold = 0;        // grey levels above the background median
+    int blobCount = 0;           // blobs above the threshold
+    std::string message;         // why, when status != Ok
+
+    bool ok() const { return status == DetectionStatus::Ok; }
+};
+
+// `off` and `on`: the same camera's frames with every LED off and with the LED lit; 8-bit
+// grey or BGR (converted to grey as the thesis does).
+Detection detectLed(const cv::Mat& off, const cv::Mat& on, const DetectorSettings& settings = {});
+
+}  // namespace rosa::leds

@@ -1,0 +1,124 @@
+#pragma once
+// The rover's mobility, without any messaging: track drives, odometry, the pose estimate
+// (localization fixes + odometry), the drive modes, the acceleration ramp, and the safety
+// rules (watchdog, geofence, stop). The rosad mobility module wraps it in hub messages;
+// tests drive it directly on a ManualClock.
+//
+// States: "inactive" until activate() (thesis Figure 21: start), then "idle", "moving",
+// "stopping" (ramping down to rest), and back to "idle". A track-drive fault stops the
+// rover and leaves it "fault" until activate() is called again.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rosa/mobility/drive_modes.h"
+#include "rosa/mobility/odometry.h"
+#include "rosa/mobility/track_drive.h"
+
+namespace rosa::mobility {
+
+struct Geofence {
+    double centre_x_mm = 0.0;  // the lander's foot in the global frame
+    double centre_y_mm = 0.0;
+    double reach_mm = 15000.0;  // how far the tether lets the rover work
+};
+
+struct EngineConfig {
+    MobilityParameters parameters;
+    AccelerationSettings accelerations;
+    MotionLimits limits;  // max_track_speed_mm_s is capped by the drive's belt limit
+    Pose start;           // the rover's pose when the daemon starts
+    Geofence geofence;
+    // The ground link's keep-alive must arrive this often while moving; 0 disables.
+    Duration watchdog_timeout = std::chrono::milliseconds(1000);
+    // A localization fix older than this when it arrives is ignored.
+    Duration fix_max_age = std::chrono::milliseconds(2000);
+};
+
+enum class StopCause { Operator, Watchdog, LinkLost, Geofence, Fault, Shutdown };
+const char* toString(StopCause cause);
+
+struct EngineStatus {
+    Pose pose;                  // the estimate
+    TrackSpeeds track_speeds;   // measured ground speeds
+    double speed_mm_s = 0.0;    // the CG's measured speed
+    double average_speed_mm_s = 0.0;
+    std::string state;          // inactive, idle, moving, stopping, fault
+    std::optional<DriveMode> mode;
+    std::optional<std::uint64_t> command_id;
+    std::optional<std::pair<double, double>> target;  // modes 6, 7
+    std::string position_source;  // "odometry" or "localization"
+    double distance_from_lander_mm = 0.0;
+    std::string last_stop_reason;
+    std::string fault;
+};
+
+// What happened to a command: finished (done) or ended early (stopped).
+struct MotionEvent {
+    std::uint64_t command_id = 0;
+    bool succeeded = false;
+    std::string reason;
+};
+
+class MobilityEngine {
+public:
+    MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig config);
+
+    struct Result {
+        bool ok = true;
+        std::string reason;  // why it was refused
+    };
+
+    Result activate();
+    // Plans, checks against the geofence and the state, and starts. The reason says why not.
+    Result drive(const DriveCommand& command, std::uint64_t command_id);
+    // Always works: ramps the tracks down at the deceleration limits (Shutdown and Fault
+    // command zero at once). The running command ends with `reason`.
+    void stop(StopCause cause, const std::string& reason = {});
+    Result setParameters(const MobilityParameters& parameters);
+    Result setAccelerations(const AccelerationSettings& accelerations);
+    Result setPose(const Pose& pose);  // re-seeds odometry and the estimate (idle only)
+    // A pose from the lander's stereo localization, measured at `measured`.
+    void positionFix(const Pose& pose, TimePoint measured);
+    // The ground is alive (a keep-alive or any command from it).
+    void keepAlive();
+    // The hub link went away (true) or came back (false).
+    void linkChanged(bool lost);
+
+    // Reads the encoders, runs the controller, safety rules and ramp, commands the tracks.
+    // Call at least every 20 ms. Returns the commands that ended in this tick.
+    std::vector<MotionEvent> tick();
+
+    EngineStatus status() const;
+    const EngineConfig& config() const { return config_; }
+    bool moving() const { return state_ == State::Moving || state_ == State::Stopping; }
+
+private:
+    enum class State { Inactive, Idle, Moving, Stopping, Fault };
+    MotionInputs inputs() const;
+    std::string geofenceViolation(const std::vector<Pose>& path) const;
+    double distanceFromLander(const Pose& p) const;
+    void endCommand(bool succeeded, const std::string& reason);
+
+    TrackDrive& drive_;
+    Clock& clock_;
+    EngineConfig config_;
+    Odometry odometry_;
+    MotionController controller_;
+    SpeedRamp ramp_;
+    SpeedAverage average_;
+    State state_ = State::Inactive;
+    Pose estimate_;
+    bool fromLocalization_ = false;
+    Pose lastOdometry_;
+    TimePoint lastTick_;
+    TimePoint lastKeepAlive_;
+    bool linkLost_ = false;
+    std::optional<std::uint64_t> commandId_;
+    std::vector<MotionEvent> events_;
+    std::string lastStopReason_;
+    std::string fault_;
+};
+
+}  // namespace rosa::mobility

@@ -1,0 +1,81 @@
+#pragma once
+// The mobility messages on the hub: minor types and JSON payloads of the majors
+// MobilityCommand, MobilityStatus, MobilityReply and KeepAlive (rosa/core/message_types.h).
+// docs/mobility.md ("Hub messages") documents every field.
+//
+// Ground -> rover: MobilityCommand and KeepAlive, unicast to the rover daemon.
+// Rover -> ground: MobilityStatus and MobilityReply, published (never blocking the rover);
+// a reply names the module whose command it answers ("to") and its "command_id".
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "rosa/mobility/engine.h"
+
+namespace rosa::mobility::protocol {
+
+enum CommandMinor : std::uint16_t {
+    Start = 1,             // {"command_id"}
+    Stop = 2,              // {"command_id"}: handled the moment it is read, never queued
+    Drive = 3,             // {"command_id", "mode", ...the mode's fields (DriveCommand)}
+    SetParameters = 4,     // {"command_id", "parameters": {...}}: idle only
+    SetAccelerations = 5,  // {"command_id", "accelerations": {...}}: idle only
+    GetConfig = 6,         // {"command_id"}: answered with a Config reply
+    SetPose = 7,           // {"command_id", "x_mm", "y_mm", "heading_deg"}: idle only
+};
+
+enum StatusMinor : std::uint16_t { StatusReport = 1 };
+
+enum ReplyMinor : std::uint16_t {
+    Accepted = 1,  // the command was taken
+    Refused = 2,   // not taken: "reason"
+    Done = 3,      // a motion ended as asked: "reason" says how ("reached the target ...")
+    Stopped = 4,   // a motion ended early: "reason" (operator, watchdog, geofence, fault ...)
+    Config = 5,    // {"parameters", "accelerations", "geofence", "watchdog_timeout_ms"}
+};
+
+enum KeepAliveMinor : std::uint16_t { Alive = 1 };
+
+const char* commandName(std::uint16_t minor);  // "start", "stop", "drive", ...
+const char* replyName(std::uint16_t minor);    // "accepted", "refused", ...
+
+nlohmann::json statusToJson(const EngineStatus& status, const Geofence& geofence);
+
+// The status document decoded on the ground side.
+struct Status {
+    Pose pose;
+    TrackSpeeds track_speeds;
+    double speed_mm_s = 0;
+    double average_speed_mm_s = 0;
+    std::string state;
+    std::string mode;  // empty when none
+    std::optional<std::uint64_t> command_id;
+    std::optional<std::pair<double, double>> target;
+    std::string position_source;
+    double distance_from_lander_mm = 0;
+    Geofence geofence;
+    std::string last_stop_reason;
+    std::string fault;
+};
+// Throws std::invalid_argument naming the missing or wrong field.
+Status statusFromJson(const nlohmann::json& j);
+
+struct Reply {
+    std::uint16_t minor = 0;
+    std::string to;  // the module the reply is for
+    std::uint64_t command_id = 0;
+    std::string command;  // "drive", "stop", ...
+    std::string reason;
+    nlohmann::json body;  // the whole document
+};
+Reply replyFromJson(std::uint16_t minor, const nlohmann::json& j);
+
+// A localization fix (major Localization). Either {"x_mm", "y_mm", "heading_deg"} or the
+// `rosa localize --json` document ({"rover": {"base_mm": [x, y, z], "heading_deg": h}}).
+// Empty when the document holds no usable position and heading.
+std::optional<Pose> localizationFromJson(const nlohmann::json& j);
+
+}  // namespace rosa::mobility::protocol

@@ -1,0 +1,169 @@
+#pragma once
+// The PTU-46 driver: the controller's protocol (protocol.h) over a ByteStream, with an API
+// in degrees. One command in flight at a time; every call is thread-safe.
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "rosa/ptu/protocol.h"
+#include "rosa/serial/byte_stream.h"
+
+namespace rosa::ptu {
+
+// --- typed errors --------------------------------------------------------------------------
+class PtuError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+// No (complete) reply within the time-out.
+class TimeoutError : public PtuError {
+public:
+    using PtuError::PtuError;
+};
+// Refused before anything was sent: outside the suite's or the controller's limits.
+class LimitError : public PtuError {
+public:
+    using PtuError::PtuError;
+};
+// The controller answered "! <text>".
+class ControllerError : public PtuError {
+public:
+    ControllerError(const std::string& command, std::string text)
+        : PtuError("PTU refused '" + command + "': " + text), text_(std::move(text)) {}
+    const std::string& text() const { return text_; }
+
+private:
+    std::string text_;
+};
+// Bytes came back that are not a reply (wrong baud rate, another device, line noise).
+class ProtocolError : public PtuError {
+public:
+    using PtuError::PtuError;
+};
+// The device went away; the next call tries to open it again.
+class LinkLostError : public PtuError {
+public:
+    using PtuError::PtuError;
+};
+
+// --- settings ------------------------------------------------------------------------------
+struct AngleRange {
+    double min = 0, max = 0;
+    bool contains(double v) const { return v >= min && v <= max; }
+};
+
+// The suite's own limits (thesis 3.1.2), checked before anything is sent.
+struct SuiteLimits {
+    AngleRange pan{-160.0, 160.0};
+    AngleRange tilt{-45.0, 30.0};
+};
+
+struct DriverOptions {
+    SuiteLimits limits;
+    std::chrono::milliseconds replyTimeout{1500};   // an ordinary command
+    std::chrono::milliseconds resetTimeout{60000};  // `R` takes tens of seconds
+    std::chrono::milliseconds awaitTimeout{0};      // 0: from the range and speeds
+    double panSign = 1.0;                           // -1 if the unit is wired the other way
+};
+
+// What the controller told us at start-up (and after each reset).
+struct AxisInfo {
+    double arcsecPerPosition = 0;
+    long minPosition = 0, maxPosition = 0;
+    long speed = 0, acceleration = 0, baseSpeed = 0, upperSpeed = 0, lowerSpeed = 0;
+    double degreesPerPosition() const { return arcsecPerPosition / 3600.0; }
+};
+
+struct PtuInfo {
+    AxisInfo pan, tilt;
+    bool softLimitsEnabled = true;
+    std::string firmware;
+};
+
+struct Angles {
+    double panDeg = 0, tiltDeg = 0;
+};
+
+enum class ExecutionMode { Immediate, Slaved };
+
+class Driver {
+public:
+    using Opener = std::function<std::unique_ptr<serial::ByteStream>()>;
+
+    // `open` makes the stream (again, after the device came back). Does not talk yet.
+    explicit Driver(Opener open, DriverOptions options = {});
+    // Opens `path` with the PTU's serial settings and runs connect().
+    static std::unique_ptr<Driver> openPort(const std::string& path, DriverOptions options = {});
+
+    // Start-up: drain junk, echo off, terse, then query resolution, limits and speeds.
+    // Throws TimeoutError (no answer), ProtocolError (garbage), serial::OpenError.
+    void connect();
+    bool isConnected() const;
+    void disconnect();
+    std::string description() const;
+
+    PtuInfo info() const;
+    // The effective limits in degrees: the suite's, narrowed by the controller's.
+    AngleRange panRange() const;
+    AngleRange tiltRange() const;
+
+    Angles position();
+    Angles target();  // PO/TO
+    bool isMoving();  // position differs from target
+
+    // Moves to absolute angles (an axis left empty is not commanded). Both are checked
+    // first; if either is refused nothing is sent (LimitError).
+    void moveTo(std::optional<double> panDeg, std::optional<double> tiltDeg);
+    // Relative to the current position; checked and sent as absolute targets.
+    void moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg);
+    // Waits (A) until both axes have stopped; in slaved mode this starts the stored moves.
+    void awaitMotion(std::optional<std::chrono::milliseconds> timeout = std::nullopt);
+
+    void setMode(ExecutionMode mode);
+    void setSpeed(std::optional<double> panDegPerSec, std::optional<double> tiltDegPerSec);
+    void setAcceleration(std::optional<double> panDegPerSec2, std::optional<double> tiltDegPerSec2);
+    void halt(std::optional<Axis> axis = std::nullopt);
+    // R, with its own time-out; then reads the newly measured limits.
+    void reset();
+    void setSoftLimits(bool enabled);
+    // Discards whatever is waiting in the input (the GUI's "Flush").
+    void flushInput();
+
+    // Sends one command as typed and returns the reply line with echo and `!P`/`!T`
+    // removed ("* 22", "! Illegal argument"); never throws ControllerError. No limit check:
+    // the controller's own soft limits still apply.
+    std::string raw(const std::string& command, std::optional<std::chrono::milliseconds> timeout = std::nullopt);
+
+    // Degrees <-> positions, rounded to the nearest step.
+    long toPositions(Axis axis, double degrees) const;
+    double toDegrees(Axis axis, long positions) const;
+
+private:
+    Reply transact(const std::string& command, std::chrono::milliseconds timeout);
+    Reply transactOk(const std::string& command, std::chrono::milliseconds timeout);
+    long queryNumber(const std::string& command);
+    double queryReal(const std::string& command);
+    std::string readLine(std::chrono::milliseconds timeout, const std::string& command);
+    void drain(std::chrono::milliseconds quiet, std::chrono::milliseconds atMost);
+    void startUp();
+    void readInfo();
+    void ensureConnected();
+    void checkTarget(Axis axis, double degrees) const;
+    std::chrono::milliseconds defaultAwaitTimeout() const;
+    [[noreturn]] void linkLost(const std::string& what);
+
+    Opener open_;
+    DriverOptions options_;
+    mutable std::recursive_mutex mutex_;
+    std::unique_ptr<serial::ByteStream> stream_;
+    std::string pending_;  // bytes read past the last line
+    std::string description_;
+    PtuInfo info_;
+};
+
+}  // namespace rosa::ptu

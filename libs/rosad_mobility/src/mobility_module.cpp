@@ -1,0 +1,230 @@
+#include "rosa/rosad/mobility_module.h"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+
+#include "rosa/core/message_types.h"
+#include "rosa/hub/client.h"
+#include "rosa/hub/message.h"
+#include "rosa/mobility/protocol.h"
+#include "rosa/rosad/mobility_module_config.h"
+
+namespace rosa::rosad {
+namespace {
+
+using nlohmann::json;
+namespace proto = mobility::protocol;
+
+class MobilityModule final : public Module {
+public:
+    std::string name() const override { return "mobility"; }
+
+    std::vector<std::uint16_t> handledMajors() const override {
+        return {msg::MobilityCommand, msg::KeepAlive, msg::Localization};
+    }
+
+    void start(ModuleContext& context) override {
+        config_ = parseMobilityConfig(context.config);
+        hub_ = &context.hub;
+        clock_ = &context.clock;
+        if (context.simulate) {
+            auto sim = std::make_unique<mobility::SimulatedTrackDrive>(context.clock,
+                                                                       config_.simulation);
+            drive_ = std::move(sim);
+        } else {
+            drive_ = std::make_unique<mobility::SocketCanTrackDrive>(context.clock, config_.can);
+        }
+        engine_ = std::make_unique<mobility::MobilityEngine>(*drive_, context.clock,
+                                                             config_.engine);
+        // Localization fixes are published by the LED tracker; commands come unicast.
+        hub_->subscribe({msg::Localization, std::nullopt, ""});
+        nextStatus_ = context.clock.now();
+        spdlog::info("mobility: {} ready; tether reach {} mm, watchdog {} ms",
+                     drive_->info().description, config_.engine.geofence.reach_mm,
+                     std::chrono::duration_cast<std::chrono::milliseconds>(
+                         config_.engine.watchdog_timeout)
+                         .count());
+    }
+
+    void handle(const hub::Message& message) override {
+        if (!engine_) return;
+        if (message.major == msg::Localization) {
+            handleLocalization(message);
+            return;
+        }
+        engine_->keepAlive();  // anything from the ground proves the link
+        if (message.major == msg::KeepAlive) return;
+        json body;
+        try {
+            body = json::parse(message.payloadText());
+            if (!body.is_object()) throw std::invalid_argument("the payload is not a JSON object");
+        } catch (const std::exception& e) {
+            reply(message, proto::Refused, 0, std::string("malformed command payload: ") + e.what());
+            return;
+        }
+        std::uint64_t id = 0;
+        if (body.contains("command_id")) {
+            if (!body["command_id"].is_number_unsigned()) {
+                reply(message, proto::Refused, 0, "command_id must be a non-negative integer");
+                return;
+            }
+            id = body["command_id"].get<std::uint64_t>();
+        }
+        handleCommand(message, id, body);
+    }
+
+    void tick(TimePoint now) override {
+        if (!engine_) return;
+        for (const auto& e : engine_->tick()) {
+            auto it = owners_.find(e.command_id);
+            const std::string to = it == owners_.end() ? std::string() : it->second;
+            if (it != owners_.end()) owners_.erase(it);
+            publishReply(to, e.succeeded ? proto::Done : proto::Stopped, e.command_id, "drive",
+                         e.reason);
+            if (!e.succeeded) spdlog::warn("mobility: command {} ended: {}", e.command_id, e.reason);
+        }
+        if (now >= nextStatus_) {
+            publishStatus();
+            nextStatus_ += config_.status_period;
+            if (nextStatus_ <= now) nextStatus_ = now + config_.status_period;
+        }
+    }
+
+    void stop() override {
+        if (engine_) engine_->stop(mobility::StopCause::Shutdown, "stopped: the daemon is shutting down");
+        if (drive_) drive_->stop();
+    }
+
+    void linkChanged(bool lost) override {
+        if (!engine_) return;
+        if (lost) spdlog::warn("mobility: hub link lost: stopping the tracks");
+        engine_->linkChanged(lost);
+    }
+
+private:
+    void handleLocalization(const hub::Message& message) {
+        try {
+            const auto pose = proto::localizationFromJson(json::parse(message.payloadText()));
+            if (pose) engine_->positionFix(*pose, clock_->now());
+        } catch (const std::exception& e) {
+            spdlog::debug("mobility: ignored a malformed localization message: {}", e.what());
+        }
+    }
+
+    void handleCommand(const hub::Message& message, std::uint64_t id, const json& body) {
+        using mobility::MobilityEngine;
+        MobilityEngine::Result result;
+        switch (message.minor) {
+            case proto::Stop:
+                // Acted on here, in the read, not in the next tick.
+                engine_->stop(mobility::StopCause::Operator,
+                              "stopped by " + (message.senderName.empty() ? std::string("the operator")
+                                                                          : message.senderName));
+                break;
+            case proto::Start:
+                result = engine_->activate();
+                break;
+            case proto::Drive:
+                try {
+                    const auto command = mobility::driveCommandFromJson(body);
+                    result = engine_->drive(command, id);
+                    if (result.ok) owners_[id] = message.senderName;
+                } catch (const std::exception& e) {
+                    result = {false, e.what()};
+                }
+                break;
+            case proto::SetParameters:
+                try {
+                    if (!body.contains("parameters"))
+                        throw std::invalid_argument("set_parameters needs \"parameters\"");
+                    result = engine_->setParameters(mobility::parametersFromJson(
+                        body["parameters"], engine_->config().parameters));
+                } catch (const std::exception& e) {
+                    result = {false, e.what()};
+                }
+                break;
+            case proto::SetAccelerations:
+                try {
+                    if (!body.contains("accelerations"))
+                        throw std::invalid_argument("set_accelerations needs \"accelerations\"");
+                    result = engine_->setAccelerations(mobility::accelerationsFromJson(
+                        body["accelerations"], engine_->config().accelerations));
+                } catch (const std::exception& e) {
+                    result = {false, e.what()};
+                }
+                break;
+            case proto::GetConfig: {
+                const auto& c = engine_->config();
+                json config{{"to", message.senderName},
+                            {"command_id", id},
+                            {"command", "get_config"},
+                            {"parameters", mobility::toJson(c.parameters)},
+                            {"accelerations", mobility::toJson(c.accelerations)},
+                            {"geofence",
+                             {{"centre_x_mm", c.geofence.centre_x_mm},
+                              {"centre_y_mm", c.geofence.centre_y_mm},
+                              {"reach_mm", c.geofence.reach_mm}}},
+                            {"watchdog_timeout_ms",
+                             std::chrono::duration_cast<std::chrono::milliseconds>(c.watchdog_timeout)
+                                 .count()},
+                            {"max_track_speed_mm_s", c.limits.max_track_speed_mm_s},
+                            {"arrival_tolerance_mm", c.limits.arrival_tolerance_mm}};
+                hub_->publish(msg::MobilityReply, proto::Config, hub::Message::bytes(config.dump()),
+                              hub::Delivery::Reliable);
+                return;
+            }
+            case proto::SetPose:
+                try {
+                    for (const char* k : {"x_mm", "y_mm", "heading_deg"})
+                        if (!body.contains(k) || !body[k].is_number())
+                            throw std::invalid_argument(std::string("set_pose needs the number ") + k);
+                    result = engine_->setPose({body["x_mm"].get<double>(), body["y_mm"].get<double>(),
+                                               mobility::degToRad(body["heading_deg"].get<double>())});
+                } catch (const std::exception& e) {
+                    result = {false, e.what()};
+                }
+                break;
+            default:
+                result = {false, "unknown mobility command minor type " + std::to_string(message.minor)};
+        }
+        reply(message, result.ok ? proto::Accepted : proto::Refused, id, result.reason);
+        if (!result.ok)
+            spdlog::info("mobility: refused {} from {}: {}", proto::commandName(message.minor),
+                         message.senderName, result.reason);
+        if (message.minor == proto::Stop) publishStatus();
+    }
+
+    void reply(const hub::Message& to, std::uint16_t minor, std::uint64_t id,
+               const std::string& reason) {
+        publishReply(to.senderName, minor, id, proto::commandName(to.minor), reason);
+    }
+
+    void publishReply(const std::string& to, std::uint16_t minor, std::uint64_t id,
+                      const std::string& command, const std::string& reason) {
+        const json body{{"to", to}, {"command_id", id}, {"command", command}, {"reason", reason}};
+        // Published, not sent: a slow or gone receiver must never block the rover's loop.
+        hub_->publish(msg::MobilityReply, minor, hub::Message::bytes(body.dump()),
+                      hub::Delivery::Reliable);
+    }
+
+    void publishStatus() {
+        const json status = proto::statusToJson(engine_->status(), config_.engine.geofence);
+        hub_->publish(msg::MobilityStatus, proto::StatusReport, hub::Message::bytes(status.dump()),
+                      hub::Delivery::LatestOnly);
+    }
+
+    MobilityModuleConfig config_;
+    hub::Client* hub_ = nullptr;
+    Clock* clock_ = nullptr;
+    std::unique_ptr<mobility::TrackDrive> drive_;
+    std::unique_ptr<mobility::MobilityEngine> engine_;
+    std::map<std::uint64_t, std::string> owners_;
+    TimePoint nextStatus_{};
+};
+
+}  // namespace
+
+std::unique_ptr<Module> makeMobilityModule() { return std::make_unique<MobilityModule>(); }
+
+}  // namespace rosa::rosad

@@ -1,0 +1,113 @@
+#pragma once
+// The simulated lander cameras: renders what the stereo head sees of the rover's marker
+// board on a textured ground, for a rover pose, PTU angles, a calibration and LED states.
+// An honest camera: the LED is an 8 mm disc of given radiance imaged through the
+// calibration's lens (distortion included), blurred by a Gaussian PSF and integrated over
+// each pixel; the ground is lit by an ambient level that drifts slightly from frame to
+// frame; every pixel gets read and shot noise and is quantized to 8 bits. Nothing here
+// knows about the detector. docs/localization.md lists what the model leaves out.
+
+#include "rosa/calib/calibration.h"
+#include "rosa/capture/capture_set.h"
+#include "rosa/frames/frames.h"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <map>
+#include <vector>
+
+namespace rosa::scene {
+
+// The rover on the ground (base frame). The marker board's LEDs lie on the rover's
+// forward axis at ledOffsetMm(), ledHeightMm above the ground at the middle LED; a
+// positive inclination raises the front.
+struct RoverPose {
+    double xMm = -2000;
+    double yMm = 0;
+    double headingDeg = 180;  // driving away from the lander
+    double inclinationDeg = 0;
+    double ledHeightMm = 250;
+};
+
+Eigen::Vector3d ledPositionBase(const RoverPose& pose, capture::Led led);
+
+struct Realism {
+    double ledDiameterMm = 8.0;
+    // Radiance of a lit LED at full brightness in grey levels per pixel it fills (the
+    // camera's exposure folded in). A real LED is thousands of times brighter than the
+    // ground; the marker board's brightness setting scales it down.
+    double ledFullRadianceDn = 20000.0;
+    double psfSigmaPx = 0.8;        // lens + sensor blur, Gaussian sigma
+    double readNoiseDn = 1.0;       // sigma, grey levels
+    double electronsPerDn = 20.0;   // shot noise: variance = level / electronsPerDn
+    double ambientChange = 0.01;    // relative sigma of the scene's light between frames
+    double groundMeanDn = 60.0;
+    double groundContrast = 0.25;   // relative amplitude of the smooth ground texture
+    double backgroundDn = 45.0;     // above the horizon (lobby walls)
+    int supersample = 8;            // sub-pixels per pixel side for the LED spot
+};
+
+struct LedState {
+    bool lit = false;
+    double brightness = 1.0;  // 0..1 of full radiance
+};
+using LedStates = std::map<capture::Led, LedState>;
+
+// What the simulator knew about one LED in one camera.
+struct LedTruth {
+    bool visible = false;                 // in front of the camera and inside the image
+    Eigen::Vector3d cameraMm;             // in this camera's frame
+    Eigen::Vector2d pixel;                // projection of the LED's centre, distorted
+    double diameterPx = 0;                // apparent diameter of the disc
+};
+
+class Renderer {
+public:
+    Renderer(const calib::Calibration& calibration, Realism realism = {});
+
+    // One 8-bit grey frame. `noiseSeed` draws the sensor noise and the frame's ambient
+    // light; the same seed gives the same frame.
+    cv::Mat render(capture::Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
+                   const LedStates& leds, uint64_t noiseSeed) const;
+
+    LedTruth truth(capture::Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
+                   capture::Led led) const;
+
+    // The marker-board brightness that makes the LED's spot peak `peakDn` grey levels over
+    // the ground at this range (as an operator sets it to avoid clipping), capped at 1.
+    double brightnessForPeak(double rangeMm, double peakDn) const;
+
+    // A capture set as the thesis takes it: both cameras with every LED off, then each LED
+    // of `leds` lit alone. The manifest's truth holds the pose, the LEDs' true positions,
+    // the realism and the seed.
+    capture::CaptureSet renderCaptureSet(const frames::PtuAngles& angles, const RoverPose& pose,
+                                         const std::vector<capture::Led>& leds,
+                                         double brightness, uint64_t seed) const;
+
+    const Realism& realism() const { return realism_; }
+    const calib::Calibration& calibration() const { return calibration_; }
+    // Camera (left or right) to base transform at the given PTU angles.
+    Eigen::Isometry3d cameraToBase(capture::Camera camera, const frames::PtuAngles& angles) const;
+
+private:
+    cv::Mat renderGround(capture::Camera camera, const frames::PtuAngles& angles) const;
+    void addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) const;
+
+    calib::Calibration calibration_;
+    Realism realism_;
+    frames::LanderFrames frames_;
+    // Undistorted normalized ray (x, y) of every pixel, per camera (CV_64FC2).
+    cv::Mat rays_[2];
+};
+
+// PTU angles that put `targetBase` on `pixel` of the left image, as the tracker leaves
+// them once it has converged (Newton iteration on the frame chain and the lens model).
+frames::PtuAngles aimAt(const calib::Calibration& calibration, const Eigen::Vector3d& targetBase,
+                        const Eigen::Vector2d& pixel = {320, 240});
+
+nlohmann::json toJson(const Realism& realism);
+
+}  // namespace rosa::scene

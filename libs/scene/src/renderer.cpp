@@ -1,0 +1,309 @@
+#include "rosa/scene/renderer.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <random>
+
+namespace rosa::scene {
+
+using capture::Camera;
+using capture::Led;
+
+Eigen::Vector3d ledPositionBase(const RoverPose& pose, Led led) {
+    const double heading = frames::degToRad(pose.headingDeg);
+    const double incline = frames::degToRad(pose.inclinationDeg);
+    const Eigen::Vector3d forward(std::cos(heading) * std::cos(incline),
+                                  std::sin(heading) * std::cos(incline), std::sin(incline));
+    return Eigen::Vector3d(pose.xMm, pose.yMm, pose.ledHeightMm) +
+           capture::ledOffsetMm(led) * forward;
+}
+
+namespace {
+
+uint64_t mixSeed(uint64_t seed, uint64_t index) {
+    // splitmix64: decorrelates the per-frame streams drawn from one seed.
+    uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (index + 1);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+const calib::CameraModel& model(const calib::Calibration& c, Camera camera) {
+    return camera == Camera::Left ? c.left : c.right;
+}
+
+// Smooth ground texture, relative to 1: wavelengths of 1.2 m and more, so that the
+// foreshortened ground far away does not alias.
+double groundTexture(double x, double y) {
+    constexpr double k = 2 * M_PI;
+    return 0.5 * std::sin(k * x / 2300 + 0.8 * std::sin(k * y / 3100)) +
+           0.3 * std::sin(k * (0.6 * x + 0.8 * y) / 1700 + 1.3) +
+           0.2 * std::sin(k * (y - 0.4 * x) / 1200 + 2.1);
+}
+
+}  // namespace
+
+Renderer::Renderer(const calib::Calibration& calibration, Realism realism)
+    : calibration_(calibration), realism_(realism), frames_(calibration.lander) {
+    for (Camera camera : {Camera::Left, Camera::Right}) {
+        const auto& m = model(calibration_, camera);
+        std::vector<cv::Point2d> distorted;
+        distorted.reserve(static_cast<size_t>(m.imageSize.area()));
+        for (int v = 0; v < m.imageSize.height; ++v) {
+            for (int u = 0; u < m.imageSize.width; ++u) {
+                const double yd = (v - m.oy) / m.fy;
+                distorted.emplace_back((u - m.ox - m.skew * m.fx * yd) / m.fx, yd);
+            }
+        }
+        std::vector<cv::Point2d> undistorted;
+        const cv::Vec<double, 5> d(m.distortion[0], m.distortion[1], m.distortion[2],
+                                   m.distortion[3], m.distortion[4]);
+        cv::undistortPoints(distorted, undistorted, cv::Matx33d::eye(), d, cv::noArray(),
+                            cv::noArray(),
+                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20,
+                                             1e-10));
+        rays_[camera == Camera::Left ? 0 : 1] =
+            cv::Mat(undistorted, true).reshape(2, m.imageSize.height);
+    }
+}
+
+Eigen::Isometry3d Renderer::cameraToBase(Camera camera, const frames::PtuAngles& angles) const {
+    const Eigen::Isometry3d leftToBase = frames_.leftCameraToBase(angles);
+    if (camera == Camera::Left) {
+        return leftToBase;
+    }
+    Eigen::Isometry3d leftToRight = Eigen::Isometry3d::Identity();
+    leftToRight.linear() = calibration_.stereo.R;
+    leftToRight.translation() = calibration_.stereo.T;
+    return leftToBase * leftToRight.inverse();
+}
+
+LedTruth Renderer::truth(Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
+                         Led led) const {
+    LedTruth t;
+    const auto& m = model(calibration_, camera);
+    t.cameraMm = cameraToBase(camera, angles).inverse() * ledPositionBase(pose, led);
+    if (!(t.cameraMm.z() > 10)) {
+        return t;
+    }
+    t.pixel = m.project(t.cameraMm);
+    t.diameterPx = realism_.ledDiameterMm * 0.5 * (m.fx + m.fy) / t.cameraMm.norm();
+    t.visible = t.pixel.x() >= 0 && t.pixel.y() >= 0 && t.pixel.x() <= m.imageSize.width - 1 &&
+                t.pixel.y() <= m.imageSize.height - 1;
+    return t;
+}
+
+double Renderer::brightnessForPeak(double rangeMm, double peakDn) const {
+    // Centre of a uniform disc of radius r blurred by a Gaussian of sigma s:
+    // L * (1 - exp(-r^2 / 2 s^2)).
+    const auto& m = calibration_.left;
+    const double r = realism_.ledDiameterMm / 2 * 0.5 * (m.fx + m.fy) / rangeMm;
+    const double s = realism_.psfSigmaPx;
+    const double fraction = 1 - std::exp(-r * r / (2 * s * s));
+    return std::min(1.0, peakDn / (realism_.ledFullRadianceDn * fraction));
+}
+
+cv::Mat Renderer::renderGround(Camera camera, const frames::PtuAngles& angles) const {
+    const cv::Mat& rays = rays_[camera == Camera::Left ? 0 : 1];
+    const Eigen::Isometry3d toBase = cameraToBase(camera, angles);
+    const Eigen::Matrix3d r = toBase.linear();
+    const Eigen::Vector3d o = toBase.translation();
+    cv::Mat ground(rays.size(), CV_32F);
+    for (int v = 0; v < rays.rows; ++v) {
+        const auto* ray = rays.ptr<cv::Vec2d>(v);
+        auto* out = ground.ptr<float>(v);
+        for (int u = 0; u < rays.cols; ++u) {
+            const Eigen::Vector3d d = r * Eigen::Vector3d(ray[u][0], ray[u][1], 1.0);
+            const double t = d.z() < -1e-6 ? -o.z() / d.z() : -1;
+            double level;
+            if (t > 0 && t * d.norm() < 60000) {
+                const Eigen::Vector3d g = o + t * d;
+                level = realism_.groundMeanDn *
+                        (1 + realism_.groundContrast * groundTexture(g.x(), g.y()));
+            } else {
+                level = realism_.backgroundDn * (1 + 0.1 * (v - rays.rows / 2.0) / rays.rows);
+            }
+            out[u] = static_cast<float>(level);
+        }
+    }
+    return ground;
+}
+
+void Renderer::addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) const {
+    const int s = std::max(1, realism_.supersample);
+    const double sigma = realism_.psfSigmaPx;
+    const double radius = t.diameterPx / 2;
+    const int half = static_cast<int>(std::ceil(radius + 4 * sigma + 1));
+    const int x0 = static_cast<int>(std::lround(t.pixel.x())) - half;
+    const int y0 = static_cast<int>(std::lround(t.pixel.y())) - half;
+    const int n = 2 * half + 1;
+    cv::Mat sub(n * s, n * s, CV_32F, cv::Scalar(0));
+    // Sub-pixel (i, j) has its centre at x0 - 0.5 + (i + 0.5) / s in image pixels.
+    const double cu = (t.pixel.x() - x0 + 0.5) * s - 0.5;
+    const double cv_ = (t.pixel.y() - y0 + 0.5) * s - 0.5;
+    const double rs = radius * s;
+    if (M_PI * rs * rs >= 30) {
+        for (int j = 0; j < sub.rows; ++j) {
+            auto* row = sub.ptr<float>(j);
+            for (int i = 0; i < sub.cols; ++i) {
+                const double dx = i - cu, dy = j - cv_;
+                if (dx * dx + dy * dy <= rs * rs) {
+                    row[i] = static_cast<float>(radianceDn);
+                }
+            }
+        }
+    } else {
+        // Too small to sample: the disc's flux as a point, split bilinearly.
+        const double flux = radianceDn * M_PI * rs * rs;  // in sub-pixel units
+        const int i0 = static_cast<int>(std::floor(cu)), j0 = static_cast<int>(std::floor(cv_));
+        const double fx = cu - i0, fy = cv_ - j0;
+        sub.at<float>(j0, i0) += static_cast<float>(flux * (1 - fx) * (1 - fy));
+        sub.at<float>(j0, i0 + 1) += static_cast<float>(flux * fx * (1 - fy));
+        sub.at<float>(j0 + 1, i0) += static_cast<float>(flux * (1 - fx) * fy);
+        sub.at<float>(j0 + 1, i0 + 1) += static_cast<float>(flux * fx * fy);
+    }
+    if (sigma > 0) {
+        cv::GaussianBlur(sub, sub, cv::Size(0, 0), sigma * s, sigma * s, cv::BORDER_CONSTANT);
+    }
+    cv::Mat spot;
+    cv::resize(sub, spot, cv::Size(n, n), 0, 0, cv::INTER_AREA);
+    const cv::Rect window = cv::Rect(x0, y0, n, n) & cv::Rect(0, 0, radiance.cols, radiance.rows);
+    if (window.area() > 0) {
+        radiance(window) += spot(window - cv::Point(x0, y0));
+    }
+}
+
+cv::Mat Renderer::render(Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
+                         const LedStates& leds, uint64_t noiseSeed) const {
+    std::mt19937_64 rng(noiseSeed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    // This frame's ambient light: a gain and a gentle left-right gradient.
+    const double gain = 1 + realism_.ambientChange * normal(rng);
+    const double slope = 0.5 * realism_.ambientChange * normal(rng);
+    cv::Mat radiance = renderGround(camera, angles);
+    for (int v = 0; v < radiance.rows; ++v) {
+        auto* row = radiance.ptr<float>(v);
+        for (int u = 0; u < radiance.cols; ++u) {
+            row[u] *= static_cast<float>(gain + slope * (u - radiance.cols / 2.0) / radiance.cols);
+        }
+    }
+    for (const auto& [led, state] : leds) {
+        if (!state.lit || state.brightness <= 0) {
+            continue;
+        }
+        const LedTruth t = truth(camera, angles, pose, led);
+        if (t.cameraMm.z() > 10) {
+            addLed(radiance, t, realism_.ledFullRadianceDn * std::min(1.0, state.brightness));
+        }
+    }
+    cv::Mat image(radiance.size(), CV_8U);
+    for (int v = 0; v < radiance.rows; ++v) {
+        const auto* in = radiance.ptr<float>(v);
+        auto* out = image.ptr<uint8_t>(v);
+        for (int u = 0; u < radiance.cols; ++u) {
+            const double level = in[u];
+            const double sigma = std::sqrt(realism_.readNoiseDn * realism_.readNoiseDn +
+                                           std::max(0.0, level) / realism_.electronsPerDn);
+            out[u] = cv::saturate_cast<uint8_t>(std::lround(level + sigma * normal(rng)));
+        }
+    }
+    return image;
+}
+
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+nlohmann::json toJson(const Realism& r) {
+    return {{"led_diameter_mm", r.ledDiameterMm},   {"led_full_radiance_dn", r.ledFullRadianceDn},
+            {"psf_sigma_px", r.psfSigmaPx},         {"read_noise_dn", r.readNoiseDn},
+            {"electrons_per_dn", r.electronsPerDn}, {"ambient_change", r.ambientChange},
+            {"ground_mean_dn", r.groundMeanDn},     {"ground_contrast", r.groundContrast},
+            {"background_dn", r.backgroundDn},      {"supersample", r.supersample}};
+}
+
+capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
+                                               const RoverPose& pose,
+                                               const std::vector<Led>& leds, double brightness,
+                                               uint64_t seed) const {
+    capture::CaptureSet set;
+    set.manifest.imageSize = calibration_.left.imageSize;
+    set.manifest.panDeg = angles.panDeg;
+    set.manifest.tiltDeg = angles.tiltDeg;
+    uint64_t index = 0;
+    auto add = [&](Camera camera, std::vector<Led> lit) {
+        LedStates states;
+        for (Led led : lit) {
+            states[led] = {true, brightness};
+        }
+        std::string file = std::string(capture::toString(camera)) + "-";
+        file += lit.empty() ? "off" : capture::toString(lit.front());
+        set.manifest.frames.push_back({camera, lit, file + ".png"});
+        set.images.push_back(render(camera, angles, pose, states, mixSeed(seed, index++)));
+    };
+    add(Camera::Left, {});
+    add(Camera::Right, {});
+    for (Led led : leds) {
+        add(Camera::Left, {led});
+        add(Camera::Right, {led});
+    }
+    nlohmann::json ledTruth = nlohmann::json::object();
+    for (Led led : leds) {
+        nlohmann::json entry = {{"base_mm", vec(ledPositionBase(pose, led))}};
+        for (Camera camera : {Camera::Left, Camera::Right}) {
+            const LedTruth t = truth(camera, angles, pose, led);
+            entry[capture::toString(camera)] = {{"camera_mm", vec(t.cameraMm)},
+                                                {"px", {t.pixel.x(), t.pixel.y()}},
+                                                {"diameter_px", t.diameterPx},
+                                                {"visible", t.visible}};
+        }
+        ledTruth[capture::toString(led)] = entry;
+    }
+    set.manifest.truth = nlohmann::json{
+        {"source", "rosa render (rosa::scene::Renderer)"},
+        {"seed", seed},
+        {"rover",
+         {{"x_mm", pose.xMm},
+          {"y_mm", pose.yMm},
+          {"heading_deg", pose.headingDeg},
+          {"inclination_deg", pose.inclinationDeg},
+          {"led_height_mm", pose.ledHeightMm}}},
+        {"brightness", brightness},
+        {"realism", toJson(realism_)},
+        {"leds", ledTruth}};
+    return set;
+}
+
+frames::PtuAngles aimAt(const calib::Calibration& calibration, const Eigen::Vector3d& target,
+                        const Eigen::Vector2d& pixel) {
+    const frames::LanderFrames chain(calibration.lander);
+    auto seen = [&](const frames::PtuAngles& a) {
+        const Eigen::Vector3d p = chain.baseToLeftCamera(a) * target;
+        return calibration.left.project(p);
+    };
+    // Start from the direction of the target seen from the rotation centre.
+    const Eigen::Vector3d d = target - chain.rotationCentreInBase();
+    frames::PtuAngles a{calibration.lander.panSign *
+                            frames::radToDeg(std::atan2(-d.y(), -d.x())),
+                        frames::radToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y()))) + 14};
+    for (int iteration = 0; iteration < 20; ++iteration) {
+        const Eigen::Vector2d e = seen(a) - pixel;
+        if (e.norm() < 1e-6) {
+            break;
+        }
+        Eigen::Matrix2d j;
+        const double h = 1e-4;
+        j.col(0) = (seen({a.panDeg + h, a.tiltDeg}) - seen({a.panDeg - h, a.tiltDeg})) / (2 * h);
+        j.col(1) = (seen({a.panDeg, a.tiltDeg + h}) - seen({a.panDeg, a.tiltDeg - h})) / (2 * h);
+        const Eigen::Vector2d step = j.colPivHouseholderQr().solve(-e);
+        a.panDeg += step.x();
+        a.tiltDeg += step.y();
+    }
+    return a;
+}
+
+}  // namespace rosa::scene

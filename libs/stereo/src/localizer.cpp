@@ -1,0 +1,156 @@
+#include "rosa/stereo/localizer.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace rosa::stereo {
+
+using capture::Camera;
+using capture::Led;
+
+LocalizerSettings LocalizerSettings::thesis() {
+    LocalizerSettings s;
+    s.detector.method = leds::CentroidMethod::PlainMean;
+    s.method = Method::Thesis;
+    return s;
+}
+
+Localizer::Localizer(const calib::Calibration& calibration, LocalizerSettings settings)
+    : triangulator_(calibration), frames_(calibration.lander), settings_(settings) {}
+
+namespace {
+
+std::string describe(const char* camera, const leds::Detection& d) {
+    std::ostringstream out;
+    out << camera << " camera: " << leds::toString(d.status);
+    if (!d.message.empty()) {
+        out << " (" << d.message << ")";
+    }
+    return out.str();
+}
+
+}  // namespace
+
+LedResult Localizer::localizeLed(const cv::Mat& leftOff, const cv::Mat& leftOn,
+                                 const cv::Mat& rightOff, const cv::Mat& rightOn,
+                                 const frames::PtuAngles& angles) const {
+    LedResult r;
+    r.left = leds::detectLed(leftOff, leftOn, settings_.detector);
+    r.right = leds::detectLed(rightOff, rightOn, settings_.detector);
+    if (!r.left.ok() || !r.right.ok()) {
+        r.error = !r.left.ok() ? describe("left", r.left) : describe("right", r.right);
+        return r;
+    }
+    const StereoPoint p = triangulator_.triangulate({r.left.centroid.x, r.left.centroid.y},
+                                                    {r.right.centroid.x, r.right.centroid.y},
+                                                    settings_.method);
+    r.cameraMm = p.leftCamera;
+    r.residualPx = p.residualPx;
+    r.baseMm = frames_.leftCameraToBase(angles) * p.leftCamera;
+    if (!(p.leftCamera.z() > 0)) {
+        r.error = "triangulated behind the cameras (mismatched blobs?)";
+        return r;
+    }
+    if (!(p.residualPx <= settings_.maxResidualPx)) {
+        std::ostringstream why;
+        why << "reprojection residual " << p.residualPx << " px above " << settings_.maxResidualPx
+            << " px: the blobs are not the same LED";
+        r.error = why.str();
+        return r;
+    }
+    r.ok = true;
+    return r;
+}
+
+Localization Localizer::localize(const capture::CaptureSet& set) const {
+    Localization out;
+    const frames::PtuAngles angles{set.manifest.panDeg, set.manifest.tiltDeg};
+    const cv::Mat* leftOff = set.image(Camera::Left, {});
+    const cv::Mat* rightOff = set.image(Camera::Right, {});
+    for (Led led : capture::kAllLeds) {
+        const cv::Mat* leftOn = set.image(Camera::Left, {led});
+        const cv::Mat* rightOn = set.image(Camera::Right, {led});
+        if (!leftOn && !rightOn) {
+            if (led == Led::Middle) {
+                out.leds[led].error = "the set has no frames with the middle LED lit";
+            }
+            continue;
+        }
+        LedResult& r = out.leds[led];
+        if (!leftOff || !rightOff) {
+            r.error = "the set lacks the all-off frame of the left or right camera";
+        } else if (!leftOn || !rightOn) {
+            r.error = std::string("the set has the ") + capture::toString(led) +
+                      " LED lit in one camera only";
+        } else {
+            r = localizeLed(*leftOff, *leftOn, *rightOff, *rightOn, angles);
+        }
+    }
+    const auto found = [&](Led led) {
+        auto it = out.leds.find(led);
+        return it != out.leds.end() && it->second.ok;
+    };
+    if (found(Led::Middle)) {
+        out.positionOk = true;
+        out.roverBaseMm = out.leds[Led::Middle].baseMm;
+    }
+    // The widest pair of the line gives the best angle.
+    const std::pair<Led, Led> pairs[] = {
+        {Led::Rear, Led::Front}, {Led::Middle, Led::Front}, {Led::Rear, Led::Middle}};
+    for (const auto& [back, ahead] : pairs) {
+        if (found(back) && found(ahead)) {
+            out.attitude = frames::attitudeFromLeds(out.leds[back].baseMm, out.leds[ahead].baseMm);
+            out.attitudeFrom = std::string(capture::toString(back)) + "-" + capture::toString(ahead);
+            break;
+        }
+    }
+    if (!out.attitude) {
+        out.attitudeError = "heading and inclination need two of the three LEDs";
+    }
+    return out;
+}
+
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) {
+    auto round = [](double x) { return std::round(x * 100.0) / 100.0; };
+    return {round(v.x()), round(v.y()), round(v.z())};
+}
+
+nlohmann::json px(const cv::Point2d& p) {
+    auto round = [](double x) { return std::round(x * 1000.0) / 1000.0; };
+    return {round(p.x), round(p.y)};
+}
+
+}  // namespace
+
+nlohmann::json toJson(const Localization& result) {
+    nlohmann::json leds = nlohmann::json::object();
+    for (const auto& [led, r] : result.leds) {
+        if (r.ok) {
+            leds[capture::toString(led)] = {{"left_px", px(r.left.centroid)},
+                                            {"right_px", px(r.right.centroid)},
+                                            {"camera_mm", vec(r.cameraMm)},
+                                            {"base_mm", vec(r.baseMm)},
+                                            {"residual_px", std::round(r.residualPx * 1e4) / 1e4}};
+        } else {
+            leds[capture::toString(led)] = {{"error", r.error}};
+        }
+    }
+    nlohmann::json rover = nlohmann::json::object();
+    if (result.positionOk) {
+        rover["base_mm"] = vec(result.roverBaseMm);
+    } else {
+        rover["error"] = "the middle LED was not localized";
+    }
+    if (result.attitude) {
+        rover["heading_deg"] = std::round(result.attitude->headingDeg * 100.0) / 100.0;
+        rover["inclination_deg"] = std::round(result.attitude->inclinationDeg * 100.0) / 100.0;
+        rover["attitude_from"] = result.attitudeFrom;
+    } else {
+        rover["attitude_error"] = result.attitudeError;
+    }
+    return {{"leds", leds}, {"rover", rover}};
+}
+
+}  // namespace rosa::stereo

@@ -1,0 +1,239 @@
+// The mobility module over a real in-process hub, on a ManualClock stepped by the test.
+#include <gtest/gtest.h>
+
+#include "module_harness.h"
+#include "rosa/mobility/protocol.h"
+
+using namespace rosa;
+using namespace std::chrono_literals;
+using nlohmann::json;
+namespace proto = rosa::mobility::protocol;
+
+namespace {
+
+class MobilityModuleTest : public ::testing::Test {
+protected:
+    void SetUp() override { start(json::object()); }
+
+    void start(const json& config) {
+        ground.reset();
+        daemon.reset();
+        daemon = std::make_unique<rosa::testing::MobilityDaemon>(clock, config);
+        ground = std::make_unique<hub::Client>(daemon->options("ground"));
+        ground->connect();
+        ASSERT_TRUE(ground->subscribe({msg::MobilityStatus, std::nullopt, ""}));
+        ASSERT_TRUE(ground->subscribe({msg::MobilityReply, std::nullopt, ""}));
+    }
+
+    void command(std::uint16_t minor, json body, bool keepAlive = true) {
+        body["command_id"] = ++lastId;
+        ASSERT_EQ(ground->send("rosad", msg::MobilityCommand, minor,
+                               hub::Message::bytes(body.dump())),
+                  hub::SendStatus::Queued);
+        (void)keepAlive;
+    }
+
+    // Steps 20 ms at a time (sending keep-alives when asked) until a reply for `id` with one
+    // of `minors` arrives; bounded in real time and simulated time.
+    std::optional<proto::Reply> waitReply(std::uint64_t id, std::vector<std::uint16_t> minors,
+                                          double maxSimSeconds = 60, bool keepAlive = true) {
+        const auto deadline = std::chrono::steady_clock::now() + 10s;
+        for (double t = 0; t < maxSimSeconds && std::chrono::steady_clock::now() < deadline;
+             t += 0.02) {
+            if (keepAlive && static_cast<int>(t * 50) % 10 == 0)
+                ground->send("rosad", msg::KeepAlive, proto::Alive, {});
+            daemon->step(2ms);
+            while (auto m = ground->tryReceive({msg::MobilityReply, std::nullopt, ""})) {
+                const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
+                replies.push_back(r);
+                if (r.command_id != id) continue;
+                for (auto minor : minors)
+                    if (r.minor == minor) return r;
+            }
+            clock.advance(20ms);
+        }
+        return std::nullopt;
+    }
+
+    proto::Status latestStatus() {
+        std::optional<proto::Status> s;
+        for (int i = 0; i < 50 && !s; ++i) {
+            daemon->step(5ms);
+            while (auto m = ground->tryReceive({msg::MobilityStatus, std::nullopt, ""}))
+                s = proto::statusFromJson(json::parse(m->payloadText()));
+            if (!s) clock.advance(100ms);
+        }
+        EXPECT_TRUE(s);
+        return s.value_or(proto::Status{});
+    }
+
+    void startRover() {
+        command(proto::Start, {});
+        ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    }
+
+    ManualClock clock;
+    std::unique_ptr<rosa::testing::MobilityDaemon> daemon;
+    std::unique_ptr<hub::Client> ground;
+    std::uint64_t lastId = 0;
+    std::vector<proto::Reply> replies;
+};
+
+TEST_F(MobilityModuleTest, DrivesADistanceAndSaysWhenDone) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight_distance"}, {"speed_mm_s", 150}, {"distance_mm", 500}});
+    const auto accepted = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(accepted);
+    ASSERT_EQ(accepted->minor, proto::Accepted) << accepted->reason;
+    EXPECT_EQ(accepted->to, "ground");
+    const auto done = waitReply(lastId, {proto::Done, proto::Stopped});
+    ASSERT_TRUE(done);
+    EXPECT_EQ(done->minor, proto::Done) << done->reason;
+    EXPECT_NE(done->reason.find("drove 50"), std::string::npos) << done->reason;
+    const auto s = latestStatus();
+    EXPECT_NEAR(s.pose.y_mm, 500, 5);
+    EXPECT_EQ(s.position_source, "odometry");
+}
+
+TEST_F(MobilityModuleTest, PublishesStatusAtASteadyRateWithTheDocumentedKeys) {
+    // Drain, then count the status messages over 2 s of simulated time (100 ms period).
+    latestStatus();
+    while (ground->receive({msg::MobilityStatus, std::nullopt, ""}, 100ms)) {
+    }
+    int count = 0;
+    json last;
+    for (int i = 0; i < 100; ++i) {
+        clock.advance(20ms);
+        daemon->step(Duration::zero());
+    }
+    while (auto m = ground->receive({msg::MobilityStatus, std::nullopt, ""}, 500ms)) {
+        ++count;
+        last = json::parse(m->payloadText());
+    }
+    // The hub may merge latest-only telemetry for a slow reader; this one is not slow.
+    EXPECT_GE(count, 19);
+    EXPECT_LE(count, 21);
+    for (const char* key : {"x_mm", "y_mm", "heading_deg", "left_speed_mm_s", "right_speed_mm_s",
+                            "speed_mm_s", "state"})
+        EXPECT_TRUE(last.contains(key)) << key;
+    EXPECT_EQ(last["state"], "inactive");
+    EXPECT_EQ(last["heading_deg"], 90.0);
+    EXPECT_EQ(last["tether"]["reach_mm"], 15000.0);
+}
+
+TEST_F(MobilityModuleTest, StopEndsTheMotionAtOnce) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 200}});
+    const std::uint64_t driveId = lastId;
+    ASSERT_TRUE(waitReply(driveId, {proto::Accepted}));
+    waitReply(999, {}, 1.0);  // drive for a second
+    command(proto::Stop, {});
+    const auto stopped = waitReply(driveId, {proto::Stopped}, 0.1);
+    ASSERT_TRUE(stopped);
+    EXPECT_NE(stopped->reason.find("stopped by ground"), std::string::npos) << stopped->reason;
+    waitReply(999, {}, 1.0);
+    const auto s = latestStatus();
+    EXPECT_EQ(s.state, "idle");
+    EXPECT_EQ(s.last_stop_reason, "stopped by ground");
+}
+
+TEST_F(MobilityModuleTest, WatchdogStopsWithoutKeepAlives) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    const auto stopped = waitReply(lastId, {proto::Stopped}, 5.0, /*keepAlive=*/false);
+    ASSERT_TRUE(stopped);
+    EXPECT_NE(stopped->reason.find("watchdog"), std::string::npos) << stopped->reason;
+}
+
+TEST_F(MobilityModuleTest, LostLinkStopsTheTracks) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    daemon->module().linkChanged(true);
+    const auto stopped = waitReply(lastId, {proto::Stopped}, 0.1);
+    ASSERT_TRUE(stopped);
+    EXPECT_NE(stopped->reason.find("link"), std::string::npos) << stopped->reason;
+}
+
+TEST_F(MobilityModuleTest, ParametersOnlyWhileIdle) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    command(proto::SetParameters, {{"parameters", {{"left_slip", 0.1}}}});
+    auto r = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->minor, proto::Refused);
+    EXPECT_NE(r->reason.find("only be changed while the rover is idle"), std::string::npos);
+    command(proto::Stop, {});
+    waitReply(lastId, {proto::Accepted});
+    waitReply(999, {}, 1.0);
+    command(proto::SetParameters, {{"parameters", {{"left_slip", 0.1}}}});
+    r = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->minor, proto::Accepted) << r->reason;
+    command(proto::SetAccelerations, {{"accelerations", {{"left_acceleration_mm_s2", -3}}}});
+    r = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->minor, proto::Refused);
+    EXPECT_NE(r->reason.find("left_acceleration_mm_s2 is -3"), std::string::npos) << r->reason;
+    command(proto::GetConfig, {});
+    r = waitReply(lastId, {proto::Config});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->body["parameters"]["left_slip"], 0.1);
+    EXPECT_EQ(r->body["accelerations"]["left_acceleration_mm_s2"], 200.0);
+}
+
+TEST_F(MobilityModuleTest, RefusalsSayWhy) {
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    auto r = waitReply(lastId, {proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_NE(r->reason.find("not started"), std::string::npos);
+    startRover();
+    command(proto::Drive, {{"mode", "straight_distance"}, {"speed_mm_s", 100}, {"distance_mm", 16000}});
+    r = waitReply(lastId, {proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_NE(r->reason.find("tether reach of 15000 mm"), std::string::npos) << r->reason;
+    ASSERT_EQ(ground->send("rosad", msg::MobilityCommand, proto::Drive, hub::Message::bytes("{oops")),
+              hub::SendStatus::Queued);
+    r = waitReply(0, {proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_NE(r->reason.find("malformed"), std::string::npos);
+    command(proto::Drive, {{"mode", "hover"}});
+    r = waitReply(lastId, {proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_NE(r->reason.find("unknown drive mode"), std::string::npos);
+}
+
+TEST_F(MobilityModuleTest, LocalizationFixesBecomeThePose) {
+    startRover();
+    const json fix{{"x_mm", 1200.0}, {"y_mm", -300.0}, {"heading_deg", 45.0}};
+    ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    proto::Status s;
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i) s = latestStatus();
+    EXPECT_EQ(s.position_source, "localization");
+    EXPECT_NEAR(s.pose.x_mm, 1200, 1e-6);
+    EXPECT_NEAR(s.distance_from_lander_mm, std::hypot(1200, 300), 0.01);
+}
+
+TEST(MobilityModuleConfig, ClearErrors) {
+    EXPECT_THROW(rosad::parseMobilityConfig({{"tether_reach_mm", -1}}), std::invalid_argument);
+    try {
+        rosad::parseMobilityConfig({{"parameters", {{"right_slip", 3}}}});
+        FAIL();
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("right_slip is 3"), std::string::npos);
+    }
+    try {
+        rosad::parseMobilityConfig({{"watchdog", 3}});
+        FAIL();
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("unknown key watchdog"), std::string::npos);
+    }
+    const auto c = rosad::parseMobilityConfig({{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
+    EXPECT_EQ(c.engine.geofence.reach_mm, 12000);
+    EXPECT_EQ(c.engine.watchdog_timeout, std::chrono::milliseconds(300));
+}
+
+}  // namespace
