@@ -1,4 +1,4 @@
 rosa_library(NAME leds
   SOURCES src/detector.cpp
   PUBLIC opencv_core
-  PRIVATE opencv_imgproc)
+  PRIVATE Eigen3::Eigen opencv_imgproc)

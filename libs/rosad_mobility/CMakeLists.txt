@@ -5,3 +5,4 @@ rosa_library(NAME rosad_mobility
   PRIVATE spdlog::spdlog)
 # The rosad module interface is a header of libs/rosad.
 target_include_directories(rosa_rosad_mobility PUBLIC ${PROJECT_SOURCE_DIR}/libs/rosad/include)
+add_subdirectory(ground_station_control)

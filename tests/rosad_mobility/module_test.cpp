@@ -102,17 +102,18 @@ TEST_F(MobilityModuleTest, PublishesStatusAtASteadyRateWithTheDocumentedKeys) {
     }
     int count = 0;
     json last;
-    for (int i = 0; i < 100; ++i) {
-        clock.advance(20ms);
-        daemon->step(Duration::zero());
+    for (int period = 0; period < 20; ++period) {
+        for (int i = 0; i < 5; ++i) {  // 100 ms of simulated time
+            clock.advance(20ms);
+            daemon->step(Duration::zero());
+        }
+        if (auto m = ground->receive({msg::MobilityStatus, std::nullopt, ""}, 1s)) {
+            ++count;
+            last = json::parse(m->payloadText());
+        }
     }
-    while (auto m = ground->receive({msg::MobilityStatus, std::nullopt, ""}, 500ms)) {
-        ++count;
-        last = json::parse(m->payloadText());
-    }
-    // The hub may merge latest-only telemetry for a slow reader; this one is not slow.
-    EXPECT_GE(count, 19);
-    EXPECT_LE(count, 21);
+    EXPECT_EQ(count, 20);  // one per 100 ms period ...
+    EXPECT_FALSE(ground->receive({msg::MobilityStatus, std::nullopt, ""}, 100ms));  // no more
     for (const char* key : {"x_mm", "y_mm", "heading_deg", "left_speed_mm_s", "right_speed_mm_s",
                             "speed_mm_s", "state"})
         EXPECT_TRUE(last.contains(key)) << key;

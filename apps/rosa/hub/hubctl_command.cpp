@@ -57,7 +57,7 @@ bool isUtf8(const std::vector<std::uint8_t>& bytes) {
         } else {
             return false;
         }
-        if (i + extra >= bytes.size() + 0 && i + extra > bytes.size() - 1) return false;
+        if (i + extra >= bytes.size()) return false;
         for (std::size_t k = 1; k <= extra; ++k) {
             if ((bytes[i + k] & 0xC0) != 0x80) return false;
             cp = (cp << 6) | (bytes[i + k] & 0x3F);
@@ -295,13 +295,16 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
                       << " messages before the time-out\n";
             return 1;
         }
-        auto m = client->receive({}, 100ms);
+        auto m = client->receive(hub::Filter{}, std::chrono::milliseconds(100));
         if (!client->connected()) {
             std::cerr << "rosa hubctl: lost the hub\n";
             return 1;
         }
         if (!m) continue;
-        nlohmann::json line{{"major", m->major}, {"minor", m->minor}, {"sender", m->senderName}};
+        nlohmann::json line;
+        line["major"] = m->major;
+        line["minor"] = m->minor;
+        line["sender"] = m->senderName;
         if (isUtf8(m->payload)) {
             line["data"] = m->payloadText();
         } else {

@@ -101,8 +101,6 @@ public:
     std::vector<Subscription> subscriptions_;
     std::vector<Service> services_;
     std::deque<Message> inbox_;
-    std::deque<Bytes> outbox_;
-    std::size_t outboxBytes_ = 0;
     std::unordered_map<std::uint32_t, Pending> pending_;
     std::uint32_t nextRequest_ = 1;
     ClientStats stats_;
@@ -115,12 +113,18 @@ public:
     std::optional<HubError> firstError_;
     std::mt19937 rng_;
 
+    // The socket's output: callers write to it directly when nothing is waiting (no
+    // thread hop on the fast path); the rest waits in out_ for the I/O thread.
+    std::mutex writeMutex_;
+    bool directOk_ = false;  // fd_ is registered and non-blocking
+    Bytes out_;
+    std::size_t outOffset_ = 0;
+    TimePoint lastSent_{};
+
     // Owned by the I/O thread.
     int fd_ = -1;
     FrameDecoder decoder_{kHandshakeMaxBody};
-    Bytes out_;
-    std::size_t outOffset_ = 0;
-    TimePoint lastHeard_{}, lastSent_{};
+    TimePoint lastHeard_{};
     Duration heartbeat_ = 2s;
 
     static TimePoint now() { return SteadyClock::instance().now(); }
@@ -147,12 +151,27 @@ public:
         if (callback) callback(state);
     }
 
-    // Queues a frame for the I/O thread; false when the link is down or the outbox is full.
-    bool enqueueLocked(Bytes frame) {
-        if (state_ != LinkState::Connected) return false;
-        if (outboxBytes_ + frame.size() > kOutboxLimitBytes) return false;
-        outboxBytes_ += frame.size();
-        outbox_.push_back(std::move(frame));
+    // Writes a frame, or queues what the socket does not take at once for the I/O thread.
+    // False when the link is down or the output backlog is over its limit.
+    bool submit(const Bytes& frame) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (state_ != LinkState::Connected) return false;
+        }
+        std::lock_guard<std::mutex> lock(writeMutex_);
+        if (out_.size() - outOffset_ + frame.size() > kOutboxLimitBytes) return false;
+        std::size_t written = 0;
+        if (directOk_ && outOffset_ == out_.size()) {
+            const ssize_t n =
+                ::send(fd_, frame.data(), frame.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+            if (n > 0) {
+                written = static_cast<std::size_t>(n);
+                lastSent_ = now();
+            }
+            if (written == frame.size()) return true;
+        }
+        out_.insert(out_.end(), frame.begin() + static_cast<std::ptrdiff_t>(written), frame.end());
+        wake();
         return true;
     }
 
@@ -165,14 +184,13 @@ public:
         if (state_ != LinkState::Connected) return std::nullopt;
         const std::uint32_t requestId = nextRequest_++;
         if (nextRequest_ == 0) nextRequest_ = 1;
-        Pending& p = pending_[requestId];
-        p.sentAt = now();
-        if (!enqueueLocked(encodeFrame(type, body(requestId)))) {
+        pending_[requestId].sentAt = now();
+        lock.unlock();
+        if (!submit(encodeFrame(type, body(requestId)))) {
+            lock.lock();
             pending_.erase(requestId);
             return std::nullopt;
         }
-        lock.unlock();
-        wake();
         lock.lock();
         const bool answered = changed_.wait_for(lock, timeout, [&] {
             auto it = pending_.find(requestId);
@@ -241,12 +259,14 @@ void Client::Impl::run() {
 }
 
 void Client::Impl::dropLink() {
-    detail::closeFd(fd_);
-    out_.clear();
-    outOffset_ = 0;
+    {
+        std::lock_guard<std::mutex> lock(writeMutex_);
+        directOk_ = false;
+        detail::closeFd(fd_);
+        out_.clear();
+        outOffset_ = 0;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
-    outbox_.clear();
-    outboxBytes_ = 0;
     for (auto& [id, p] : pending_) p.failed = true;
     changed_.notify_all();
 }
@@ -286,7 +306,6 @@ void Client::Impl::writeBlocking(const Bytes& frame) {
         }
         done += static_cast<std::size_t>(n);
     }
-    lastSent_ = now();
 }
 
 void Client::Impl::establish() {
@@ -373,11 +392,16 @@ void Client::Impl::establish() {
     }
     detail::setNonBlocking(fd_, true);
     {
+        std::lock_guard<std::mutex> lock(writeMutex_);
+        out_.clear();
+        outOffset_ = 0;
+        directOk_ = true;
+        lastSent_ = now();
+    }
+    {
         std::lock_guard<std::mutex> lock(mutex_);
         id_ = registered.id;
         token_ = registered.token;
-        outbox_.clear();
-        outboxBytes_ = 0;
     }
     spdlog::info("hub client '{}': registered as ID {} at {}", options_.moduleName, registered.id,
                  options_.hub.toString());
@@ -409,6 +433,7 @@ void Client::Impl::dispatch(Frame& frame) {
             const Bytes pong =
                 encodeFrame(FrameType::Pong, encode(PongBody{ping.requestId, ping.originId,
                                                              PingStatus::Ok}));
+            std::lock_guard<std::mutex> lock(writeMutex_);
             out_.insert(out_.end(), pong.begin(), pong.end());
             return;
         }
@@ -437,33 +462,31 @@ void Client::Impl::serve() {
     const Duration linkTimeout = std::max<Duration>(heartbeat_ * 5, 1s);
     std::uint8_t buffer[65536];
     while (!stopping_) {
+        bool waiting = false;
         {
-            std::lock_guard<std::mutex> lock(mutex_);
-            for (Bytes& frame : outbox_) out_.insert(out_.end(), frame.begin(), frame.end());
-            outbox_.clear();
-            outboxBytes_ = 0;
-        }
-        // Write what we can.
-        while (outOffset_ < out_.size()) {
-            const ssize_t n = ::send(fd_, out_.data() + outOffset_, out_.size() - outOffset_,
-                                     MSG_NOSIGNAL | MSG_DONTWAIT);
-            if (n < 0) {
-                if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
-                spdlog::warn("hub client '{}': write failed: {}", options_.moduleName,
-                             std::strerror(errno));
-                return;
+            std::lock_guard<std::mutex> lock(writeMutex_);
+            while (outOffset_ < out_.size()) {
+                const ssize_t n = ::send(fd_, out_.data() + outOffset_, out_.size() - outOffset_,
+                                         MSG_NOSIGNAL | MSG_DONTWAIT);
+                if (n < 0) {
+                    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
+                    spdlog::warn("hub client '{}': write failed: {}", options_.moduleName,
+                                 std::strerror(errno));
+                    return;
+                }
+                outOffset_ += static_cast<std::size_t>(n);
+                lastSent_ = now();
             }
-            outOffset_ += static_cast<std::size_t>(n);
-            lastSent_ = now();
+            if (outOffset_ == out_.size()) {
+                out_.clear();
+                outOffset_ = 0;
+            } else if (outOffset_ > (1u << 20)) {
+                out_.erase(out_.begin(), out_.begin() + static_cast<std::ptrdiff_t>(outOffset_));
+                outOffset_ = 0;
+            }
+            waiting = !out_.empty();
         }
-        if (outOffset_ == out_.size()) {
-            out_.clear();
-            outOffset_ = 0;
-        } else if (outOffset_ > (1u << 20)) {
-            out_.erase(out_.begin(), out_.begin() + static_cast<std::ptrdiff_t>(outOffset_));
-            outOffset_ = 0;
-        }
-        pollfd fds[2] = {{fd_, static_cast<short>(POLLIN | (out_.empty() ? 0 : POLLOUT)), 0},
+        pollfd fds[2] = {{fd_, static_cast<short>(POLLIN | (waiting ? POLLOUT : 0)), 0},
                          {wakeFd_, POLLIN, 0}};
         const int ready = poll(fds, 2, std::max(10, toMs(heartbeat_ / 4)));
         if (ready < 0 && errno != EINTR) return;
@@ -502,6 +525,7 @@ void Client::Impl::serve() {
                          options_.moduleName, toSeconds(t - lastHeard_));
             return;
         }
+        std::lock_guard<std::mutex> lock(writeMutex_);
         if (out_.empty() && t - lastSent_ >= heartbeat_) {
             const Bytes beat = encodeFrame(FrameType::Heartbeat, {});
             out_.insert(out_.end(), beat.begin(), beat.end());
@@ -509,6 +533,7 @@ void Client::Impl::serve() {
     }
     // Closing: say goodbye if the socket takes it at once.
     const Bytes bye = encodeFrame(FrameType::Bye, {});
+    std::lock_guard<std::mutex> lock(writeMutex_);
     (void)!::send(fd_, bye.data(), bye.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
 }
 
@@ -611,13 +636,9 @@ bool fanOut(Client::Impl& impl, Routing routing, std::uint16_t major, std::uint1
     m.routing = routing;
     m.delivery = delivery;
     m.payload = std::move(payload);
-    Bytes frame = encodeFrame(FrameType::Message, encode(MessageBody{0, m}));
-    {
-        std::lock_guard<std::mutex> lock(impl.mutex_);
-        if (!impl.enqueueLocked(std::move(frame))) return false;
-        ++impl.stats_.sent;
-    }
-    impl.wake();
+    if (!impl.submit(encodeFrame(FrameType::Message, encode(MessageBody{0, m})))) return false;
+    std::lock_guard<std::mutex> lock(impl.mutex_);
+    ++impl.stats_.sent;
     return true;
 }
 

@@ -1,5 +1,6 @@
 #include "rosa/leds/detector.h"
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -39,13 +40,14 @@ cv::Mat toGrey(const cv::Mat& image) {
 }
 
 // Median and robust sigma (1.4826 * MAD) of the difference on a sparse grid.
-std::pair<double, double> backgroundStatistics(const cv::Mat& diff, int step) {
+std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat& on, int step) {
     std::vector<int16_t> sample;
-    sample.reserve(static_cast<size_t>((diff.rows / step + 1) * (diff.cols / step + 1)));
-    for (int y = step / 2; y < diff.rows; y += step) {
-        const auto* row = diff.ptr<int16_t>(y);
-        for (int x = step / 2; x < diff.cols; x += step) {
-            sample.push_back(row[x]);
+    sample.reserve(static_cast<size_t>((on.rows / step + 1) * (on.cols / step + 1)));
+    for (int y = step / 2; y < on.rows; y += step) {
+        const auto* a = on.ptr<uint8_t>(y);
+        const auto* b = off.ptr<uint8_t>(y);
+        for (int x = step / 2; x < on.cols; x += step) {
+            sample.push_back(static_cast<int16_t>(a[x] - b[x]));
         }
     }
     auto middle = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
@@ -72,6 +74,54 @@ std::pair<double, double> backgroundStatistics(const cv::Mat& diff, int step) {
     return {median, 1.4826 * mad};
 }
 
+// Gauss-Newton fit of b + a exp(-r^2 / 2 s^2) centred at (x0, y0) to diff - median over
+// the window. Returns false (and leaves `centre` alone) if it does not converge inside it.
+bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv::Rect& window, cv::Point2d& centre,
+                 double sigma0, double amplitude0) {
+    Eigen::Matrix<double, 5, 1> p;
+    p << centre.x, centre.y, amplitude0, sigma0, 0.0;
+    const int n = window.area();
+    Eigen::Matrix<double, Eigen::Dynamic, 5> j(n, 5);
+    Eigen::VectorXd r(n);
+    for (int iteration = 0; iteration < 15; ++iteration) {
+        int k = 0;
+        const double inv2s2 = 1.0 / (2 * p(3) * p(3));
+        for (int y = window.y; y < window.y + window.height; ++y) {
+            const auto* a = on.ptr<uint8_t>(y);
+            const auto* b = off.ptr<uint8_t>(y);
+            for (int x = window.x; x < window.x + window.width; ++x, ++k) {
+                const double dx = x - p(0), dy = y - p(1);
+                const double e = std::exp(-(dx * dx + dy * dy) * inv2s2);
+                const double model = p(4) + p(2) * e;
+                r(k) = (a[x] - b[x] - median) - model;
+                const double ae = p(2) * e;
+                j(k, 0) = ae * dx * 2 * inv2s2;
+                j(k, 1) = ae * dy * 2 * inv2s2;
+                j(k, 2) = e;
+                j(k, 3) = ae * (dx * dx + dy * dy) / (p(3) * p(3) * p(3));
+                j(k, 4) = 1.0;
+            }
+        }
+        const Eigen::Matrix<double, 5, 1> step = (j.transpose() * j).ldlt().solve(j.transpose() * r);
+        if (!step.allFinite()) {
+            return false;
+        }
+        p += step;
+        if (p(3) < 0.2 || p(3) > window.width || p(2) <= 0) {
+            return false;
+        }
+        if (step.head<2>().norm() < 1e-5) {
+            break;
+        }
+    }
+    if (p(0) < window.x || p(0) > window.x + window.width - 1 || p(1) < window.y ||
+        p(1) > window.y + window.height - 1) {
+        return false;
+    }
+    centre = {p(0), p(1)};
+    return true;
+}
+
 struct Blob {
     int label;
     double signal;
@@ -90,15 +140,23 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
     const cv::Mat off = toGrey(offInput);
     const cv::Mat on = toGrey(onInput);
 
+    // The LED only adds light: a saturating 8-bit difference (as cheap as absdiff) is all
+    // the threshold needs; signed values are read from the frames where they matter.
     cv::Mat diff;
-    cv::subtract(on, off, diff, cv::noArray(), CV_16S);
-    const auto [median, noise] = backgroundStatistics(diff, std::max(1, s.statisticsStep));
+    cv::subtract(on, off, diff);
+    const auto [median, noise] = backgroundStatistics(off, on, std::max(1, s.statisticsStep));
     d.noise = noise;
     d.threshold = std::max(s.minThreshold, s.thresholdSigmas * noise);
+    if (std::abs(median) > s.maxBackgroundShift) {
+        d.status = DetectionStatus::TooLarge;
+        d.message = "the whole frame changed by " + std::to_string(median) +
+                    " grey levels between the frames (a light changed?)";
+        return d;
+    }
     const double level = median + d.threshold;
 
     cv::Mat mask;
-    cv::compare(diff, std::floor(level), mask, cv::CMP_GT);
+    cv::threshold(diff, mask, std::max(0.0, std::floor(level)), 255, cv::THRESH_BINARY);
     cv::Mat labels, stats, centroids;
     const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
     d.blobCount = count - 1;
@@ -119,10 +177,11 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
         double signal = 0;
         for (int y = y0; y < y0 + h; ++y) {
             const auto* l = labels.ptr<int>(y);
-            const auto* v = diff.ptr<int16_t>(y);
+            const auto* a = on.ptr<uint8_t>(y);
+            const auto* b = off.ptr<uint8_t>(y);
             for (int x = x0; x < x0 + w; ++x) {
                 if (l[x] == label) {
-                    signal += v[x] - median;
+                    signal += a[x] - b[x] - median;
                 }
             }
         }
@@ -143,13 +202,13 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
     int onPeak = 0;
     for (int y = y0; y < y0 + h; ++y) {
         const auto* l = labels.ptr<int>(y);
-        const auto* v = diff.ptr<int16_t>(y);
         const auto* raw = on.ptr<uint8_t>(y);
+        const auto* b = off.ptr<uint8_t>(y);
         for (int x = x0; x < x0 + w; ++x) {
             if (l[x] != label) {
                 continue;
             }
-            const double weight = v[x] - median;
+            const double weight = raw[x] - b[x] - median;
             sumW += weight;
             sumWx += weight * x;
             sumWy += weight * y;
@@ -182,6 +241,15 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
             d.centroid = {sumX / d.area, sumY / d.area};
         } else {
             d.centroid = {sumWx / sumW, sumWy / sumW};
+        }
+        if (s.method == CentroidMethod::GaussianFit) {
+            // Window: the blob's box grown by its own size (at least 3 px), so the fit sees
+            // the wings and the background around the spot.
+            const int grow = std::max(3, (std::max(w, h) + 1) / 2 + 1);
+            const cv::Rect window = cv::Rect(x0 - grow, y0 - grow, w + 2 * grow, h + 2 * grow) &
+                                    cv::Rect(0, 0, diff.cols, diff.rows);
+            const double sigma0 = std::max(0.6, std::sqrt(d.area / M_PI) / 2);
+            fitGaussian(off, on, median, window, d.centroid, sigma0, peak);
         }
     }
     d.message = why.str();

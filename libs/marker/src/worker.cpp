@@ -153,9 +153,36 @@ void BoardWorker::execute(const BoardRequest& request) {
     push(std::move(result));
 }
 
+void BoardWorker::tryOpen() {
+    try {
+        board_ = opener_();
+        const std::string identity = board_->identify();
+        leds_ = board_->status();
+        nextStatus_ = clock_.now() + options_.statusPeriod;
+        spdlog::info("marker: {} answers on {}", identity, options_.port);
+        lastError_.clear();
+        pushState();
+    } catch (const std::exception& error) {
+        const bool changed = lastError_ != error.what();
+        board_.reset();
+        lastError_ = error.what();
+        nextOpen_ = clock_.now() + options_.reopenPeriod;
+        if (changed) {
+            spdlog::warn("marker: cannot reach the board on {}: {}", options_.port, error.what());
+            pushState();
+        }
+    }
+}
+
 void BoardWorker::run() {
     std::unique_lock lock(mutex_);
     while (!stop_) {
+        lock.unlock();
+        // Opening comes first, so that requests queued at start find the board.
+        if (!board_ && clock_.now() >= nextOpen_) {
+            tryOpen();
+        }
+        lock.lock();
         if (!requests_.empty()) {
             const BoardRequest request = std::move(requests_.front());
             requests_.pop_front();
@@ -165,27 +192,7 @@ void BoardWorker::run() {
             continue;
         }
         lock.unlock();
-        const TimePoint now = clock_.now();
-        if (!board_ && now >= nextOpen_) {
-            try {
-                board_ = opener_();
-                const std::string identity = board_->identify();
-                leds_ = board_->status();
-                nextStatus_ = clock_.now() + options_.statusPeriod;
-                spdlog::info("marker: {} answers on {}", identity, options_.port);
-                pushState();
-            } catch (const std::exception& error) {
-                const bool first = lastError_ != error.what();
-                board_.reset();
-                lastError_ = error.what();
-                nextOpen_ = clock_.now() + options_.reopenPeriod;
-                if (first) {
-                    spdlog::warn("marker: cannot reach the board on {}: {}", options_.port,
-                                 error.what());
-                    pushState();
-                }
-            }
-        } else if (board_ && now >= nextStatus_) {
+        if (board_ && clock_.now() >= nextStatus_) {
             pollStatus();
         }
         lock.lock();

@@ -35,7 +35,7 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
     MobilityModuleConfig c;
     if (section.is_null()) return c;
     onlyKeys(section,
-             {"parameters", "accelerations", "status_period_ms", "watchdog_timeout_ms",
+             {"enabled", "parameters", "accelerations", "status_period_ms", "watchdog_timeout_ms",
               "tether_reach_mm", "lander_x_mm", "lander_y_mm", "start", "max_track_speed_mm_s",
               "arrival_tolerance_mm", "localization_max_age_ms", "simulation", "can"},
              "");

@@ -12,6 +12,10 @@ namespace rosa::leds {
 enum class CentroidMethod {
     PlainMean,          // the thesis: mean of the blob's pixel coordinates
     IntensityWeighted,  // weights = background-corrected difference inside the blob mask
+    // Least-squares fit of a symmetric Gaussian plus offset to the background-corrected
+    // difference in a window around the blob (not cut at the threshold, so pixels that
+    // flicker across it do not move the centre). Unbiased for any symmetric spot.
+    GaussianFit,
 };
 
 enum class DetectionStatus {
@@ -19,14 +23,15 @@ enum class DetectionStatus {
     NoBlob,     // nothing above the threshold
     Ambiguous,  // two or more blobs of comparable signal
     Saturated,  // the lit frame clips inside the blob: the centroid would be biased
-    TooLarge,   // the blob covers more than maxAreaFraction of the image (a light changed)
+    TooLarge,   // the blob covers more than maxAreaFraction of the image, or the whole
+                // frame changed (a light was switched between the frames)
     BadInput,   // frames of different sizes or types, or empty
 };
 
 const char* toString(DetectionStatus status);
 
 struct DetectorSettings {
-    CentroidMethod method = CentroidMethod::IntensityWeighted;
+    CentroidMethod method = CentroidMethod::GaussianFit;
     // Threshold = median(difference) + thresholdSigmas * noise, the noise estimated from
     // the median absolute deviation of a sample of the difference image, so that a small
     // change of ambient light (an offset) and sensor noise do not make blobs. Six sigma
@@ -38,9 +43,12 @@ struct DetectorSettings {
     // Ambiguous.
     double ambiguityRatio = 0.25;
     double maxAreaFraction = 0.02;
+    // If the whole difference image moved by more than this (grey levels), the light
+    // changed between the frames: TooLarge, not a blob search on a shifted background.
+    double maxBackgroundShift = 10.0;
     int saturationLevel = 255;
     // Sampling step (both axes) for the background statistics.
-    int statisticsStep = 4;
+    int statisticsStep = 8;
 };
 
 struct Detection {

@@ -48,6 +48,7 @@ public:
 
 private:
     void run();
+    void tryOpen();
     void execute(const BoardRequest& request);
     void pollStatus();
     void lose(const std::string& reason);

@@ -1,0 +1,43 @@
+// PTU Control: the operator's window for the pan-tilt unit (thesis 3.1.2, Figure 17).
+
+#include <QApplication>
+#include <QComboBox>
+#include <QCommandLineParser>
+#include <QHBoxLayout>
+#include <QPushButton>
+#include <QVBoxLayout>
+#include <QWidget>
+
+#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_widgets/ptu_panel.h"
+
+int main(int argc, char** argv) {
+    QApplication app(argc, argv);
+    QApplication::setOrganizationName(QStringLiteral("ROSA"));
+    QApplication::setApplicationName(QStringLiteral("PTU Control"));
+
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral("PTU Control: drive a PTU-46 pan-tilt unit"));
+    parser.addHelpOption();
+    QCommandLineOption portOption(QStringLiteral("port"), QStringLiteral("Connect to PATH at start"),
+                                  QStringLiteral("PATH"));
+    parser.addOption(portOption);
+    parser.process(app);
+
+    rosa::ptu::PtuController controller;
+    QWidget window;
+    window.setWindowTitle(QStringLiteral("PTU Control — PTU-46"));
+    auto* panel = new rosa::ptu::PtuPanel(&controller);
+    auto* close = new QPushButton(QStringLiteral("Close"));
+    QObject::connect(close, &QPushButton::clicked, &window, &QWidget::close);
+    panel->buttonRow()->addWidget(close);
+    auto* layout = new QVBoxLayout(&window);
+    layout->addWidget(panel);
+    window.resize(940, 560);
+    window.show();
+    if (parser.isSet(portOption)) {
+        panel->portBox()->setCurrentText(parser.value(portOption));
+        controller.connectTo(parser.value(portOption));
+    }
+    return app.exec();
+}

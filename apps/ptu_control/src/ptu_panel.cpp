@@ -1,0 +1,339 @@
+#include "rosa/ptu_widgets/ptu_panel.h"
+
+#include <QComboBox>
+#include <QDial>
+#include <QDoubleSpinBox>
+#include <QFontDatabase>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QScrollBar>
+#include <QSignalBlocker>
+#include <QVBoxLayout>
+#include <cmath>
+
+#include "rosa/ptu/ptu_controller.h"
+
+namespace rosa::ptu {
+
+using State = PtuController::State;
+
+PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent), controller_(controller) {
+    // --- connection ---------------------------------------------------------------------
+    auto* connectionGroup = new QGroupBox(tr("Connection"));
+    portBox_ = new QComboBox;
+    portBox_->setEditable(true);
+    portBox_->setInsertPolicy(QComboBox::NoInsert);
+    portBox_->setMinimumContentsLength(24);
+    portBox_->setToolTip(tr("A serial port of this machine, or a typed path such as a simulator's link"));
+    portBox_->lineEdit()->setPlaceholderText(tr("/dev/ttyUSB0 or a simulator link"));
+    refreshButton_ = new QPushButton(tr("Refresh"));
+    refreshButton_->setToolTip(tr("List the serial ports again"));
+    connectButton_ = new QPushButton(tr("Connect"));
+    connectButton_->setDefault(false);
+    stateLamp_ = new QLabel;
+    stateLamp_->setFixedSize(14, 14);
+    stateText_ = new QLabel;
+    stateText_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    auto* portRow = new QHBoxLayout;
+    portRow->addWidget(new QLabel(tr("Port:")));
+    portRow->addWidget(portBox_, 1);
+    portRow->addWidget(refreshButton_);
+    portRow->addWidget(connectButton_);
+    auto* stateRow = new QHBoxLayout;
+    stateRow->addWidget(stateLamp_);
+    stateRow->addWidget(stateText_, 1);
+    auto* connectionLayout = new QVBoxLayout(connectionGroup);
+    connectionLayout->addLayout(portRow);
+    connectionLayout->addLayout(stateRow);
+
+    // --- command window -----------------------------------------------------------------
+    auto* commandGroup = new QGroupBox(tr("Command window"));
+    log_ = new QPlainTextEdit;
+    log_->setReadOnly(true);
+    log_->setMaximumBlockCount(2000);
+    log_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    log_->setMinimumWidth(380);
+    commandEdit_ = new QLineEdit;
+    commandEdit_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    commandEdit_->setPlaceholderText(tr("Controller command, e.g. PP, TP-300, PS1500, V"));
+    sendButton_ = new QPushButton(tr("Send"));
+    auto* sendRow = new QHBoxLayout;
+    sendRow->addWidget(commandEdit_, 1);
+    sendRow->addWidget(sendButton_);
+    auto* commandLayout = new QVBoxLayout(commandGroup);
+    commandLayout->addWidget(log_, 1);
+    commandLayout->addLayout(sendRow);
+
+    // --- pan and tilt -------------------------------------------------------------------
+    panGroup_ = makeAxisGroup(tr("Pan"), panSpin_, panDial_, panReadback_, panMovingLabel_, panRangeLabel_);
+    tiltGroup_ = makeAxisGroup(tr("Tilt (negative looks down)"), tiltSpin_, tiltDial_, tiltReadback_,
+                               tiltMovingLabel_, tiltRangeLabel_);
+    auto* unitGroup = new QGroupBox(tr("Unit (read from the controller)"));
+    resolutionLabel_ = new QLabel;
+    speedLabel_ = new QLabel;
+    softLimitsLabel_ = new QLabel;
+    firmwareLabel_ = new QLabel;
+    firmwareLabel_->setWordWrap(true);
+    auto* unitForm = new QFormLayout(unitGroup);
+    unitForm->addRow(tr("Resolution:"), resolutionLabel_);
+    unitForm->addRow(tr("Speed:"), speedLabel_);
+    unitForm->addRow(tr("Soft limits:"), softLimitsLabel_);
+    unitForm->addRow(tr("Firmware:"), firmwareLabel_);
+    auto* axes = new QVBoxLayout;
+    axes->addWidget(panGroup_);
+    axes->addWidget(tiltGroup_);
+    axes->addWidget(unitGroup);
+    axes->addStretch(1);
+
+    errorLabel_ = new QLabel;
+    errorLabel_->setWordWrap(true);
+    errorLabel_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
+    errorLabel_->hide();
+
+    flushButton_ = new QPushButton(tr("Flush"));
+    flushButton_->setToolTip(tr("Discard whatever waits in the serial input"));
+    resetButton_ = new QPushButton(tr("Reset"));
+    resetButton_->setToolTip(tr("Calibrate: both axes run to their stops and back home (tens of seconds)"));
+    haltButton_ = new QPushButton(tr("Halt"));
+    haltButton_->setToolTip(tr("Stop both axes now"));
+    buttonRow_ = new QHBoxLayout;
+    buttonRow_->addWidget(flushButton_);
+    buttonRow_->addWidget(resetButton_);
+    buttonRow_->addWidget(haltButton_);
+    buttonRow_->addStretch(1);
+
+    auto* left = new QVBoxLayout;
+    left->addWidget(connectionGroup);
+    left->addWidget(commandGroup, 1);
+    auto* columns = new QHBoxLayout;
+    columns->addLayout(left, 3);
+    columns->addLayout(axes, 2);
+    auto* root = new QVBoxLayout(this);
+    root->addLayout(columns, 1);
+    root->addWidget(errorLabel_);
+    root->addLayout(buttonRow_);
+
+    // --- wiring -------------------------------------------------------------------------
+    connect(refreshButton_, &QPushButton::clicked, this, &PtuPanel::refreshPorts);
+    connect(connectButton_, &QPushButton::clicked, this, [this] {
+        if (controller_->state() == State::Disconnected) {
+            errorLabel_->hide();
+            controller_->connectTo(portBox_->currentText());
+        } else {
+            controller_->disconnectPtu();
+        }
+    });
+    connect(sendButton_, &QPushButton::clicked, this, &PtuPanel::sendTypedCommand);
+    connect(commandEdit_, &QLineEdit::returnPressed, this, &PtuPanel::sendTypedCommand);
+    connect(flushButton_, &QPushButton::clicked, controller_, &PtuController::flush);
+    connect(resetButton_, &QPushButton::clicked, controller_, &PtuController::reset);
+    connect(haltButton_, &QPushButton::clicked, controller_, &PtuController::halt);
+
+    // Spin box (0.01°) and dial (whole degrees) show the same target; a committed value moves.
+    auto wireAxis = [this](QDoubleSpinBox* spin, QDial* dial, bool pan) {
+        connect(spin, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this, spin, dial, pan](double v) {
+            const QSignalBlocker block(dial);
+            dial->setValue(static_cast<int>(std::lround(v)));
+            errorLabel_->hide();
+            command(pan, v);
+            (void)spin;
+        });
+        auto fromDial = [this, spin, dial] {
+            const QSignalBlocker block(spin);
+            spin->setValue(dial->value());
+            errorLabel_->hide();
+        };
+        connect(dial, &QDial::valueChanged, this, [this, dial, fromDial, pan](int v) {
+            fromDial();
+            if (!dial->isSliderDown()) command(pan, v);
+        });
+        connect(dial, &QDial::sliderReleased, this, [this, dial, pan] {
+            command(pan, dial->value());
+        });
+    };
+    wireAxis(panSpin_, panDial_, true);
+    wireAxis(tiltSpin_, tiltDial_, false);
+
+    connect(controller_, &PtuController::stateChanged, this, [this] {
+        updateState();
+        if (controller_->state() == State::Connected) errorLabel_->hide();
+    });
+    connect(controller_, &PtuController::infoChanged, this, &PtuPanel::updateInfo);
+    connect(controller_, &PtuController::positionChanged, this, &PtuPanel::updatePosition);
+    connect(controller_, &PtuController::busyChanged, this, [this] { updateState(); });
+    connect(controller_, &PtuController::errorOccurred, this, [this](const QString& message) {
+        panCommanded_.deg.reset();  // a refused move: show the controller's target again
+        tiltCommanded_.deg.reset();
+        showError(message);
+    });
+    connect(controller_, &PtuController::logLine, this, [this](const QString& line) {
+        log_->appendPlainText(line);
+        log_->verticalScrollBar()->setValue(log_->verticalScrollBar()->maximum());
+    });
+
+    refreshPorts();
+    const QString last = controller_->lastPort();
+    if (!last.isEmpty()) portBox_->setCurrentText(last);
+    updateState();
+    updateInfo();
+    updatePosition();
+    panReadback_->setText(tr("—"));
+    tiltReadback_->setText(tr("—"));
+}
+
+QGroupBox* PtuPanel::makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial, QLabel*& readback,
+                                   QLabel*& moving, QLabel*& range) {
+    auto* group = new QGroupBox(title);
+    spin = new QDoubleSpinBox;
+    spin->setDecimals(2);
+    spin->setSingleStep(0.01);
+    spin->setSuffix(QStringLiteral(" °"));
+    spin->setKeyboardTracking(false);  // move when the value is committed, not per keystroke
+    spin->setAccelerated(true);
+    spin->setMinimumWidth(110);
+    spin->setAlignment(Qt::AlignRight);
+    dial = new QDial;
+    dial->setNotchesVisible(true);
+    dial->setNotchTarget(10);
+    dial->setWrapping(false);
+    dial->setFixedSize(96, 96);
+    readback = new QLabel;
+    QFont big = readback->font();
+    big.setPointSizeF(big.pointSizeF() * 1.4);
+    big.setBold(true);
+    readback->setFont(big);
+    readback->setMinimumWidth(100);
+    readback->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    moving = new QLabel;
+    moving->setMinimumWidth(70);
+    moving->setStyleSheet(QStringLiteral("color: #a06000; font-weight: bold;"));
+    auto* readbackRow = new QHBoxLayout;
+    readbackRow->addWidget(readback, 1);
+    readbackRow->addWidget(moving);
+    range = new QLabel;
+    auto* form = new QFormLayout;
+    form->addRow(tr("Position:"), readbackRow);
+    form->addRow(tr("Target:"), spin);
+    form->addRow(tr("Range:"), range);
+    auto* layout = new QHBoxLayout(group);
+    layout->addWidget(dial);
+    layout->addLayout(form, 1);
+    return group;
+}
+
+void PtuPanel::refreshPorts() {
+    const QString typed = portBox_->currentText();
+    portBox_->clear();
+    for (const auto& port : PtuController::availablePorts()) {
+        portBox_->addItem(port.description.isEmpty() ? port.path : port.path + QStringLiteral("  (") +
+                                                                       port.description + QStringLiteral(")"),
+                          port.path);
+    }
+    portBox_->setCurrentText(typed);
+}
+
+void PtuPanel::updateState() {
+    const State state = controller_->state();
+    const bool connected = state == State::Connected;
+    QString colour;
+    switch (state) {
+        case State::Disconnected: colour = QStringLiteral("#9e9e9e"); break;
+        case State::Connecting: colour = QStringLiteral("#f0a000"); break;
+        case State::Connected: colour = QStringLiteral("#2e9d3a"); break;
+        case State::Lost: colour = QStringLiteral("#d32f2f"); break;
+    }
+    stateLamp_->setStyleSheet(QStringLiteral("background: %1; border-radius: 7px; border: 1px solid #555;").arg(colour));
+    QString text = PtuController::stateText(state);
+    if (state != State::Disconnected) text += QStringLiteral(" — ") + controller_->portPath();
+    if (connected && controller_->busy()) text += tr("  (busy)");
+    stateText_->setText(text);
+    connectButton_->setText(state == State::Disconnected ? tr("Connect") : tr("Disconnect"));
+    connectButton_->setEnabled(state != State::Connecting);
+    portBox_->setEnabled(state == State::Disconnected);
+    refreshButton_->setEnabled(state == State::Disconnected);
+    for (QWidget* w : std::initializer_list<QWidget*>{commandEdit_, sendButton_, panGroup_, tiltGroup_, flushButton_,
+                                                      resetButton_, haltButton_}) {
+        w->setEnabled(connected);
+    }
+}
+
+void PtuPanel::updateInfo() {
+    const PtuInfo info = controller_->info();
+    const AngleRange pan = controller_->panRange();
+    const AngleRange tilt = controller_->tiltRange();
+    auto apply = [](QDoubleSpinBox* spin, QDial* dial, QLabel* label, AngleRange r) {
+        const QSignalBlocker b1(spin);
+        const QSignalBlocker b2(dial);
+        spin->setRange(r.min, r.max);
+        dial->setRange(static_cast<int>(std::ceil(r.min)), static_cast<int>(std::floor(r.max)));
+        label->setText(QStringLiteral("%1° … %2°").arg(r.min, 0, 'f', 2).arg(r.max, 0, 'f', 2));
+    };
+    if (info.pan.arcsecPerPosition <= 0) {
+        panRangeLabel_->setText(tr("unknown until connected"));
+        tiltRangeLabel_->setText(tr("unknown until connected"));
+        for (QLabel* l : {resolutionLabel_, speedLabel_, softLimitsLabel_, firmwareLabel_}) l->setText(tr("—"));
+        return;
+    }
+    apply(panSpin_, panDial_, panRangeLabel_, pan);
+    apply(tiltSpin_, tiltDial_, tiltRangeLabel_, tilt);
+    resolutionLabel_->setText(tr("pan %1″, tilt %2″ per position")
+                                  .arg(info.pan.arcsecPerPosition, 0, 'f', 4)
+                                  .arg(info.tilt.arcsecPerPosition, 0, 'f', 4));
+    speedLabel_->setText(tr("pan %1 °/s, tilt %2 °/s")
+                             .arg(static_cast<double>(info.pan.speed) * info.pan.degreesPerPosition(), 0, 'f', 1)
+                             .arg(static_cast<double>(info.tilt.speed) * info.tilt.degreesPerPosition(), 0, 'f', 1));
+    softLimitsLabel_->setText(info.softLimitsEnabled ? tr("enabled") : tr("DISABLED — hardware stops only"));
+    softLimitsLabel_->setStyleSheet(info.softLimitsEnabled ? QString() : QStringLiteral("color: #b00020; font-weight: bold;"));
+    QString firmware = QString::fromStdString(info.firmware);
+    firmwareLabel_->setText(firmware.section(QLatin1Char(','), 0, 0));
+    firmwareLabel_->setToolTip(firmware);
+}
+
+void PtuPanel::updatePosition() {
+    panReadback_->setText(QStringLiteral("%1°").arg(controller_->panDeg(), 0, 'f', 2));
+    tiltReadback_->setText(QStringLiteral("%1°").arg(controller_->tiltDeg(), 0, 'f', 2));
+    panMovingLabel_->setText(controller_->panMoving() ? tr("moving") : QString());
+    tiltMovingLabel_->setText(controller_->tiltMoving() ? tr("moving") : QString());
+    // The target boxes show the controller's targets, except while the operator edits them.
+    auto follow = [](QDoubleSpinBox* spin, QDial* dial, Commanded& commanded, double target, double step) {
+        if (spin->hasFocus() || dial->isSliderDown()) return;
+        if (commanded.deg) {
+            const bool arrived = std::abs(*commanded.deg - target) <= step;
+            if (!arrived && commanded.since.elapsed() < 2000) return;
+            commanded.deg.reset();
+        }
+        const QSignalBlocker b1(spin), b2(dial);
+        spin->setValue(target);
+        dial->setValue(static_cast<int>(std::lround(target)));
+    };
+    const PtuInfo info = controller_->info();
+    follow(panSpin_, panDial_, panCommanded_, controller_->panTargetDeg(), info.pan.degreesPerPosition());
+    follow(tiltSpin_, tiltDial_, tiltCommanded_, controller_->tiltTargetDeg(), info.tilt.degreesPerPosition());
+}
+
+void PtuPanel::command(bool pan, double deg) {
+    Commanded& c = pan ? panCommanded_ : tiltCommanded_;
+    c.deg = deg;
+    c.since.start();
+    pan ? controller_->movePan(deg) : controller_->moveTilt(deg);
+}
+
+void PtuPanel::sendTypedCommand() {
+    const QString text = commandEdit_->text().trimmed();
+    if (text.isEmpty()) return;
+    controller_->sendCommand(text);
+    commandEdit_->clear();
+}
+
+void PtuPanel::showError(const QString& message) {
+    errorLabel_->setText(message);
+    errorLabel_->show();
+}
+
+}  // namespace rosa::ptu

@@ -1,0 +1,144 @@
+// rosad: the rover daemon. Reads its configuration, connects to the hub, hosts the
+// rover's modules (marker board, mobility) until SIGTERM or SIGINT. docs/rosad.md.
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "rosa/core/log.h"
+#include "rosa/hub/server.h"
+#include "rosa/rosad/config.h"
+#include "rosa/rosad/daemon.h"
+#include "rosa/rosad/marker_module.h"
+#ifdef ROSAD_WITH_MOBILITY
+#include "rosa/rosad/mobility_module.h"
+#endif
+
+namespace {
+
+constexpr const char* kDefaultConfig = "/etc/rosa/rosad.json";
+
+// The modules rosad can host, each created when its config section does not disable it.
+void addModules(rosa::rosad::Daemon& daemon) {
+    const rosa::rosad::DaemonConfig& config = daemon.config();
+    if (config.moduleEnabled("marker")) {
+        daemon.addModule(rosa::rosad::makeMarkerModule());
+    }
+#ifdef ROSAD_WITH_MOBILITY
+    if (config.moduleEnabled("mobility")) {
+        daemon.addModule(rosa::rosad::makeMobilityModule());
+    }
+#endif
+}
+
+std::string builtModules() {
+    std::string modules = "marker";
+#ifdef ROSAD_WITH_MOBILITY
+    modules += ", mobility";
+#endif
+    return modules;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"rosad: the ROSA rover daemon. Connects to the hub and hosts the rover's "
+                 "modules (built with: " + builtModules() + "). Configuration: a JSON file "
+                 "(docs/rosad.md), overridden by the flags below. Stops cleanly on SIGTERM/SIGINT.",
+                 "rosad"};
+    std::string configPath;
+    std::string hub;
+    std::string secretFile;
+    std::string name;
+    std::string logLevel;
+    std::string markerPort;
+    bool simulate = false;
+    bool printConfig = false;
+    app.add_option("--config", configPath,
+                   std::string("Configuration file (default: ") + kDefaultConfig +
+                       " when it exists, else built-in defaults)");
+    app.add_option("--hub", hub, "The hub, HOST:PORT (default 127.0.0.1:5600)");
+    app.add_option("--secret-file", secretFile,
+                   "File holding the deployment's hub secret (mode 0600 or 0640)");
+    app.add_option("--name", name, "rosad's module name on the hub (default rosad)");
+    app.add_flag("--sim", simulate, "Drive simulated hardware (the marker board on a pty)");
+    app.add_option("--marker-port", markerPort, "The marker board's serial port");
+    app.add_option("--log-level", logLevel, "trace, debug, info, warn, error");
+    app.add_flag("--print-config", printConfig, "Print the effective configuration and exit");
+    app.set_version_flag("--version", "rosad 0.1.0");
+    CLI11_PARSE(app, argc, argv);
+
+    rosa::rosad::DaemonConfig config;
+    try {
+        if (!configPath.empty()) {
+            config = rosa::rosad::loadConfig(configPath);
+        } else if (std::filesystem::exists(kDefaultConfig)) {
+            config = rosa::rosad::loadConfig(kDefaultConfig);
+        }
+        if (!hub.empty()) {
+            config.hub = rosa::parseEndpoint(hub);
+        }
+        if (!secretFile.empty()) {
+            config.secretFile = secretFile;
+        }
+        if (!name.empty()) {
+            config.name = name;
+        }
+        if (!logLevel.empty()) {
+            config.logLevel = logLevel;
+        }
+        if (!markerPort.empty()) {
+            config.modules["marker"]["port"] = markerPort;
+        }
+        config.simulate = config.simulate || simulate;
+        if (printConfig) {
+            std::cout << rosa::rosad::configToJson(config).dump(2) << std::endl;
+            return 0;
+        }
+        rosa::initLogging("rosad", config.logLevel);
+    } catch (const std::exception& error) {
+        std::cerr << "rosad: " << error.what() << "\n";
+        return 2;
+    }
+
+    // SIGTERM and SIGINT are taken by one thread, which asks the daemon to stop; every
+    // other thread (the hub client's, the modules') inherits the blocked mask.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGINT);
+    sigaddset(&signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+    try {
+        const std::string secret = rosa::hub::readSecretFile(config.secretFile);
+        rosa::rosad::Daemon daemon(config, secret);
+        addModules(daemon);
+        std::thread signalThread([&] {
+            int signal = 0;
+            sigwait(&signals, &signal);
+            if (signal != 0) {
+                spdlog::info("{} received", signal == SIGTERM ? "SIGTERM" : "SIGINT");
+            }
+            daemon.requestStop();
+        });
+        struct JoinSignalThread {
+            std::thread& thread;
+            ~JoinSignalThread() {
+                // Wake sigwait() if run() ended on its own.
+                pthread_kill(thread.native_handle(), SIGTERM);
+                thread.join();
+            }
+        } join{signalThread};
+        spdlog::info("rosad starting: hub {}, name \"{}\"{}", config.hub.toString(), config.name,
+                     config.simulate ? ", simulated hardware" : "");
+        daemon.run();
+        spdlog::info("rosad stopped");
+        return 0;
+    } catch (const std::exception& error) {
+        spdlog::error("{}", error.what());
+        return 1;
+    }
+}

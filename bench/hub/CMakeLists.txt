@@ -1,0 +1,4 @@
+# bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (docs/hub-benchmark.md).
+add_executable(bench_hub bench_hub.cpp)
+target_link_libraries(bench_hub PRIVATE rosa::hub PkgConfig::LIBZMQ opencv_core opencv_imgproc
+                      opencv_imgcodecs CLI11::CLI11 spdlog::spdlog rosa::project_options)

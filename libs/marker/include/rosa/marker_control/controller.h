@@ -1,0 +1,126 @@
+#pragma once
+// Marker Control's logic (thesis Figures 27 and 36), QtCore only: the window is a view over
+// this object and tests drive it without one. Two ways to the same board:
+//  - Serial: the board's port and baud, driven here through a BoardWorker thread;
+//  - Hub: the hub's address, port and secret file; commands go as MarkerCommand messages
+//    to rosad's marker module, the board's state comes back as MarkerState.
+// The LED states shown are always the board's own replies, never what was asked for.
+
+#include <QObject>
+#include <QSocketNotifier>
+#include <QString>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "rosa/hub/client.h"
+#include "rosa/marker/messages.h"
+#include "rosa/marker/protocol.h"
+
+namespace rosa::marker {
+class BoardWorker;
+}
+
+namespace rosa::marker_control {
+
+using marker::BoardState;
+using marker::Led;
+using marker::LedState;
+
+class MarkerController : public QObject {
+    Q_OBJECT
+public:
+    enum class Mode { Serial, Hub };
+
+    explicit MarkerController(QObject* parent = nullptr);
+    ~MarkerController() override;
+
+    // Settings, taken when connecting.
+    Mode mode() const { return mode_; }
+    void setMode(Mode mode) { mode_ = mode; }
+    QString port() const { return port_; }
+    void setPort(const QString& port) { port_ = port; }
+    int baud() const { return baud_; }
+    void setBaud(int baud) { baud_ = baud; }
+    QString hubHost() const { return hubHost_; }
+    void setHubHost(const QString& host) { hubHost_ = host; }
+    int hubPort() const { return hubPort_; }
+    void setHubPort(int port) { hubPort_ = port; }
+    QString secretFile() const { return secretFile_; }
+    void setSecretFile(const QString& path) { secretFile_ = path; }
+    // The hub module that drives the board (rosad's name); empty: found by discovery.
+    QString target() const { return target_; }
+    void setTarget(const QString& target) { target_ = target; }
+    QString moduleName() const { return moduleName_; }
+    void setModuleName(const QString& name) { moduleName_ = name; }
+
+    // Opens the port (Serial: a marker board must answer) or joins the hub (Hub). False
+    // with lastError() set when it cannot; nothing stays half open.
+    bool connectBoard();
+    void disconnectBoard();
+    bool isConnected() const { return connected_; }
+    // Serial: the board answers. Hub: rosad reports its board as reachable.
+    bool boardReachable() const { return boardReachable_; }
+    // Where the board is: "/dev/ttyUSB0" or "rosad on 127.0.0.1:5600 (board on /dev/...)".
+    QString location() const;
+
+    // The board's LEDs as it last reported them.
+    BoardState state() const { return state_; }
+    LedState led(Led led) const { return state_[led]; }
+    QString lastError() const { return lastError_; }
+    // Requests sent whose results have not come back.
+    int pendingRequests() const { return static_cast<int>(pending_); }
+    // A request for this LED is on its way: a state shown now may be older than it, so a
+    // view keeps the operator's input until the result comes.
+    bool ledPending(Led led) const;
+
+public slots:
+    void setLedOn(rosa::marker::Led led, bool on);
+    // While an earlier level for this LED is on its way only the newest waits: a slider
+    // dragged across the range never queues hundreds of 60 ms commands.
+    void setBrightness(rosa::marker::Led led, int level);
+    void refresh();
+
+signals:
+    void connectionChanged(bool connected);
+    void stateChanged();  // LEDs, reachability or location
+    void errorOccurred(const QString& message);
+
+private:
+    void submit(marker::BoardRequest request);
+    void handleEvent(const marker::BoardEvent& event);
+    void drainWorker();
+    void drainHub();
+    void fail(const QString& message);
+    bool connectSerial();
+    bool connectHub();
+
+    Mode mode_ = Mode::Serial;
+    QString port_ = "/dev/ttyUSB0";
+    int baud_ = marker::kBaud;
+    QString hubHost_ = "127.0.0.1";
+    int hubPort_ = 5600;
+    QString secretFile_;
+    QString target_ = "rosad";
+    QString moduleName_ = "marker-control";
+
+    bool connected_ = false;
+    bool boardReachable_ = false;
+    QString boardPort_;
+    BoardState state_;
+    QString lastError_;
+    std::uint64_t nextId_ = 1;
+    std::size_t pending_ = 0;
+    std::map<std::uint64_t, Led> ledRequests_;  // request id -> LED, until its result
+    std::array<std::optional<std::uint64_t>, marker::kLedCount> brightnessInFlight_{};
+    std::array<std::optional<int>, marker::kLedCount> brightnessWaiting_{};
+
+    std::unique_ptr<marker::BoardWorker> worker_;
+    std::unique_ptr<hub::Client> hub_;
+    std::unique_ptr<QSocketNotifier> hubNotifier_;
+    QString activeTarget_;
+};
+
+}  // namespace rosa::marker_control

@@ -1,0 +1,132 @@
+#include "rosa/calib/calibration.h"
+#include "rosa/core/atomic_file.h"
+#include "rosa/testing/paths.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <regex>
+
+using namespace rosa::calib;
+
+namespace {
+
+std::string thesisFile() {
+    return (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+}
+
+std::string thesisText() { return rosa::readFile(thesisFile()); }
+
+// Replaces the first match of `pattern` in the thesis file's text.
+std::string edited(const std::string& pattern, const std::string& replacement) {
+    return std::regex_replace(thesisText(), std::regex(pattern), replacement,
+                              std::regex_constants::format_first_only);
+}
+
+void expectError(const std::string& text, const std::string& key, const std::string& words) {
+    try {
+        parseCalibration(text, "edited.yaml");
+        ADD_FAILURE() << "no error for " << key;
+    } catch (const CalibrationError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("edited.yaml"), std::string::npos) << what;
+        EXPECT_NE(what.find("'" + key + "'"), std::string::npos) << what;
+        EXPECT_NE(what.find(words), std::string::npos) << what;
+    }
+}
+
+Eigen::Matrix3d printedR1() {
+    Eigen::Matrix3d m;
+    m << -0.0283, 0.9996, 0.0040, 0.2383, 0.0029, -0.9712, -0.9708, -0.0284, -0.2383;
+    return m;
+}
+
+}  // namespace
+
+TEST(Calibration, ThesisFileHoldsTable3And2) {
+    const Calibration c = loadCalibration(thesisFile());
+    EXPECT_EQ(c.left.imageSize, cv::Size(640, 480));
+    EXPECT_DOUBLE_EQ(c.left.fx, 776.32);
+    EXPECT_DOUBLE_EQ(c.left.oy, 266.70);
+    EXPECT_DOUBLE_EQ(c.right.fy, 766.85);
+    EXPECT_DOUBLE_EQ(c.right.distortion[1], -0.042);
+    EXPECT_DOUBLE_EQ(c.stereo.T.x(), -398.55997);
+    EXPECT_DOUBLE_EQ(c.lander.T3.z(), -1511.0);
+    EXPECT_EQ(c.lander.panSign, 1.0);
+    // The stored rotations are rotations, and within the printing precision (+-0.005 for
+    // four decimals, plus R1's 0.4 % deviation) of the printed tables.
+    EXPECT_LT(rotationDeviation(c.stereo.R), 1e-8);
+    EXPECT_LT(rotationDeviation(c.lander.R1), 1e-8);
+    EXPECT_LT((c.lander.R1 - printedR1()).cwiseAbs().maxCoeff(), 0.005);
+}
+
+TEST(Calibration, PrintedR1IsNotARotationAndIsProjected) {
+    // Erratum 3: the printed R1 has singular values 1.004, 1.000, 0.996.
+    const double deviation = rotationDeviation(printedR1());
+    EXPECT_GT(deviation, 0.003);
+    EXPECT_LT(deviation, kRotationTolerance);
+    const Eigen::Matrix3d r = nearestRotation(printedR1());
+    EXPECT_LT((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+    // The file's R1 is that projection.
+    EXPECT_LT((r - loadCalibration(thesisFile()).lander.R1).cwiseAbs().maxCoeff(), 1e-9);
+    // The loader projects a printed matrix too.
+    const std::string text = edited(R"(R1: \[[^\]]*\])",
+                                    "R1: [ -0.0283, 0.9996, 0.0040, 0.2383, 0.0029, -0.9712, "
+                                    "-0.9708, -0.0284, -0.2383 ]");
+    EXPECT_LT((parseCalibration(text, "printed.yaml").lander.R1 - r).norm(), 1e-12);
+}
+
+
+TEST(Calibration, ErrorsNameTheKey) {
+    expectError(edited(R"(\n   fx: 776.32)", ""), "left.fx", "missing");
+    expectError(edited(R"(fx: 776.32)", "fx: -776.32"), "left.fx", "positive");
+    expectError(edited(R"(fy: 766.85)", "fy: .nan"), "right.fy", "finite");
+    expectError(edited(R"(fx: 776.32)", "fx: \"wide\""), "left.fx", "number");
+    expectError(edited(R"(ox: 332.12)", "ox: 900"), "left.ox", "outside");
+    expectError(edited(R"(distortion: \[ -0.020, -0.007, 0.003, 0.002, 0. \])",
+                       "distortion: [ -0.020, -0.007 ]"),
+                "left.distortion", "5 numbers");
+    expectError(edited(R"(R: \[ 0.9995463953)", "R: [ 1.05"), "stereo.R", "not a rotation");
+    expectError(edited(R"(T1: \[ -55.82, 168.73, 1169.67 \])", "T1: [ -55.82, 168.73 ]"),
+                "lander.T1", "3 numbers");
+    expectError(edited(R"(units: "mm")", "units: \"m\""), "units", "mm");
+    expectError(edited(R"(format: "rosa-calibration/1")", "format: \"other\""), "format",
+                "rosa-calibration/1");
+    expectError(edited(R"(pan_sign: 1)", "pan_sign: 2"), "lander.pan_sign", "1 or -1");
+    expectError(edited(R"(image_width: 640)", "image_width: 0"), "left.image_width",
+                "positive");
+}
+
+TEST(Calibration, NotYamlIsAnError) {
+    EXPECT_THROW(parseCalibration("{{{ not yaml", "bad.yaml"), CalibrationError);
+    EXPECT_THROW(loadCalibration("/nonexistent/x.yaml"), CalibrationError);
+}
+
+TEST(Calibration, SaveLoadRoundTripAndNoOverwrite) {
+    rosa::testing::TempDir dir;
+    const Calibration c = loadCalibration(thesisFile());
+    const auto file = dir.path() / "copy.yaml";
+    saveCalibration(file, c);
+    const Calibration back = loadCalibration(file);
+    EXPECT_EQ(back.left.fx, c.left.fx);
+    EXPECT_EQ(back.right.distortion, c.right.distortion);
+    EXPECT_LT((back.lander.R1 - c.lander.R1).norm(), 1e-14);
+    EXPECT_LT((back.stereo.T - c.stereo.T).norm(), 1e-12);
+    EXPECT_THROW(saveCalibration(file, c), rosa::FileExistsError);
+}
+
+TEST(Calibration, UndistortInvertsTheLensModel) {
+    const Calibration c = loadCalibration(thesisFile());
+    for (const auto& cam : {c.left, c.right}) {
+        for (const Eigen::Vector2d& n : {Eigen::Vector2d(0.4, 0.3), Eigen::Vector2d(-0.41, -0.3),
+                                        Eigen::Vector2d(0.01, -0.02)}) {
+            const Eigen::Vector2d px = cam.normalizedToPixel(n);
+            EXPECT_LT((cam.undistortToNormalized(px) - n).norm(), 1e-9);
+        }
+    }
+    // At the corner the lens (top left, where radial and tangential terms add)
+    // moves the pixel by a few pixels: distortion is real.
+    const Eigen::Vector3d corner(-0.42, -0.34, 1.0);
+    EXPECT_GT((c.left.project(corner) - c.left.projectIdeal(corner)).norm(), 1.0);
+}

@@ -1,0 +1,1 @@
+rosa_test(NAME capture SOURCES capture_test.cpp LINK rosa::capture rosa::core LABELS localization)

@@ -1,0 +1,140 @@
+#include "rosa/capture/capture_set.h"
+#include "rosa/core/atomic_file.h"
+#include "rosa/testing/paths.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace rosa::capture;
+using rosa::testing::TempDir;
+
+namespace {
+
+CaptureSet smallSet() {
+    CaptureSet s;
+    s.manifest.imageSize = {32, 24};
+    s.manifest.panDeg = 0;
+    s.manifest.tiltDeg = -30;
+    s.manifest.frames = {{Camera::Left, {}, "left-off.png"},
+                         {Camera::Right, {}, "right-off.png"},
+                         {Camera::Left, {Led::Middle}, "left-middle.png"},
+                         {Camera::Right, {Led::Middle}, "right-middle.png"}};
+    for (int i = 0; i < 4; ++i) {
+        s.images.emplace_back(24, 32, CV_8U, cv::Scalar(10 * i));
+    }
+    s.manifest.truth = nlohmann::json{{"seed", 7}};
+    return s;
+}
+
+void writeText(const std::filesystem::path& file, const std::string& text) {
+    std::ofstream(file) << text;
+}
+
+void expectReadError(const std::filesystem::path& dir, const std::string& file,
+                     const std::string& words) {
+    try {
+        readCaptureSet(dir);
+        ADD_FAILURE() << "no error";
+    } catch (const CaptureError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find(file), std::string::npos) << what;
+        EXPECT_NE(what.find(words), std::string::npos) << what;
+    }
+}
+
+}  // namespace
+
+TEST(CaptureSet, WriteReadRoundTrip) {
+    TempDir tmp;
+    const auto dir = tmp.path() / "set";
+    writeCaptureSet(dir, smallSet());
+    const CaptureSet back = readCaptureSet(dir);
+    EXPECT_EQ(back.manifest.imageSize, cv::Size(32, 24));
+    EXPECT_EQ(back.manifest.tiltDeg, -30);
+    ASSERT_EQ(back.manifest.frames.size(), 4u);
+    EXPECT_EQ(back.manifest.frames[2].lit, std::vector<Led>{Led::Middle});
+    EXPECT_EQ(back.manifest.truth->at("seed"), 7);
+    EXPECT_EQ(back.image(Camera::Right, {Led::Middle})->at<uint8_t>(3, 3), 30);
+    EXPECT_EQ(back.manifest.ledsCaptured(), std::vector<Led>{Led::Middle});
+    // The manifest is the format, field for field.
+    const auto doc = nlohmann::json::parse(rosa::readFile(dir / "capture.json"));
+    EXPECT_EQ(doc["format"], "rosa-capture/1");
+    EXPECT_EQ(doc["image_size"], nlohmann::json({32, 24}));
+    EXPECT_EQ(doc["ptu"]["tilt_deg"], -30.0);
+    EXPECT_EQ(doc["frames"][2], nlohmann::json({{"camera", "left"}, {"lit", {"middle"}},
+                                                {"file", "left-middle.png"}}));
+}
+
+TEST(CaptureSet, RefusesToOverwriteASet) {
+    TempDir tmp;
+    const auto dir = tmp.path() / "set";
+    writeCaptureSet(dir, smallSet());
+    EXPECT_THROW(writeCaptureSet(dir, smallSet()), CaptureError);
+    // An empty folder is fine.
+    std::filesystem::create_directories(tmp.path() / "empty");
+    EXPECT_NO_THROW(writeCaptureSet(tmp.path() / "empty", smallSet()));
+}
+
+TEST(CaptureSet, MissingImageNamesTheFile) {
+    TempDir tmp;
+    writeCaptureSet(tmp.path() / "s", smallSet());
+    std::filesystem::remove(tmp.path() / "s" / "right-middle.png");
+    expectReadError(tmp.path() / "s", "right-middle.png", "missing");
+}
+
+TEST(CaptureSet, WrongImageSizeNamesTheFile) {
+    TempDir tmp;
+    writeCaptureSet(tmp.path() / "s", smallSet());
+    std::filesystem::copy_file(tmp.path() / "s" / "left-off.png", tmp.path() / "keep.png");
+    auto doc = nlohmann::json::parse(rosa::readFile(tmp.path() / "s" / "capture.json"));
+    doc["image_size"] = {64, 48};
+    writeText(tmp.path() / "s" / "capture.json", doc.dump());
+    expectReadError(tmp.path() / "s", "left-off.png", "32x24");
+}
+
+TEST(CaptureSet, MalformedManifestsNameTheManifest) {
+    TempDir tmp;
+    writeCaptureSet(tmp.path() / "s", smallSet());
+    const auto manifest = tmp.path() / "s" / "capture.json";
+    const auto good = nlohmann::json::parse(rosa::readFile(manifest));
+    const auto check = [&](nlohmann::json doc, const std::string& words) {
+        writeText(manifest, doc.dump());
+        expectReadError(tmp.path() / "s", "capture.json", words);
+    };
+    writeText(manifest, "{ not json");
+    expectReadError(tmp.path() / "s", "capture.json", "not JSON");
+    auto d = good;
+    d["format"] = "rosa-capture/2";
+    check(d, "format");
+    d = good;
+    d.erase("ptu");
+    check(d, "ptu");
+    d = good;
+    d["image_size"] = {640};
+    check(d, "image_size");
+    d = good;
+    d["frames"][2]["lit"] = {"top"};
+    check(d, "unknown LED 'top'");
+    d = good;
+    d["frames"][1]["camera"] = "centre";
+    check(d, "unknown camera");
+    d = good;
+    d["frames"][3]["file"] = "../escape.png";
+    check(d, "plain file name");
+    d = good;
+    d["frames"][3] = good["frames"][2];
+    check(d, "listed twice");
+    d = good;
+    d["frames"][3]["file"] = "other.png";
+    d["frames"][3]["camera"] = "left";
+    check(d, "same LEDs lit");
+    d = good;
+    d["truth"] = 3;
+    check(d, "truth");
+}
+
+TEST(CaptureSet, NoManifest) {
+    TempDir tmp;
+    expectReadError(tmp.path(), "capture.json", "");
+}

@@ -1,0 +1,186 @@
+// Marker Control as an operator uses it, offscreen: the window's widgets, through the
+// controller, to the board simulator on a real pty, directly or hub -> rosad -> pty.
+#include <gtest/gtest.h>
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSlider>
+#include <QSpinBox>
+#include <QTest>
+
+#include <sys/stat.h>
+
+#include <fstream>
+#include <thread>
+
+#include "marker_window.h"
+#include "rosa/hub/server.h"
+#include "rosa/marker/simulator.h"
+#include "rosa/rosad/daemon.h"
+#include "rosa/rosad/marker_module.h"
+#include "rosa/testing/paths.h"
+
+namespace rosa::marker_control {
+namespace {
+
+using marker::Led;
+using marker::LedState;
+
+const std::string kSecret = "marker-gui-test-secret-0123456789";
+
+bool eventually(const std::function<bool()>& condition, int timeoutMs = 5000) {
+    return QTest::qWaitFor(condition, timeoutMs);
+}
+
+TEST(MarkerControlSerial, TheWindowDrivesTheBoardAndShowsItsReplies) {
+    marker::PtyBoardSimulator board;
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    window.serialMode()->setChecked(true);
+    window.portBox()->setCurrentText(QString::fromStdString(board.devicePath()));
+    window.baudBox()->setCurrentText("2400");
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(controller.isConnected()) << controller.lastError().toStdString();
+    EXPECT_EQ(window.connectButton()->text(), "Disconnect");
+    EXPECT_TRUE(window.statusLabel()->text().contains("Connected"));
+
+    window.levelBox(Led::Middle)->setValue(120);  // spin box
+    EXPECT_EQ(window.levelSlider(Led::Middle)->value(), 120);  // the slider follows at once
+    window.onBox(Led::Middle)->click();
+    ASSERT_TRUE(eventually([&] { return board.state()[Led::Middle] == LedState{true, 120}; }))
+        << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+    EXPECT_TRUE(window.onBox(Led::Middle)->isChecked());
+    EXPECT_FALSE(window.onBox(Led::Rear)->isChecked());
+
+    // A slider dragged across the range: the board ends at the last level without being
+    // sent every step.
+    for (int level = 0; level <= 255; level += 5) {
+        window.levelSlider(Led::Front)->setValue(level);
+    }
+    ASSERT_TRUE(eventually([&] { return board.state()[Led::Front].brightness == 255; }));
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+    EXPECT_EQ(window.levelBox(Led::Front)->value(), 255);
+    EXPECT_LT(board.commandsAnswered(), 20u);
+    EXPECT_FALSE(board.state()[Led::Front].on);  // a level alone never lights it
+
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    EXPECT_FALSE(controller.isConnected());
+    EXPECT_FALSE(window.onBox(Led::Middle)->isEnabled());
+}
+
+TEST(MarkerControlSerial, AWrongPortIsShownAndNothingIsConnected) {
+    rosa::testing::TempDir dir;
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.portBox()->setCurrentText(QString::fromStdString((dir.path() / "none").string()));
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    EXPECT_FALSE(controller.isConnected());
+    EXPECT_TRUE(controller.lastError().contains("none")) << controller.lastError().toStdString();
+    EXPECT_EQ(window.connectButton()->text(), "Connect");
+}
+
+// The whole chain of issue 4: Marker Control -> hub -> rosad -> pty -> simulator.
+class MarkerControlThroughHub : public ::testing::Test {
+protected:
+    void SetUp() override {
+        hub::ServerOptions options;
+        options.secret = kSecret;
+        server_ = std::make_unique<hub::Server>(options);
+        server_->start();
+        secretPath_ = dir_.path() / "hub.secret";
+        std::ofstream(secretPath_) << kSecret << "\n";
+        ::chmod(secretPath_.c_str(), 0600);
+
+        rosad::DaemonConfig config;
+        config.hub = {"127.0.0.1", server_->port()};
+        config.modules = {{"marker", {{"port", board_.devicePath()}}}};
+        daemon_ = std::make_unique<rosad::Daemon>(config, kSecret);
+        daemon_->addModule(rosad::makeMarkerModule());
+        loop_ = std::thread([this] { daemon_->run(); });
+        ASSERT_TRUE(eventually([&] { return daemon_->running(); }));
+    }
+    void TearDown() override {
+        daemon_->requestStop();
+        loop_.join();
+    }
+    void fillHub(MarkerWindow& window, const std::string& secretFile) {
+        window.hubMode()->setChecked(true);
+        window.hubHostEdit()->setText("127.0.0.1");
+        window.hubPortBox()->setValue(server_->port());
+        window.secretEdit()->setText(QString::fromStdString(secretFile));
+    }
+
+    rosa::testing::TempDir dir_;
+    std::filesystem::path secretPath_;
+    marker::PtyBoardSimulator board_;
+    std::unique_ptr<hub::Server> server_;
+    std::unique_ptr<rosad::Daemon> daemon_;
+    std::thread loop_;
+};
+
+TEST_F(MarkerControlThroughHub, TheSameBoardThroughRosad) {
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    fillHub(window, secretPath_.string());
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(controller.isConnected()) << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] { return controller.boardReachable(); }));
+    EXPECT_TRUE(window.statusLabel()->text().contains("rosad")) <<
+        window.statusLabel()->text().toStdString();
+    EXPECT_TRUE(window.statusLabel()->text().contains(QString::fromStdString(board_.devicePath())));
+
+    window.levelSlider(Led::Rear)->setValue(60);
+    window.onBox(Led::Rear)->click();
+    window.onBox(Led::Front)->click();
+    ASSERT_TRUE(eventually([&] {
+        return board_.state()[Led::Rear] == LedState{true, 60} && board_.state()[Led::Front].on;
+    }));
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+    EXPECT_TRUE(window.onBox(Led::Front)->isChecked());
+    window.onBox(Led::Front)->click();  // and off again
+    ASSERT_TRUE(eventually([&] { return !board_.state()[Led::Front].on; }));
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+
+    // The state read back from the board through rosad is what the window shows.
+    controller.refresh();
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+    EXPECT_EQ(controller.state(), board_.state());
+    EXPECT_TRUE(window.onBox(Led::Rear)->isChecked());
+    EXPECT_FALSE(window.onBox(Led::Front)->isChecked());
+    EXPECT_EQ(window.levelBox(Led::Rear)->value(), 60);
+}
+
+TEST_F(MarkerControlThroughHub, FindsRosadByItsServiceWhenNoNameIsGiven) {
+    MarkerController controller;
+    controller.setMode(MarkerController::Mode::Hub);
+    controller.setHubPort(server_->port());
+    controller.setSecretFile(QString::fromStdString(secretPath_.string()));
+    controller.setTarget("");
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    EXPECT_TRUE(controller.location().startsWith("rosad"));
+    controller.setLedOn(Led::Middle, true);
+    ASSERT_TRUE(eventually([&] { return board_.state()[Led::Middle].on; }));
+}
+
+TEST_F(MarkerControlThroughHub, AWrongSecretIsRefusedWithAClearMessage) {
+    const auto wrong = dir_.path() / "wrong.secret";
+    std::ofstream(wrong) << "this-is-not-the-deployment-secret\n";
+    ::chmod(wrong.c_str(), 0600);
+    MarkerController controller;
+    MarkerWindow window(controller);
+    fillHub(window, wrong.string());
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    EXPECT_FALSE(controller.isConnected());
+    EXPECT_TRUE(controller.lastError().contains("hub")) << controller.lastError().toStdString();
+    EXPECT_EQ(board_.state(), marker::BoardState{});
+}
+
+}  // namespace
+}  // namespace rosa::marker_control

@@ -1,0 +1,170 @@
+// PTU Control driven offscreen against the simulator over a real pty: the controller on its
+// own, and the panel (the window's view) through its widgets.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <QComboBox>
+#include <QDial>
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QTest>
+
+#include "rosa/core/clock.h"
+#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu/simulator.h"
+#include "rosa/ptu_widgets/ptu_panel.h"
+#include "rosa/testing/paths.h"
+
+namespace rosa::ptu {
+namespace {
+
+using State = PtuController::State;
+
+constexpr int kWaitMs = 5000;
+
+class PtuGui : public ::testing::Test {
+protected:
+    PtuGui()
+        : settings_(QString::fromStdString((dir_.path() / "settings.ini").string()), QSettings::IniFormat),
+          link_(dir_.path() / "ptu") {
+        SimulatorConfig config;
+        config.resetSeconds = 10.0;
+        config_ = config;
+        sim_ = std::make_unique<Simulator>(config_, clock_, link_);
+    }
+    QString link() const { return QString::fromStdString(link_.string()); }
+    long degToPositions(double deg) const { return std::lround(deg * 3600.0 / 46.2857); }
+
+    rosa::testing::TempDir dir_;
+    QSettings settings_;
+    std::filesystem::path link_;
+    ScaledClock clock_{40.0};
+    SimulatorConfig config_;
+    std::unique_ptr<Simulator> sim_;
+};
+
+TEST_F(PtuGui, ControllerConnectsMovesAndRemembersThePort) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    EXPECT_EQ(controller.state(), State::Disconnected);
+    controller.connectTo(link());
+    EXPECT_EQ(controller.state(), State::Connecting);
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    EXPECT_EQ(settings_.value("ptu/lastPort").toString(), link());
+    EXPECT_DOUBLE_EQ(controller.info().pan.arcsecPerPosition, 46.2857);
+    EXPECT_LE(controller.panRange().max, 160.0);
+
+    controller.moveTo(12.5, -4.0);
+    QTRY_VERIFY_WITH_TIMEOUT(std::abs(controller.panDeg() - 12.5) < 0.0065 && !controller.moving(), kWaitMs);
+    EXPECT_NEAR(controller.tiltDeg(), -4.0, 0.0065);
+    EXPECT_EQ(sim_->state().panTarget, degToPositions(12.5));
+
+    PtuController second(nullptr, &settings_);
+    EXPECT_EQ(second.lastPort(), link());
+}
+
+TEST_F(PtuGui, ControllerRefusesOutOfLimitMovesAndNothingMoves) {
+    PtuController controller(nullptr, &settings_);
+    QSignalSpy errors(&controller, &PtuController::errorOccurred);
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    const long served = sim_->state().commandsServed;
+    controller.moveTo(170.0, 0.0);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, kWaitMs);
+    EXPECT_THAT(errors.at(0).at(0).toString().toStdString(), ::testing::HasSubstr("nothing was sent"));
+    EXPECT_EQ(sim_->state().panTarget, 0);
+    EXPECT_EQ(sim_->state().tiltTarget, 0);
+    (void)served;
+}
+
+TEST_F(PtuGui, ControllerSaysWhenThePortIsWrong) {
+    PtuController controller(nullptr, &settings_);
+    QSignalSpy errors(&controller, &PtuController::errorOccurred);
+    controller.connectTo(QString::fromStdString((dir_.path() / "nothing-here").string()));
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, kWaitMs);
+    EXPECT_EQ(controller.state(), State::Disconnected);
+    EXPECT_THAT(errors.at(0).at(0).toString().toStdString(), ::testing::HasSubstr("nothing-here"));
+    EXPECT_TRUE(settings_.value("ptu/lastPort").toString().isEmpty());  // only a port that worked is kept
+}
+
+TEST_F(PtuGui, ControllerShowsTheLostLinkAndComesBack) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    sim_.reset();  // unplugged
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Lost, kWaitMs);
+    sim_ = std::make_unique<Simulator>(config_, clock_, link_);
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    controller.moveTo(-2.0, std::nullopt);
+    QTRY_VERIFY_WITH_TIMEOUT(std::abs(controller.panDeg() + 2.0) < 0.0065, kWaitMs);
+}
+
+TEST_F(PtuGui, PanelDrivesThePtuThroughItsWidgets) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    PtuPanel panel(&controller);
+    panel.resize(940, 560);
+    panel.show();
+    EXPECT_FALSE(panel.panSpin()->isEnabled());  // nothing to drive before connecting
+    EXPECT_FALSE(panel.sendButton()->isEnabled());
+
+    panel.portBox()->setCurrentText(link());
+    QTest::mouseClick(panel.connectButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    EXPECT_THAT(panel.stateLabel()->text().toStdString(), ::testing::HasSubstr("Connected"));
+    EXPECT_EQ(panel.connectButton()->text(), "Disconnect");
+    EXPECT_TRUE(panel.panSpin()->isEnabled());
+    // The spin boxes only accept what the unit allows; 0.01° steps.
+    EXPECT_NEAR(panel.panSpin()->maximum(), controller.panRange().max, 0.006);
+    EXPECT_NEAR(panel.tiltSpin()->minimum(), controller.tiltRange().min, 0.006);
+    EXPECT_EQ(panel.panSpin()->decimals(), 2);
+
+    // Command window: a raw query and its reply.
+    panel.commandEdit()->setText("PR");
+    QTest::mouseClick(panel.sendButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("< * 46.2857"), kWaitMs);
+    EXPECT_TRUE(panel.commandLog()->toPlainText().contains("> PR"));
+    panel.commandEdit()->setText("PP99999");
+    QTest::keyClick(panel.commandEdit(), Qt::Key_Return);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("! Maximum allowable Pan position"), kWaitMs);
+    EXPECT_EQ(sim_->state().panTarget, 0);
+
+    // Spin box: precise target.
+    panel.panSpin()->setValue(21.37);
+    QTRY_VERIFY_WITH_TIMEOUT(sim_->state().panTarget == degToPositions(21.37), kWaitMs);
+    EXPECT_EQ(panel.panDial()->value(), 21);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.panReadback()->text() == "21.37°", kWaitMs);
+
+    // Dial: whole degrees.
+    panel.tiltDial()->setValue(-7);
+    QTRY_VERIFY_WITH_TIMEOUT(sim_->state().tiltTarget == degToPositions(-7.0), kWaitMs);
+    EXPECT_NEAR(panel.tiltSpin()->value(), -7.0, 0.011);  // the nearest step: -6.994°
+    QTRY_VERIFY_WITH_TIMEOUT(panel.tiltReadback()->text() == "-6.99°", kWaitMs);
+
+    // Reset: the sequence runs, the axes come home.
+    QTest::mouseClick(panel.resetButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(sim_->state().resets == 1, kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("reset done"), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.panReadback()->text() == "0.00°", kWaitMs);
+
+    QTest::mouseClick(panel.connectButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Disconnected, kWaitMs);
+    EXPECT_FALSE(panel.resetButton()->isEnabled());
+}
+
+TEST_F(PtuGui, PanelOffersTheLastPort) {
+    settings_.setValue("ptu/lastPort", "/dev/ttyUSB7");
+    PtuController controller(nullptr, &settings_);
+    PtuPanel panel(&controller);
+    EXPECT_EQ(panel.portBox()->currentText(), "/dev/ttyUSB7");
+}
+
+}  // namespace
+}  // namespace rosa::ptu

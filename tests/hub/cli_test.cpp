@@ -1,0 +1,180 @@
+// `rosa hub` and `rosa hubctl` as an operator or a script runs them.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "hub_test_util.h"
+#include "rosa/testing/paths.h"
+
+namespace rosa::hub {
+namespace {
+
+using namespace testing;
+
+struct CommandRun {
+    int status = -1;
+    std::string out;
+};
+
+CommandRun run(const std::string& command) {
+    CommandRun r;
+    FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
+    std::array<char, 4096> buffer{};
+    while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.out += buffer.data();
+    const int raw = pclose(pipe);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    return r;
+}
+
+class HubCli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        rosa_ = ROSA_PROGRAM;
+        secret_ = (dir_.path() / "secret").string();
+        std::ofstream(secret_) << kSecret << "\n";
+        chmod(secret_.c_str(), 0600);
+        server_ = std::make_unique<Server>(fastServerOptions());
+        server_->start();
+        ctl_ = rosa_ + " hubctl --hub 127.0.0.1:" + std::to_string(server_->port()) +
+               " --secret-file " + secret_;
+    }
+    rosa::testing::TempDir dir_;
+    std::string rosa_, secret_, ctl_;
+    std::unique_ptr<Server> server_;
+};
+
+TEST_F(HubCli, SendListPingAndStats) {
+    auto rover = connectClient(server_->port(), "rosad");
+    ASSERT_TRUE(rover->declareServices({Service{100, 0, Service::Role::Accepts, "marker"}}));
+    CommandRun send = run(ctl_ + " --name ops send --to rosad --major 100 --minor 3 --data 'on rear' --json");
+    ASSERT_EQ(send.status, 0) << send.out;
+    EXPECT_EQ(nlohmann::json::parse(send.out)["status"], "queued");
+    auto m = rover->receive({}, 2s);
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->payloadText(), "on rear");
+    EXPECT_EQ(m->minor, 3);
+    EXPECT_EQ(m->senderName, "ops");
+
+    CommandRun byId = run(ctl_ + " send --to " + std::to_string(rover->id()) +
+                   " --major 100 --minor 0 --data x");
+    EXPECT_EQ(byId.status, 0);
+    EXPECT_EQ(run(ctl_ + " send --to nobody --major 100 --minor 0 --data x").status, 1);
+    EXPECT_EQ(run(ctl_ + " send --to rosad --major 100 --minor 0").status, 0) << "empty payload";
+    EXPECT_EQ(run(ctl_ + " send --to rosad --major 100 --minor 0 --data a --file b").status, 2);
+
+    CommandRun list = run(ctl_ + " list --json");
+    ASSERT_EQ(list.status, 0);
+    const auto modules = nlohmann::json::parse(list.out)["modules"];
+    bool found = false;
+    for (const auto& entry : modules) {
+        if (entry["name"] == "rosad") {
+            found = true;
+            EXPECT_EQ(entry["id"], rover->id());
+            EXPECT_EQ(entry["services"][0]["role"], "accepts");
+        }
+    }
+    EXPECT_TRUE(found) << list.out;
+
+    CommandRun ping = run(ctl_ + " ping rosad --json");
+    ASSERT_EQ(ping.status, 0);
+    EXPECT_GT(nlohmann::json::parse(ping.out)["rtt_ms"][0].get<double>(), 0.0);
+    EXPECT_EQ(run(ctl_ + " ping nobody").status, 1);
+
+    CommandRun stats = run(ctl_ + " stats --json");
+    ASSERT_EQ(stats.status, 0);
+    EXPECT_GE(nlohmann::json::parse(stats.out)["totals"]["messages_in"].get<int>(), 3);
+}
+
+TEST_F(HubCli, SubscribePrintsOneJsonObjectPerMessage) {
+    auto rover = connectClient(server_->port(), "rosad");
+    const std::string out = (dir_.path() / "sub.out").string();
+    const std::string err = (dir_.path() / "sub.err").string();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const std::string command = ctl_ + " --name watcher subscribe --major 101 --from rosad "
+                                           "--count 2 --wait 10 > " + out + " 2> " + err;
+        execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+        _exit(127);
+    }
+    // Publish once the subscription is in place.
+    ASSERT_TRUE(eventually([&] {
+        for (const auto& m : rover->listModules()) {
+            if (m.name == "watcher") return true;
+        }
+        return false;
+    }));
+    ASSERT_TRUE(eventually([&] {
+        const auto stats = server_->stats();
+        for (const auto& m : stats["per_module"]) {
+            if (m["name"] == "watcher" && !m["subscriptions"].empty()) return true;
+        }
+        return false;
+    }));
+    ASSERT_TRUE(rover->publish(101, 1, Message::bytes("{\"leds\":{}}"), Delivery::Reliable));
+    ASSERT_TRUE(rover->publish(101, 2, {0xFF, 0x00, 0x80}, Delivery::Reliable));
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    std::ifstream in(out);
+    std::string first, second;
+    std::getline(in, first);
+    std::getline(in, second);
+    const auto a = nlohmann::json::parse(first);
+    EXPECT_EQ(a["major"], 101);
+    EXPECT_EQ(a["minor"], 1);
+    EXPECT_EQ(a["sender"], "rosad");
+    EXPECT_EQ(a["data"], "{\"leds\":{}}");
+    const auto b = nlohmann::json::parse(second);
+    EXPECT_EQ(b["data_base64"], "/wCA");
+    EXPECT_FALSE(b.contains("data"));
+}
+
+TEST_F(HubCli, TheHubRefusesABadSecretFileAndStopsOnSigterm) {
+    const std::string loose = (dir_.path() / "loose").string();
+    std::ofstream(loose) << "a-long-enough-deployment-secret\n";
+    chmod(loose.c_str(), 0644);
+    EXPECT_EQ(run(rosa_ + " hub --listen 127.0.0.1:0 --secret-file " + loose).status, 1);
+    EXPECT_EQ(run(rosa_ + " hub --listen 127.0.0.1:0 --secret-file /nonexistent").status, 1);
+    EXPECT_EQ(run(rosa_ + " hub --listen nonsense --secret-file " + secret_).status, 2);
+    EXPECT_EQ(run(ctl_ + " --name 'bad name' list").status, 2);
+
+    int fds[2];
+    ASSERT_EQ(pipe(fds), 0);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        dup2(fds[1], 1);
+        ::close(fds[0]);
+        execl(rosa_.c_str(), rosa_.c_str(), "hub", "--listen", "127.0.0.1:0", "--secret-file",
+              secret_.c_str(), "--log-level", "warn", nullptr);
+        _exit(127);
+    }
+    ::close(fds[1]);
+    FILE* out = fdopen(fds[0], "r");
+    char line[256] = {};
+    ASSERT_NE(std::fgets(line, sizeof line, out), nullptr);
+    const std::string text = line;
+    const auto colon = text.rfind(':');
+    ASSERT_NE(colon, std::string::npos) << text;
+    const int port = std::stoi(text.substr(colon + 1));
+    auto client = connectClient(static_cast<std::uint16_t>(port), "probe");
+    EXPECT_TRUE(client->ping(""));
+    kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    std::fclose(out);
+}
+
+}  // namespace
+}  // namespace rosa::hub

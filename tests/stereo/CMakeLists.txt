@@ -1,0 +1,1 @@
+rosa_test(NAME stereo SOURCES triangulate_test.cpp LINK rosa::stereo opencv_calib3d LABELS localization)
