@@ -8,7 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     using namespace rosa::hub::wire;
-    if (size == 0) return 0;
+    if (size == 0)
+        return 0;
     // The first byte picks how the stream is cut into reads, to exercise partial frames.
     const std::size_t chunk = 1 + data[0] % 16;
     ++data;
@@ -24,9 +25,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                     // Whatever decodes must encode back to the same bytes.
                     if (frame->type == FrameType::Message) {
                         const auto body = decodeMessage(frame->body);
-                        if (encode(body) != frame->body) __builtin_trap();
+                        if (encode(body) != frame->body)
+                            __builtin_trap();
                     } else if (frame->type == FrameType::ModuleList) {
-                        if (encode(decodeModuleList(frame->body)) != frame->body) __builtin_trap();
+                        if (encode(decodeModuleList(frame->body)) != frame->body)
+                            __builtin_trap();
                     } else if (frame->type == FrameType::Subscribe) {
                         const auto body = decodeSubscribe(frame->body);
                         // A has-minor flag of 0 with a non-zero minor is not canonical.

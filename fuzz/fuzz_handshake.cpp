@@ -30,8 +30,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 } catch (const ProtocolError&) {
                     hubDone = true;
                 }
-                if (hub.verdict() == HubHandshake::Verdict::Accepted) __builtin_trap();
-                if (hub.verdict() != HubHandshake::Verdict::InProgress) hubDone = true;
+                if (hub.verdict() == HubHandshake::Verdict::Accepted)
+                    __builtin_trap();
+                if (hub.verdict() != HubHandshake::Verdict::InProgress)
+                    hubDone = true;
             }
             if (!clientDone) {
                 try {
@@ -39,8 +41,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 } catch (const ProtocolError&) {
                     clientDone = true;
                 }
-                if (client.verdict() == ClientHandshake::Verdict::Accepted) __builtin_trap();
-                if (client.verdict() != ClientHandshake::Verdict::InProgress) clientDone = true;
+                if (client.verdict() == ClientHandshake::Verdict::Accepted)
+                    __builtin_trap();
+                if (client.verdict() != ClientHandshake::Verdict::InProgress)
+                    clientDone = true;
             }
         }
     } catch (const ProtocolError&) {

@@ -11,11 +11,11 @@
 #include <unistd.h>
 #include <zmq.h>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -57,14 +57,16 @@ struct Figures {
     double cmdP50ms = 0, cmdP99ms = 0, cmdMaxMs = 0;
     std::uint64_t stalledDrops = 0;
     bool stalledDropsKnown = false;
-    double rss20MiB = 0, peakMiB = 0, anon20MiB = 0;
+    double rss20MiB = 0, peakMiB = 0, anon20MiB = 0, idleMiB = 0;
     std::size_t cmdCount = 0;
 };
 
 double percentile(std::vector<double> v, double p) {
-    if (v.empty()) return 0;
+    if (v.empty())
+        return 0;
     std::sort(v.begin(), v.end());
-    const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+    const std::size_t i =
+        std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
     return v[i];
 }
 
@@ -105,9 +107,9 @@ Bytes makeJpeg() {
     cv::RNG rng(42);
     for (int y = 0; y < image.rows; ++y) {
         for (int x = 0; x < image.cols; ++x) {
-            image.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x * 255 / 640),
-                                                  static_cast<uchar>(y * 255 / 480),
-                                                  static_cast<uchar>((x + y) % 256));
+            image.at<cv::Vec3b>(y, x) =
+                cv::Vec3b(static_cast<uchar>(x * 255 / 640), static_cast<uchar>(y * 255 / 480),
+                          static_cast<uchar>((x + y) % 256));
         }
     }
     cv::Mat noise(image.size(), image.type());
@@ -146,7 +148,8 @@ sigset_t terminationSignals() {
 
 Child forkHub() {
     int fds[2];
-    if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    if (pipe(fds) != 0)
+        throw std::runtime_error("pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
         ::close(fds[0]);
@@ -167,7 +170,8 @@ Child forkHub() {
     }
     ::close(fds[1]);
     int port = 0;
-    if (::read(fds[0], &port, sizeof port) != sizeof port) throw std::runtime_error("hub child died");
+    if (::read(fds[0], &port, sizeof port) != sizeof port)
+        throw std::runtime_error("hub child died");
     ::close(fds[0]);
     return Child{pid, {port}};
 }
@@ -182,7 +186,8 @@ int endpointPort(void* socket) {
 
 Child forkZmqProxy() {
     int fds[2];
-    if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    if (pipe(fds) != 0)
+        throw std::runtime_error("pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
         ::close(fds[0]);
@@ -221,6 +226,7 @@ std::unique_ptr<rosa::hub::Client> hubClient(int port, const std::string& name) 
 Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int port) {
     using namespace rosa::hub;
     Figures f;
+    f.idleMiB = rssMiB(hubPid, "VmRSS:");
     // Round trip: A publishes to B, B publishes the same bytes back.
     {
         auto a = hubClient(port, "rtt-a");
@@ -239,8 +245,11 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         for (int i = 0; i < settings.rttSamples + 200; ++i) {
             const auto start = Clock::now();
             a->publish(10, 0, Bytes(32, 1), Delivery::Reliable);
-            if (!a->receive({}, 1s)) continue;
-            if (i >= 200) rtts.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+            if (!a->receive({}, 1s))
+                continue;
+            if (i >= 200)
+                rtts.push_back(
+                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
         }
         done = true;
         echo.join();
@@ -258,17 +267,21 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         std::atomic<bool> done{false};
         std::thread reader([&] {
             while (!done) {
-                if (sub->receive({}, 20ms)) ++received;
+                if (sub->receive({}, 20ms))
+                    ++received;
             }
         });
         const auto start = Clock::now();
         int sent = 0;
         while (sent < settings.throughputMessages) {
-            while (sent - received >= kWindow) std::this_thread::yield();
-            if (pub->publish(12, 0, Bytes(64, 2), Delivery::Reliable)) ++sent;
+            while (sent - received >= kWindow)
+                std::this_thread::yield();
+            if (pub->publish(12, 0, Bytes(64, 2), Delivery::Reliable))
+                ++sent;
         }
         const auto deadline = Clock::now() + 3s;
-        while (received < sent && Clock::now() < deadline) std::this_thread::yield();
+        while (received < sent && Clock::now() < deadline)
+            std::this_thread::yield();
         const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
         done = true;
         reader.join();
@@ -295,7 +308,8 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         for (int i = 0; i < 4; ++i) {
             threads.emplace_back([&, i] {
                 while (!done) {
-                    if (viewers[i]->receive({}, 20ms)) ++frames[i];
+                    if (viewers[i]->receive({}, 20ms))
+                        ++frames[i];
                 }
             });
         }
@@ -319,13 +333,15 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         while (Clock::now() - start < std::chrono::duration<double>(settings.seconds)) {
             camera->publish(301, 0, jpeg, Delivery::LatestOnly);
             ++offered;
-            std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * offered));
+            std::this_thread::sleep_until(
+                start + std::chrono::duration_cast<Clock::duration>(period * offered));
         }
         const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
         std::this_thread::sleep_for(100ms);
         done = true;
         commander.join();
-        for (auto& t : threads) t.join();
+        for (auto& t : threads)
+            t.join();
         f.offeredFps = offered / elapsed;
         double sum = 0, minimum = 1e9;
         for (int n : frames) {
@@ -384,7 +400,8 @@ struct ZmqSocket {
     // Waits up to timeoutMs; returns the payload without the topic byte.
     std::optional<Bytes> receive(int timeoutMs) {
         zmq_pollitem_t item{socket, 0, ZMQ_POLLIN, 0};
-        if (zmq_poll(&item, 1, timeoutMs) <= 0) return std::nullopt;
+        if (zmq_poll(&item, 1, timeoutMs) <= 0)
+            return std::nullopt;
         zmq_msg_t m;
         zmq_msg_init(&m);
         if (zmq_msg_recv(&m, socket, ZMQ_DONTWAIT) < 0) {
@@ -402,7 +419,8 @@ struct ZmqSocket {
 void joinZmq(ZmqSocket& pub, ZmqSocket& sub, char topic) {
     for (int i = 0; i < 500; ++i) {
         pub.send(topic, Bytes(8, 0xEE));
-        if (sub.receive(10)) break;
+        if (sub.receive(10))
+            break;
     }
     while (sub.receive(50)) {
     }
@@ -412,6 +430,7 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
     Figures f;
     const std::string in = "tcp://127.0.0.1:" + std::to_string(proxy.ports[0]);
     const std::string out = "tcp://127.0.0.1:" + std::to_string(proxy.ports[1]);
+    f.idleMiB = rssMiB(proxy.pid, "VmRSS:");
     void* context = zmq_ctx_new();
     {
         ZmqSocket aPub(context, ZMQ_PUB, in), aSub(context, ZMQ_SUB, out);
@@ -423,15 +442,19 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         std::atomic<bool> done{false};
         std::thread echo([&] {
             while (!done) {
-                if (auto m = bSub.receive(50)) bPub.send('B', *m);
+                if (auto m = bSub.receive(50))
+                    bPub.send('B', *m);
             }
         });
         std::vector<double> rtts;
         for (int i = 0; i < settings.rttSamples + 200; ++i) {
             const auto start = Clock::now();
             aPub.send('A', Bytes(32, 1));
-            if (!aSub.receive(1000)) continue;
-            if (i >= 200) rtts.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+            if (!aSub.receive(1000))
+                continue;
+            if (i >= 200)
+                rtts.push_back(
+                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
         }
         done = true;
         echo.join();
@@ -446,18 +469,21 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         std::atomic<bool> done{false};
         std::thread reader([&] {
             while (!done) {
-                if (sub.receive(20)) ++received;
+                if (sub.receive(20))
+                    ++received;
             }
         });
         const auto start = Clock::now();
         int sent = 0;
         while (sent < settings.throughputMessages) {
-            while (sent - received >= kWindow) std::this_thread::yield();
+            while (sent - received >= kWindow)
+                std::this_thread::yield();
             pub.send('T', Bytes(64, 2));
             ++sent;
         }
         const auto deadline = Clock::now() + 3s;
-        while (received < sent && Clock::now() < deadline) std::this_thread::yield();
+        while (received < sent && Clock::now() < deadline)
+            std::this_thread::yield();
         const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
         done = true;
         reader.join();
@@ -490,14 +516,16 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         for (int i = 0; i < 4; ++i) {
             threads.emplace_back([&, i] {
                 while (!done) {
-                    if (viewers[i]->receive(20)) ++frames[i];
+                    if (viewers[i]->receive(20))
+                        ++frames[i];
                 }
             });
         }
         std::vector<double> latencies;
         threads.emplace_back([&] {
             while (!done) {
-                if (auto m = rover.receive(20)) latencies.push_back((nowNs() - stampOf(m->data())) / 1e6);
+                if (auto m = rover.receive(20))
+                    latencies.push_back((nowNs() - stampOf(m->data())) / 1e6);
             }
         });
         std::thread commander([&] {
@@ -512,13 +540,15 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         while (Clock::now() - start < std::chrono::duration<double>(settings.seconds)) {
             camera.send('I', jpeg, ZMQ_DONTWAIT);
             ++offered;
-            std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(period * offered));
+            std::this_thread::sleep_until(
+                start + std::chrono::duration_cast<Clock::duration>(period * offered));
         }
         const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
         std::this_thread::sleep_for(100ms);
         done = true;
         commander.join();
-        for (auto& t : threads) t.join();
+        for (auto& t : threads)
+            t.join();
         f.offeredFps = offered / elapsed;
         double sum = 0, minimum = 1e9;
         for (int n : frames) {
@@ -560,12 +590,15 @@ std::string fixed(double v, int precision) {
 int main(int argc, char** argv) {
     Settings settings;
     CLI::App app{"bench_hub: the rosa hub against a ZeroMQ XPUB/XSUB proxy on loopback"};
-    app.add_option("--seconds", settings.seconds, "Length of the image stream")->capture_default_str();
-    app.add_option("--rtt-samples", settings.rttSamples, "Round trips measured")->capture_default_str();
+    app.add_option("--seconds", settings.seconds, "Length of the image stream")
+        ->capture_default_str();
+    app.add_option("--rtt-samples", settings.rttSamples, "Round trips measured")
+        ->capture_default_str();
     app.add_option("--throughput-messages", settings.throughputMessages,
                    "Messages published in the throughput test")
         ->capture_default_str();
-    app.add_option("--fps", settings.fps, "Frames per second the camera offers")->capture_default_str();
+    app.add_option("--fps", settings.fps, "Frames per second the camera offers")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     spdlog::set_level(spdlog::level::warn);
 
@@ -614,9 +647,11 @@ int main(int argc, char** argv) {
         {"  commands measured", std::to_string(h.cmdCount), std::to_string(z.cmdCount), ""},
         {"stalled viewer's frames dropped (counted)",
          h.stalledDropsKnown ? std::to_string(h.stalledDrops) : "?", "not counted", ""},
+        {"broker RSS before any client (MiB)", fixed(h.idleMiB, 1), fixed(z.idleMiB, 1), ""},
         {"broker RSS with 20 clients (MiB)", fixed(h.rss20MiB, 1), fixed(z.rss20MiB, 1),
          std::string("< 20 MiB: ") + pass(h.rss20MiB < 20)},
-        {"  of which private heap (RssAnon, MiB)", fixed(h.anon20MiB, 1), fixed(z.anon20MiB, 1), ""},
+        {"  of which private heap (RssAnon, MiB)", fixed(h.anon20MiB, 1), fixed(z.anon20MiB, 1),
+         ""},
         {"broker peak RSS over the run (MiB)", fixed(h.peakMiB, 1), fixed(z.peakMiB, 1), ""},
     };
     std::cout << "\n| figure | rosa hub | ZeroMQ XPUB/XSUB | target |\n|---|---:|---:|---|\n";

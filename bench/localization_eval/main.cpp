@@ -42,7 +42,7 @@ const char* methodName(leds::CentroidMethod m) {
 }
 
 class Evaluation {
-public:
+  public:
     explicit Evaluation(const calib::Calibration& c)
         : calibration_(c),
           renderer_(c),
@@ -55,8 +55,7 @@ public:
         r.pose = pose;
         const Eigen::Vector3d middle = scene::ledPositionBase(pose, Led::Middle);
         r.angles = fixed ? *fixed : scene::aimAt(calibration_, middle);
-        r.rangeMm =
-            (renderer_.cameraToBase(Camera::Left, r.angles).translation() - middle).norm();
+        r.rangeMm = (renderer_.cameraToBase(Camera::Left, r.angles).translation() - middle).norm();
         const double brightness = renderer_.brightnessForPeak(r.rangeMm, 120);
         const std::vector<Led> leds(std::begin(capture::kAllLeds), std::end(capture::kAllLeds));
         const capture::CaptureSet set =
@@ -71,8 +70,8 @@ public:
             settings.method = m;
             for (Led led : leds) {
                 for (Camera camera : {Camera::Left, Camera::Right}) {
-                    const auto d = leds::detectLed(*set.image(camera, {}), *set.image(camera, {led}),
-                                                   settings);
+                    const auto d = leds::detectLed(*set.image(camera, {}),
+                                                   *set.image(camera, {led}), settings);
                     const Eigen::Vector2d t =
                         camera == Camera::Left ? r.truthLeft[led] : r.truthRight[led];
                     if (d.ok()) {
@@ -89,7 +88,7 @@ public:
 
     double fb() const { return calibration_.left.fx * calibration_.stereo.T.norm() / 1000.0; }
 
-private:
+  private:
     calib::Calibration calibration_;
     scene::Renderer renderer_;
     stereo::Localizer ours_, thesis_;
@@ -152,7 +151,9 @@ double rms(const std::vector<double>& v) {
     return n ? std::sqrt(s / n) : NAN;
 }
 
-const char* mark(bool pass) { return pass ? "yes" : "**no**"; }
+const char* mark(bool pass) {
+    return pass ? "yes" : "**no**";
+}
 
 }  // namespace
 
@@ -187,14 +188,16 @@ int main(int argc, char** argv) {
     }
 
     std::printf("# Localization evaluation\n\n");
-    std::printf("calibration %s; renderer default realism; %d captures per line point; "
-                "f*B = %.0f px*m\n\n",
-                calibFile.c_str(), repeats, fb);
+    std::printf(
+        "calibration %s; renderer default realism; %d captures per line point; "
+        "f*B = %.0f px*m\n\n",
+        calibFile.c_str(), repeats, fb);
 
     std::printf("## Centroid error by method (same images: line points, 3 LEDs, 2 cameras)\n\n");
-    std::printf("RMS of |detected - true| centroid, px, where the true centre is the lens's "
-                "projection of the LED's centre.\n\n| method | 1-4 m | 5-7 m | 8-13 m |\n"
-                "|---|---|---|---|\n");
+    std::printf(
+        "RMS of |detected - true| centroid, px, where the true centre is the lens's "
+        "projection of the LED's centre.\n\n| method | 1-4 m | 5-7 m | 8-13 m |\n"
+        "|---|---|---|---|\n");
     for (leds::CentroidMethod m : kMethods) {
         std::vector<double> bucket[3];
         for (size_t i = 0; i < line.size(); ++i) {
@@ -210,14 +213,16 @@ int main(int argc, char** argv) {
     std::printf("\n");
 
     std::printf("## Table 5: position along the line ahead of the lander\n\n");
-    std::printf("Neighbour distance: distance between the middle LED at this point and the "
-                "previous one (first capture), in the base frame. Position error: RMS over the "
-                "captures of |measured - true| middle LED, as %% of range. Bound: 3 sigma of the "
-                "depth-error formula Z^2/(fB) * sqrt(2) * sigma_c for the measured centroid "
-                "noise sigma_c.\n\n");
-    std::printf("| point | dist m | range m | pan deg | tilt deg | true step mm | thesis step err %% "
-                "| ours step err %% | thesis pos err %% | ours pos err %% | sigma_c px | 3-sigma "
-                "bound %% | ours <= 0.5 %% |\n");
+    std::printf(
+        "Neighbour distance: distance between the middle LED at this point and the "
+        "previous one (first capture), in the base frame. Position error: RMS over the "
+        "captures of |measured - true| middle LED, as %% of range. Bound: 3 sigma of the "
+        "depth-error formula Z^2/(fB) * sqrt(2) * sigma_c for the measured centroid "
+        "noise sigma_c.\n\n");
+    std::printf(
+        "| point | dist m | range m | pan deg | tilt deg | true step mm | thesis step err %% "
+        "| ours step err %% | thesis pos err %% | ours pos err %% | sigma_c px | 3-sigma "
+        "bound %% | ours <= 0.5 %% |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     bool positionTarget = true;
     for (size_t i = 0; i < line.size(); ++i) {
@@ -246,22 +251,26 @@ int main(int argc, char** argv) {
         }
         const double oursPct = 100 * rms(eo) / r.rangeMm;
         positionTarget = positionTarget && oursPct <= 0.5;
-        std::printf("| %zu | %.1f | %.2f | %.2f | %.2f | %s | %s | %s | %.3f | %.3f | %.3f | %.3f "
-                    "| %s |\n",
-                    i + 1, lineM[i], z, r.angles.panDeg, r.angles.tiltDeg, trueStep.c_str(),
-                    stepT.c_str(), stepO.c_str(), 100 * rms(et) / r.rangeMm, oursPct, sc,
-                    100 * bound / r.rangeMm, mark(oursPct <= 0.5));
+        std::printf(
+            "| %zu | %.1f | %.2f | %.2f | %.2f | %s | %s | %s | %.3f | %.3f | %.3f | %.3f "
+            "| %s |\n",
+            i + 1, lineM[i], z, r.angles.panDeg, r.angles.tiltDeg, trueStep.c_str(), stepT.c_str(),
+            stepO.c_str(), 100 * rms(et) / r.rangeMm, oursPct, sc, 100 * bound / r.rangeMm,
+            mark(oursPct <= 0.5));
     }
-    std::printf("\nTarget: rover position within 0.5 %% of range to 13 m: %s (thesis: ~15 %% on 1 m "
-                "steps at 7 m).\n\n",
-                positionTarget ? "met" : "**not met**");
+    std::printf(
+        "\nTarget: rover position within 0.5 %% of range to 13 m: %s (thesis: ~15 %% on 1 m "
+        "steps at 7 m).\n\n",
+        positionTarget ? "met" : "**not met**");
 
     // --- LED spacing (Table 6) and heading, 45 degrees off the line of sight.
     std::printf("## Table 6: LED spacing, rover 45 deg off the line of sight (line points)\n\n");
-    std::printf("RMS over the captures of the spacing error, %% of the true spacing (80 mm "
-                "middle-rear, 170 mm middle-front). Target: within 5 %% to 5 m.\n\n");
-    std::printf("| dist m | thesis rear %% | ours rear %% | thesis front %% | ours front %% | "
-                "target met |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "RMS over the captures of the spacing error, %% of the true spacing (80 mm "
+        "middle-rear, 170 mm middle-front). Target: within 5 %% to 5 m.\n\n");
+    std::printf(
+        "| dist m | thesis rear %% | ours rear %% | thesis front %% | ours front %% | "
+        "target met |\n|---|---|---|---|---|---|\n");
     bool spacingTarget = true;
     for (size_t i = 0; i < line.size(); ++i) {
         std::vector<double> tr, orr, tf, of;
@@ -283,9 +292,10 @@ int main(int argc, char** argv) {
                 spacingTarget ? "met" : "**not met**");
 
     std::printf("## Heading, rover 45 deg off the line of sight (line points)\n\n");
-    std::printf("RMS heading error over the captures (rear-front LEDs). Targets: 1 deg to 4 m, "
-                "3 deg to 7 m.\n\n| dist m | thesis deg | ours deg | target met |\n"
-                "|---|---|---|---|\n");
+    std::printf(
+        "RMS heading error over the captures (rear-front LEDs). Targets: 1 deg to 4 m, "
+        "3 deg to 7 m.\n\n| dist m | thesis deg | ours deg | target met |\n"
+        "|---|---|---|---|\n");
     bool headingTarget = true;
     for (size_t i = 0; i < line.size(); ++i) {
         std::vector<double> t, o;
@@ -304,13 +314,16 @@ int main(int argc, char** argv) {
     std::printf("\nHeading targets: %s.\n\n", headingTarget ? "met" : "**not met**");
 
     // --- Side lines, rover driving straight away: the LED line along the line of sight.
-    std::printf("## Side lines (0.5 m either side, 1-4 m), rover heading 180 deg: LEDs along "
-                "the line of sight\n\n");
-    std::printf("Along the line of sight the spacing is a difference of two depths: its bound "
-                "is 3 sigma of sqrt(2) * Z^2/(fB) * sqrt(2) * sigma_c.\n\n");
-    std::printf("| y mm | dist m | thesis pos err %% | ours pos err %% | thesis front err mm | "
-                "ours front err mm | 3-sigma bound mm | ours within bound | ours heading err "
-                "deg |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "## Side lines (0.5 m either side, 1-4 m), rover heading 180 deg: LEDs along "
+        "the line of sight\n\n");
+    std::printf(
+        "Along the line of sight the spacing is a difference of two depths: its bound "
+        "is 3 sigma of sqrt(2) * Z^2/(fB) * sqrt(2) * sigma_c.\n\n");
+    std::printf(
+        "| y mm | dist m | thesis pos err %% | ours pos err %% | thesis front err mm | "
+        "ours front err mm | 3-sigma bound mm | ours within bound | ours heading err "
+        "deg |\n|---|---|---|---|---|---|---|---|---|\n");
     bool alongTarget = true;
     for (double y : {-500.0, 500.0}) {
         for (double d = 1.0; d <= 4.01; d += 0.5) {
@@ -326,22 +339,25 @@ int main(int argc, char** argv) {
             const double tf = spacing(r.thesis, Led::Middle, Led::Front) - 170;
             const bool pass = std::abs(ef) <= bound + 0.5;
             alongTarget = alongTarget && pass;
-            std::printf("| %+.0f | %.1f | %.3f | %.3f | %+.2f | %+.2f | %.2f | %s | %+.2f |\n", y, d,
-                        100 * positionError(r, r.thesis) / r.rangeMm,
-                        100 * positionError(r, r.ours) / r.rangeMm, tf, ef, bound + 0.5,
-                        mark(pass), headingError(r, r.ours));
+            std::printf("| %+.0f | %.1f | %.3f | %.3f | %+.2f | %+.2f | %.2f | %s | %+.2f |\n", y,
+                        d, 100 * positionError(r, r.thesis) / r.rangeMm,
+                        100 * positionError(r, r.ours) / r.rangeMm, tf, ef, bound + 0.5, mark(pass),
+                        headingError(r, r.ours));
         }
     }
-    std::printf("\n(The bound adds 0.5 mm for the measured noise being one capture's.) Along the "
-                "line of sight, within the bound: %s.\n\n",
-                alongTarget ? "yes" : "**no**");
+    std::printf(
+        "\n(The bound adds 0.5 mm for the measured noise being one capture's.) Along the "
+        "line of sight, within the bound: %s.\n\n",
+        alongTarget ? "yes" : "**no**");
 
     // --- Table 7: repeatability.
     std::printf("## Table 7: repeatability, 5 captures per point\n\n");
-    std::printf("sigma (eq. 6.3) of the distances between each capture's middle LED and their "
-                "mean; RMS of those distances beside it. Target: sigma <= 0.3 mm at 1.5-2.5 m.\n\n");
-    std::printf("| dist m | thesis sigma mm | ours sigma mm | thesis RMS mm | ours RMS mm | "
-                "target met |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "sigma (eq. 6.3) of the distances between each capture's middle LED and their "
+        "mean; RMS of those distances beside it. Target: sigma <= 0.3 mm at 1.5-2.5 m.\n\n");
+    std::printf(
+        "| dist m | thesis sigma mm | ours sigma mm | thesis RMS mm | ours RMS mm | "
+        "target met |\n|---|---|---|---|---|---|\n");
     bool repeatTarget = true;
     for (double d : {1.5, 2.0, 2.5}) {
         std::vector<Eigen::Vector3d> pt, po;
@@ -381,10 +397,11 @@ int main(int argc, char** argv) {
 
     // --- Appendix A: one point seen from two PTU orientations.
     std::printf("## Appendix A: points seen from pan 0 and pan 10 deg at tilt -30 deg\n\n");
-    std::printf("Distance between the two base-frame positions of the same middle LED. The "
-                "thesis found 70-100 mm (an unmodelled PTU offset, erratum 8); here the "
-                "simulated head follows the calibrated chain exactly, so this checks the frame "
-                "mathematics, not a PTU calibration.\n\n");
+    std::printf(
+        "Distance between the two base-frame positions of the same middle LED. The "
+        "thesis found 70-100 mm (an unmodelled PTU offset, erratum 8); here the "
+        "simulated head follows the calibrated chain exactly, so this checks the frame "
+        "mathematics, not a PTU calibration.\n\n");
     std::printf("| point (x, y) mm | thesis mm | ours mm |\n|---|---|---|\n");
     for (const Eigen::Vector2d& p : {Eigen::Vector2d(-1700, -350), Eigen::Vector2d(-2000, -500),
                                      Eigen::Vector2d(-2300, -650)}) {

@@ -27,11 +27,12 @@ const std::pair<cv::Mat, cv::Mat>& frames() {
         const scene::Renderer renderer(calibration());
         scene::RoverPose pose;
         pose.xMm = -3000;
-        const auto a = scene::aimAt(calibration(), scene::ledPositionBase(pose, capture::Led::Middle));
+        const auto a =
+            scene::aimAt(calibration(), scene::ledPositionBase(pose, capture::Led::Middle));
         const double b = renderer.brightnessForPeak(3300, 120);
-        return std::make_pair(
-            renderer.render(capture::Camera::Left, a, pose, {}, 1),
-            renderer.render(capture::Camera::Left, a, pose, {{capture::Led::Middle, {true, b}}}, 2));
+        return std::make_pair(renderer.render(capture::Camera::Left, a, pose, {}, 1),
+                              renderer.render(capture::Camera::Left, a, pose,
+                                              {{capture::Led::Middle, {true, b}}}, 2));
     }();
     return f;
 }
@@ -66,7 +67,8 @@ void BM_BaselineOpenCv(benchmark::State& state) {
         const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
         int best = 0;
         for (int i = 1; i < n; ++i) {
-            if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
+            if (best == 0 ||
+                stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
                 best = i;
             }
         }
@@ -93,11 +95,15 @@ void triangulate(benchmark::State& state, stereo::Method method) {
     }
 }
 
-void BM_TriangulateThesis(benchmark::State& state) { triangulate(state, stereo::Method::Thesis); }
+void BM_TriangulateThesis(benchmark::State& state) {
+    triangulate(state, stereo::Method::Thesis);
+}
 void BM_TriangulateUndistorted(benchmark::State& state) {
     triangulate(state, stereo::Method::Undistorted);
 }
-void BM_TriangulateRefined(benchmark::State& state) { triangulate(state, stereo::Method::Refined); }
+void BM_TriangulateRefined(benchmark::State& state) {
+    triangulate(state, stereo::Method::Refined);
+}
 
 // OpenCV's DLT on the same (already ideal) pixels, one point per call.
 void BM_CvTriangulatePoints(benchmark::State& state) {

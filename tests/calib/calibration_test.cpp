@@ -15,7 +15,9 @@ std::string thesisFile() {
     return (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
 }
 
-std::string thesisText() { return rosa::readFile(thesisFile()); }
+std::string thesisText() {
+    return rosa::readFile(thesisFile());
+}
 
 // Replaces the first match of `pattern` in the thesis file's text.
 std::string edited(const std::string& pattern, const std::string& replacement) {
@@ -77,7 +79,6 @@ TEST(Calibration, PrintedR1IsNotARotationAndIsProjected) {
     EXPECT_LT((parseCalibration(text, "printed.yaml").lander.R1 - r).norm(), 1e-12);
 }
 
-
 TEST(Calibration, ErrorsNameTheKey) {
     expectError(edited(R"(\n   fx: 776.32)", ""), "left.fx", "missing");
     expectError(edited(R"(fx: 776.32)", "fx: -776.32"), "left.fx", "positive");
@@ -94,8 +95,7 @@ TEST(Calibration, ErrorsNameTheKey) {
     expectError(edited(R"(format: "rosa-calibration/1")", "format: \"other\""), "format",
                 "rosa-calibration/1");
     expectError(edited(R"(pan_sign: 1)", "pan_sign: 2"), "lander.pan_sign", "1 or -1");
-    expectError(edited(R"(image_width: 640)", "image_width: 0"), "left.image_width",
-                "positive");
+    expectError(edited(R"(image_width: 640)", "image_width: 0"), "left.image_width", "positive");
 }
 
 TEST(Calibration, NotYamlIsAnError) {
@@ -120,7 +120,7 @@ TEST(Calibration, UndistortInvertsTheLensModel) {
     const Calibration c = loadCalibration(thesisFile());
     for (const auto& cam : {c.left, c.right}) {
         for (const Eigen::Vector2d& n : {Eigen::Vector2d(0.4, 0.3), Eigen::Vector2d(-0.41, -0.3),
-                                        Eigen::Vector2d(0.01, -0.02)}) {
+                                         Eigen::Vector2d(0.01, -0.02)}) {
             const Eigen::Vector2d px = cam.normalizedToPixel(n);
             EXPECT_LT((cam.undistortToNormalized(px) - n).norm(), 1e-9);
         }

@@ -62,8 +62,9 @@ TEST(CaptureSet, WriteReadRoundTrip) {
     EXPECT_EQ(doc["format"], "rosa-capture/1");
     EXPECT_EQ(doc["image_size"], nlohmann::json({32, 24}));
     EXPECT_EQ(doc["ptu"]["tilt_deg"], -30.0);
-    EXPECT_EQ(doc["frames"][2], nlohmann::json({{"camera", "left"}, {"lit", {"middle"}},
-                                                {"file", "left-middle.png"}}));
+    EXPECT_EQ(
+        doc["frames"][2],
+        nlohmann::json({{"camera", "left"}, {"lit", {"middle"}}, {"file", "left-middle.png"}}));
 }
 
 TEST(CaptureSet, RefusesToOverwriteASet) {

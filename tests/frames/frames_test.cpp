@@ -1,5 +1,5 @@
-#include "rosa/calib/calibration.h"
 #include "rosa/frames/frames.h"
+#include "rosa/calib/calibration.h"
 #include "rosa/testing/paths.h"
 
 #include <gtest/gtest.h>

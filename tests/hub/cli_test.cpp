@@ -29,14 +29,15 @@ CommandRun run(const std::string& command) {
     CommandRun r;
     FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
     std::array<char, 4096> buffer{};
-    while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.out += buffer.data();
+    while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr)
+        r.out += buffer.data();
     const int raw = pclose(pipe);
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
     return r;
 }
 
 class HubCli : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         rosa_ = ROSA_PROGRAM;
         secret_ = (dir_.path() / "secret").string();
@@ -55,7 +56,8 @@ protected:
 TEST_F(HubCli, SendListPingAndStats) {
     auto rover = connectClient(server_->port(), "rosad");
     ASSERT_TRUE(rover->declareServices({Service{100, 0, Service::Role::Accepts, "marker"}}));
-    CommandRun send = run(ctl_ + " --name ops send --to rosad --major 100 --minor 3 --data 'on rear' --json");
+    CommandRun send =
+        run(ctl_ + " --name ops send --to rosad --major 100 --minor 3 --data 'on rear' --json");
     ASSERT_EQ(send.status, 0) << send.out;
     EXPECT_EQ(nlohmann::json::parse(send.out)["status"], "queued");
     auto m = rover->receive({}, 2s);
@@ -64,8 +66,8 @@ TEST_F(HubCli, SendListPingAndStats) {
     EXPECT_EQ(m->minor, 3);
     EXPECT_EQ(m->senderName, "ops");
 
-    CommandRun byId = run(ctl_ + " send --to " + std::to_string(rover->id()) +
-                   " --major 100 --minor 0 --data x");
+    CommandRun byId =
+        run(ctl_ + " send --to " + std::to_string(rover->id()) + " --major 100 --minor 0 --data x");
     EXPECT_EQ(byId.status, 0);
     EXPECT_EQ(run(ctl_ + " send --to nobody --major 100 --minor 0 --data x").status, 1);
     EXPECT_EQ(run(ctl_ + " send --to rosad --major 100 --minor 0").status, 0) << "empty payload";
@@ -100,22 +102,26 @@ TEST_F(HubCli, SubscribePrintsOneJsonObjectPerMessage) {
     const std::string err = (dir_.path() / "sub.err").string();
     const pid_t pid = fork();
     if (pid == 0) {
-        const std::string command = ctl_ + " --name watcher subscribe --major 101 --from rosad "
-                                           "--count 2 --wait 10 > " + out + " 2> " + err;
+        const std::string command = ctl_ +
+                                    " --name watcher subscribe --major 101 --from rosad "
+                                    "--count 2 --wait 10 > " +
+                                    out + " 2> " + err;
         execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
         _exit(127);
     }
     // Publish once the subscription is in place.
     ASSERT_TRUE(eventually([&] {
         for (const auto& m : rover->listModules()) {
-            if (m.name == "watcher") return true;
+            if (m.name == "watcher")
+                return true;
         }
         return false;
     }));
     ASSERT_TRUE(eventually([&] {
         const auto stats = server_->stats();
         for (const auto& m : stats["per_module"]) {
-            if (m["name"] == "watcher" && !m["subscriptions"].empty()) return true;
+            if (m["name"] == "watcher" && !m["subscriptions"].empty())
+                return true;
         }
         return false;
     }));

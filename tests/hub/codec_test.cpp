@@ -13,8 +13,13 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 Bytes header(std::uint8_t type, std::uint32_t length) {
-    return {0x52, 0x48, 0x01, type, static_cast<std::uint8_t>(length >> 24),
-            static_cast<std::uint8_t>(length >> 16), static_cast<std::uint8_t>(length >> 8),
+    return {0x52,
+            0x48,
+            0x01,
+            type,
+            static_cast<std::uint8_t>(length >> 24),
+            static_cast<std::uint8_t>(length >> 16),
+            static_cast<std::uint8_t>(length >> 8),
             static_cast<std::uint8_t>(length)};
 }
 
@@ -43,25 +48,29 @@ TEST(HubCodec, BodiesEncodeToTheDocumentedBytes) {
     m.targetName = "rosad";
     m.payload = {0xAA, 0xBB};
     const std::vector<BodyCase> cases = {
-        {"Message", encode(MessageBody{5, m}),
-         {0, 0, 0, 5, 0, 100, 0, 2, 0, 0, 0, 0, 0, 7, 2, 'g', 's', 0, 0, 0, 0, 5, 'r', 'o', 's',
-          'a', 'd', 0, 0, 0, 2, 0xAA, 0xBB}},
-        {"SendResult", encode(SendResultBody{9, SendStatus::QueueFull, 3}),
+        {"Message", encode(MessageBody{5, m}), {0,   0,   0,   5,   0,   100, 0, 2, 0, 0,    0,
+                                                0,   0,   7,   2,   'g', 's', 0, 0, 0, 0,    5,
+                                                'r', 'o', 's', 'a', 'd', 0,   0, 0, 2, 0xAA, 0xBB}},
+        {"SendResult",
+         encode(SendResultBody{9, SendStatus::QueueFull, 3}),
          {0, 0, 0, 9, 1, 0, 0, 0, 3}},
         {"Subscribe any minor",
          encode(SubscribeBody{1, Subscription{301, std::nullopt, ""}}),
          {0, 0, 0, 1, 0x01, 0x2D, 0, 0, 0, 0}},
-        {"Subscribe minor+sender", encode(SubscribeBody{1, Subscription{101, 4, "m"}}),
+        {"Subscribe minor+sender",
+         encode(SubscribeBody{1, Subscription{101, 4, "m"}}),
          {0, 0, 0, 1, 0, 101, 1, 0, 4, 1, 'm'}},
         {"Ping", encode(PingBody{2, 0, "x"}), {0, 0, 0, 2, 0, 0, 0, 0, 1, 'x'}},
         {"Pong", encode(PongBody{2, 6, PingStatus::NoSuchTarget}), {0, 0, 0, 2, 0, 0, 0, 6, 1}},
         {"Services",
          encode(ServicesBody{3, {Service{100, 0, Service::Role::Accepts, "led"}}}),
          {0, 0, 0, 3, 0, 1, 0, 100, 0, 0, 1, 0, 3, 'l', 'e', 'd'}},
-        {"Error", encode(ErrorBody{4, ErrorCode::NameTaken, "no"}),
+        {"Error",
+         encode(ErrorBody{4, ErrorCode::NameTaken, "no"}),
          {0, 0, 0, 4, 2, 0, 2, 'n', 'o'}},
     };
-    for (const BodyCase& c : cases) EXPECT_EQ(c.encoded, c.expected) << c.name;
+    for (const BodyCase& c : cases)
+        EXPECT_EQ(c.encoded, c.expected) << c.name;
 }
 
 TEST(HubCodec, BodiesRoundTrip) {
@@ -83,8 +92,9 @@ TEST(HubCodec, BodiesRoundTrip) {
     EXPECT_EQ(back.message.senderName, m.senderName);
     EXPECT_EQ(back.message.payload, m.payload);
 
-    ModuleListBody list{8, {ModuleInfo{3, "rosad", {Service{100, 1, Service::Role::Provides, "d"}}},
-                            ModuleInfo{4, "gs", {}}}};
+    ModuleListBody list{8,
+                        {ModuleInfo{3, "rosad", {Service{100, 1, Service::Role::Provides, "d"}}},
+                         ModuleInfo{4, "gs", {}}}};
     const ModuleListBody listBack = decodeModuleList(encode(list));
     ASSERT_EQ(listBack.modules.size(), 2u);
     EXPECT_EQ(listBack.modules[0].name, "rosad");
@@ -124,7 +134,9 @@ TEST(HubCodec, MalformedBodiesAreRefusedNamingTheField) {
         {"name of 65 bytes", FrameType::Register, longName, "limit is 64"},
         {"truncated Subscribe", FrameType::Subscribe, {0, 0, 0, 1, 0}, "major"},
         {"has-minor 2", FrameType::Subscribe, {0, 0, 0, 1, 0, 1, 2, 0, 0, 0}, "has-minor"},
-        {"service role 2", FrameType::DeclareServices, {0, 0, 0, 1, 0, 1, 0, 1, 0, 0, 2, 0, 0},
+        {"service role 2",
+         FrameType::DeclareServices,
+         {0, 0, 0, 1, 0, 1, 0, 1, 0, 0, 2, 0, 0},
          "role"},
         {"AuthResult flag 7", FrameType::AuthResult, Bytes(33, 7), "accepted"},
         {"error code 0", FrameType::Error, {0, 0, 0, 1, 0, 0, 0}, "error code"},
@@ -150,7 +162,8 @@ TEST(HubCodec, DecoderCutsAStreamFedByteByByte) {
     std::vector<Frame> frames;
     for (std::uint8_t b : stream) {
         decoder.feed(&b, 1);
-        while (auto f = decoder.next()) frames.push_back(*f);
+        while (auto f = decoder.next())
+            frames.push_back(*f);
     }
     ASSERT_EQ(frames.size(), 2u);
     EXPECT_EQ(frames[0].type, FrameType::Ack);
@@ -212,6 +225,21 @@ TEST(HubCodec, HandshakeAcceptsTheSecretAndRefusesAnother) {
     EXPECT_EQ(hub2.verdict(), HubHandshake::Verdict::Refused);
     wrong.onFrame(deliver(toClient, r2[0]));
     EXPECT_EQ(wrong.verdict(), ClientHandshake::Verdict::Refused);
+}
+
+TEST(HubCodec, AHubWithoutTheSecretIsNotBelieved) {
+    ClientHandshake client("0123456789abcdef-secret", randomArray<kNonceBytes>());
+    client.onFrame(Frame{FrameType::Challenge, encode(ChallengeBody{randomArray<kNonceBytes>()})});
+    // A fake hub says "accepted" but cannot compute the proof.
+    client.onFrame(
+        Frame{FrameType::AuthResult, encode(AuthResultBody{true, randomArray<kMacBytes>()})});
+    EXPECT_EQ(client.verdict(), ClientHandshake::Verdict::Refused);
+    EXPECT_NE(client.refusal().find("did not prove"), std::string::npos);
+    // Nor is one that echoes the client's nonce back as its challenge.
+    const Nonce mine = randomArray<kNonceBytes>();
+    ClientHandshake echoed("0123456789abcdef-secret", mine);
+    EXPECT_TRUE(echoed.onFrame(Frame{FrameType::Challenge, encode(ChallengeBody{mine})}).empty());
+    EXPECT_EQ(echoed.verdict(), ClientHandshake::Verdict::Refused);
 }
 
 TEST(HubCodec, ACapturedAuthDoesNotOpenAnotherSession) {

@@ -49,7 +49,8 @@ inline std::unique_ptr<Client> connectClient(std::uint16_t port, const std::stri
 inline bool eventually(const std::function<bool()>& condition, Duration timeout = 5s) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
-        if (condition()) return true;
+        if (condition())
+            return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return condition();

@@ -18,7 +18,7 @@ using namespace testing;
 using wire::FrameType;
 
 class HubServer : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         server_ = std::make_unique<Server>(fastServerOptions());
         server_->start();
@@ -238,9 +238,9 @@ TEST_F(HubServer, AClientKilledMidFrameIsRemovedAndOthersCarryOn) {
         ASSERT_EQ(a->listModules().size(), 3u);
         auto frame = wire::encodeFrame(
             FrameType::Message,
-            wire::encode(wire::MessageBody{0, Message{100, 0, "", 0, "b", 0, Routing::Unicast,
-                                                      Delivery::Reliable,
-                                                      std::vector<std::uint8_t>(1000, 1)}}));
+            wire::encode(wire::MessageBody{
+                0, Message{100, 0, "", 0, "b", 0, Routing::Unicast, Delivery::Reliable,
+                           std::vector<std::uint8_t>(1000, 1)}}));
         frame.resize(frame.size() / 2);
         victim.sendBytes(frame);
     }  // the socket closes with half a frame sent
@@ -305,12 +305,15 @@ TEST_F(HubServerStall, AStalledSubscriberStallsNoOneAndItsDropsAreCounted) {
         ASSERT_EQ(ground->send("rosad", msg::MobilityCommand, 1, Message::bytes("stop")),
                   SendStatus::Queued);
         ASSERT_TRUE(rover->receive({}, 2s)) << "command " << i << " did not arrive";
-        while (viewer->tryReceive()) ++viewed;
+        while (viewer->tryReceive())
+            ++viewed;
     }
     ASSERT_TRUE(eventually([&] {
-        while (viewer->tryReceive()) ++viewed;
+        while (viewer->tryReceive())
+            ++viewed;
         return viewed >= 55;
-    })) << "viewed " << viewed;
+    })) << "viewed "
+        << viewed;
     auto stats = server.stats();
     const auto& modules = stats["per_module"];
     auto it = std::find_if(modules.begin(), modules.end(),
@@ -330,7 +333,8 @@ TEST_F(HubServerStall, AStalledSubscriberStallsNoOneAndItsDropsAreCounted) {
     // After the write deadline the stalled module is dropped.
     // (Watched through the stats: reading the socket would un-stall it.)
     EXPECT_TRUE(eventually([&] { return server.stats()["refusals"]["stalled_dropped"] == 1; }));
-    for (const ModuleInfo& m : ground->listModules()) EXPECT_NE(m.name, "stalled");
+    for (const ModuleInfo& m : ground->listModules())
+        EXPECT_NE(m.name, "stalled");
 }
 
 TEST(HubRestart, ClientsComeBackWithTheirNamesIdsAndSubscriptions) {
@@ -406,9 +410,7 @@ TEST(HubSecretFile, RefusesMissingShortAndWorldReadableFiles) {
     rosa::testing::TempDir dir;
     const auto path = (dir.path() / "secret").string();
     EXPECT_THROW(readSecretFile(path), std::runtime_error);
-    {
-        std::ofstream(path) << "short\n";
-    }
+    { std::ofstream(path) << "short\n"; }
     chmod(path.c_str(), 0600);
     try {
         readSecretFile(path);
@@ -416,9 +418,7 @@ TEST(HubSecretFile, RefusesMissingShortAndWorldReadableFiles) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("at least 16"), std::string::npos) << e.what();
     }
-    {
-        std::ofstream(path) << "a-long-enough-deployment-secret\n";
-    }
+    { std::ofstream(path) << "a-long-enough-deployment-secret\n"; }
     chmod(path.c_str(), 0644);
     try {
         readSecretFile(path);

@@ -30,7 +30,8 @@ cv::Mat ground(cv::Size size = {160, 120}) {
     cv::Mat g(size, CV_32F);
     for (int v = 0; v < g.rows; ++v) {
         for (int u = 0; u < g.cols; ++u) {
-            g.at<float>(v, u) = static_cast<float>(kGround * (1 + 0.2 * std::sin(u * 0.05 + v * 0.03)));
+            g.at<float>(v, u) =
+                static_cast<float>(kGround * (1 + 0.2 * std::sin(u * 0.05 + v * 0.03)));
         }
     }
     return g;
@@ -68,8 +69,8 @@ TEST(LedDetector, FindsASpotAsPreciselyAsTheNoiseAllows) {
     const double bound = 5 * sigmaC + 0.02;
     const cv::Mat g = ground();
     for (uint64_t seed = 1; seed <= 5; ++seed) {
-        const Detection d =
-            detectLed(expose(g, noise, 2 * seed), expose(withSpot(g, x, y, sigma, peak), noise, 2 * seed + 1));
+        const Detection d = detectLed(expose(g, noise, 2 * seed),
+                                      expose(withSpot(g, x, y, sigma, peak), noise, 2 * seed + 1));
         ASSERT_EQ(d.status, DetectionStatus::Ok) << d.message;
         EXPECT_NEAR(d.centroid.x, x, bound);
         EXPECT_NEAR(d.centroid.y, y, bound);
@@ -98,7 +99,8 @@ TEST(LedDetector, PlainMeanIsTheThesisMethod) {
 TEST(LedDetector, CopesWithAnAmbientChange) {
     // The lit frame is 2 % brighter all over: the threshold sits above the shifted median.
     const cv::Mat g = ground();
-    const Detection d = detectLed(expose(g, 1.0, 3), expose(withSpot(g * 1.02, 40, 30, 1.0, 80), 1.0, 4));
+    const Detection d =
+        detectLed(expose(g, 1.0, 3), expose(withSpot(g * 1.02, 40, 30, 1.0, 80), 1.0, 4));
     ASSERT_EQ(d.status, DetectionStatus::Ok) << d.message;
     EXPECT_EQ(d.blobCount, 1);
     EXPECT_NEAR(d.centroid.x, 40, 0.1);
@@ -128,7 +130,8 @@ TEST(LedDetector, TwoComparableBlobsAreAmbiguous) {
 
 TEST(LedDetector, SaturatedSpot) {
     const cv::Mat g = ground();
-    const Detection d = detectLed(expose(g, 1.0, 9), expose(withSpot(g, 40, 30, 1.5, 400), 1.0, 10));
+    const Detection d =
+        detectLed(expose(g, 1.0, 9), expose(withSpot(g, 40, 30, 1.5, 400), 1.0, 10));
     EXPECT_EQ(d.status, DetectionStatus::Saturated);
     EXPECT_FALSE(d.ok());
 }

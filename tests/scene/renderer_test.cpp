@@ -36,7 +36,8 @@ struct Moments {
 Moments moments(const cv::Mat& off, const cv::Mat& on, const Eigen::Vector2d& centre, int half) {
     Moments m;
     double sx = 0, sy = 0, sxx = 0;
-    for (int v = static_cast<int>(centre.y()) - half; v <= static_cast<int>(centre.y()) + half; ++v) {
+    for (int v = static_cast<int>(centre.y()) - half; v <= static_cast<int>(centre.y()) + half;
+         ++v) {
         for (int u = static_cast<int>(centre.x()) - half; u <= static_cast<int>(centre.x()) + half;
              ++u) {
             const double w = on.at<uint8_t>(v, u) - off.at<uint8_t>(v, u);
@@ -60,8 +61,8 @@ TEST(SceneRenderer, SpotSitsAtTheDistortedProjectionWithTheRightSizeAndFlux) {
     scene::RoverPose pose;
     pose.xMm = -2500;
     pose.yMm = -600;  // off-centre in the right image, where the lens distorts
-    const frames::PtuAngles angles = scene::aimAt(thesis(), scene::ledPositionBase(pose, Led::Middle),
-                                                  {120, 90});
+    const frames::PtuAngles angles =
+        scene::aimAt(thesis(), scene::ledPositionBase(pose, Led::Middle), {120, 90});
     const double brightness = 0.02;
     const scene::LedStates lit{{Led::Middle, {true, brightness}}};
     for (Camera camera : {Camera::Left, Camera::Right}) {
@@ -105,7 +106,8 @@ TEST(SceneRenderer, UnresolvedFluxFallsWithTheSquareOfRange) {
             EXPECT_NEAR((truth.pixel - Eigen::Vector2d(320, 240)).norm(), 0, 1e-6);  // aimAt
         }
     }
-    // (0.03 keeps the 5 m spot below saturation.) Twice the range, a quarter of the flux (the ranges differ by 2.0 within 1 %).
+    // (0.03 keeps the 5 m spot below saturation.) Twice the range, a quarter of the flux (the
+    // ranges differ by 2.0 within 1 %).
     EXPECT_NEAR(flux[0] / flux[1], 4.0, 0.2);
 }
 
@@ -124,8 +126,9 @@ TEST(SceneRenderer, NoiseIsWhatTheRealismSays) {
     cv::meanStdDev(d, mean, sd);
     cv::Scalar level = cv::mean(f1);
     // Difference of two frames: 2 (read^2 + level / e) + 2/12 for the 8-bit rounding.
-    const double expected = std::sqrt(2 * (realism.readNoiseDn * realism.readNoiseDn +
-                                           level[0] / realism.electronsPerDn) + 2.0 / 12);
+    const double expected = std::sqrt(
+        2 * (realism.readNoiseDn * realism.readNoiseDn + level[0] / realism.electronsPerDn) +
+        2.0 / 12);
     EXPECT_NEAR(sd[0], expected, 0.1 * expected);
     EXPECT_NEAR(mean[0], 0, 0.05);
 }

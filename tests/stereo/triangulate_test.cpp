@@ -14,8 +14,8 @@ calib::Calibration thesis() {
     return calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
 }
 
-const Eigen::Vector3d kPoints[] = {{-40, -80, 1500}, {300, 200, 2500}, {-500, 120, 4000},
-                                   {30, -20, 7000},  {10, 40, 13000}};
+const Eigen::Vector3d kPoints[] = {
+    {-40, -80, 1500}, {300, 200, 2500}, {-500, 120, 4000}, {30, -20, 7000}, {10, 40, 13000}};
 
 }  // namespace
 
@@ -27,7 +27,8 @@ TEST(Triangulation, RefinedRecoversProjectedPointsExactly) {
         EXPECT_LT((p.leftCamera - x).norm(), 1e-6 * x.norm()) << x.transpose();
         EXPECT_LT(p.residualPx, 1e-6);
         // Undistorting first already gets the linear solution there (no noise).
-        const auto u = t.triangulate(t.projectLeft(x), t.projectRight(x), stereo::Method::Undistorted);
+        const auto u =
+            t.triangulate(t.projectLeft(x), t.projectRight(x), stereo::Method::Undistorted);
         EXPECT_LT((u.leftCamera - x).norm(), 1e-5 * x.norm());
     }
 }
@@ -68,7 +69,8 @@ TEST(Triangulation, AgreesWithOpenCv) {
     pl = cv::Matx34d(cv::Mat(cv::Mat(c.left.cameraMatrix()) * cv::Mat::eye(3, 4, CV_64F)));
     pr = cv::Matx34d(cv::Mat(cv::Mat(c.right.cameraMatrix()) * rt));
     for (const auto& x : kPoints) {
-        const Eigen::Vector2d l = t.idealLeft(t.projectLeft(x)), rr = t.idealRight(t.projectRight(x));
+        const Eigen::Vector2d l = t.idealLeft(t.projectLeft(x)),
+                              rr = t.idealRight(t.projectRight(x));
         cv::Mat out;
         cv::triangulatePoints(pl, pr, cv::Mat(cv::Point2d(l.x(), l.y())),
                               cv::Mat(cv::Point2d(rr.x(), rr.y())), out);

@@ -40,7 +40,8 @@ int runHub(const HubArgs& args) {
         args.writeTimeout <= 0) {
         throw UsageError("timeouts must be positive and --peer-timeout longer than --heartbeat");
     }
-    if (args.queueLimit == 0) throw UsageError("--queue-limit must be at least 1");
+    if (args.queueLimit == 0)
+        throw UsageError("--queue-limit must be at least 1");
     options.secret = hub::readSecretFile(args.secretFile);
     options.reliableQueueLimit = args.queueLimit;
     options.maxPayloadBytes = args.maxPayload;
@@ -49,9 +50,10 @@ int runHub(const HubArgs& args) {
     options.writeTimeout = fromSeconds(args.writeTimeout);
     options.heartbeatInterval = fromSeconds(args.heartbeat);
     if (!isLoopback(options.listen.host)) {
-        spdlog::warn("hub: listening on {} beyond loopback: anyone who can reach it may try the "
-                     "secret; see docs/threat-model.md",
-                     options.listen.host);
+        spdlog::warn(
+            "hub: listening on {} beyond loopback: anyone who can reach it may try the "
+            "secret; see docs/threat-model.md",
+            options.listen.host);
     }
 
     // Signals are taken synchronously by this thread; the hub's thread inherits the mask.
@@ -77,8 +79,9 @@ int runHub(const HubArgs& args) {
 void registerHubServerCommand(CLI::App& app) {
     auto args = std::make_shared<HubArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "hub", "Run the hub: modules connect, authenticate with the deployment's secret, "
-               "register a name, and exchange messages (docs/hub-protocol.md)");
+        "hub",
+        "Run the hub: modules connect, authenticate with the deployment's secret, "
+        "register a name, and exchange messages (docs/hub-protocol.md)");
     cmd->add_option("--listen", args->listen,
                     "Address to listen on, HOST:PORT (port 0 picks a free one)")
         ->capture_default_str();

@@ -57,13 +57,16 @@ bool isUtf8(const std::vector<std::uint8_t>& bytes) {
         } else {
             return false;
         }
-        if (i + extra >= bytes.size()) return false;
+        if (i + extra >= bytes.size())
+            return false;
         for (std::size_t k = 1; k <= extra; ++k) {
-            if ((bytes[i + k] & 0xC0) != 0x80) return false;
+            if ((bytes[i + k] & 0xC0) != 0x80)
+                return false;
             cp = (cp << 6) | (bytes[i + k] & 0x3F);
         }
         const std::uint32_t minimum[] = {0, 0x80, 0x800, 0x10000};
-        if (cp < minimum[extra] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+        if (cp < minimum[extra] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+            return false;
         i += extra + 1;
     }
     return true;
@@ -118,7 +121,8 @@ std::unique_ptr<hub::Client> connect(const CtlArgs& args) {
 }
 
 std::vector<std::uint8_t> payloadOf(const PayloadArgs& p) {
-    if (!p.data.empty() && !p.file.empty()) throw UsageError("give --data or --file, not both");
+    if (!p.data.empty() && !p.file.empty())
+        throw UsageError("give --data or --file, not both");
     if (!p.file.empty()) {
         const std::string content = readFile(p.file);
         return std::vector<std::uint8_t>(content.begin(), content.end());
@@ -127,9 +131,12 @@ std::vector<std::uint8_t> payloadOf(const PayloadArgs& p) {
 }
 
 hub::Delivery deliveryOf(const std::string& text, hub::Delivery fallback) {
-    if (text.empty()) return fallback;
-    if (text == "reliable") return hub::Delivery::Reliable;
-    if (text == "latest-only") return hub::Delivery::LatestOnly;
+    if (text.empty())
+        return fallback;
+    if (text == "reliable")
+        return hub::Delivery::Reliable;
+    if (text == "latest-only")
+        return hub::Delivery::LatestOnly;
     throw UsageError("--delivery must be 'reliable' or 'latest-only', not '" + text + "'");
 }
 
@@ -155,7 +162,8 @@ int runList(const CtlArgs& args, bool json) {
         printJson({{"modules", list}});
         return 0;
     }
-    std::cout << std::left << std::setw(6) << "ID" << std::setw(24) << "NAME" << "SERVICES\n";
+    std::cout << std::left << std::setw(6) << "ID" << std::setw(24) << "NAME"
+              << "SERVICES\n";
     for (const auto& m : modules) {
         std::ostringstream services;
         for (const auto& s : m.services) {
@@ -178,15 +186,15 @@ int runStats(const CtlArgs& args, bool json) {
     const auto& totals = stats["totals"];
     std::cout << "hub on port " << stats["port"] << ", up " << std::fixed << std::setprecision(1)
               << stats["uptime_s"].get<double>() << " s, " << stats["modules"] << " modules\n"
-              << "messages in " << totals["messages_in"] << ", frames out "
-              << totals["messages_out"] << "; drops: latest-only replaced "
-              << totals["dropped_latest_only"] << ", queue full "
-              << totals["rejected_queue_full"] << ", reliable publish dropped "
+              << "messages in " << totals["messages_in"] << ", frames out " << totals["frames_out"]
+              << "; drops: latest-only replaced " << totals["dropped_latest_only"]
+              << ", queue full " << totals["rejected_queue_full"] << ", reliable publish dropped "
               << totals["dropped_reliable_publish"] << ", no such target "
               << totals["no_such_target"] << "\n";
     std::cout << std::left << std::setw(6) << "ID" << std::setw(20) << "NAME" << std::right
               << std::setw(9) << "QUEUED" << std::setw(10) << "IN/s" << std::setw(10) << "OUT/s"
-              << std::setw(10) << "DROPPED" << std::setw(10) << "REFUSED" << "\n";
+              << std::setw(10) << "DROPPED" << std::setw(10) << "REFUSED"
+              << "\n";
     for (const auto& m : stats["per_module"]) {
         std::cout << std::left << std::setw(6) << m["id"].get<int>() << std::setw(20)
                   << m["name"].get<std::string>() << std::right << std::setw(9)
@@ -217,7 +225,8 @@ int runPing(const CtlArgs& args, const std::string& target, int count, bool json
             std::cout << target << ": no answer\n";
         }
     }
-    if (json) printJson({{"target", target}, {"rtt_ms", rtts}, {"answered", answered}});
+    if (json)
+        printJson({{"target", target}, {"rtt_ms", rtts}, {"answered", answered}});
     if (answered == 0) {
         std::cerr << "rosa hubctl: no module '" << target << "' answered\n";
         return 1;
@@ -230,12 +239,13 @@ int runSend(const CtlArgs& args, const std::string& to, const PayloadArgs& p, bo
     const auto delivery = deliveryOf(p.delivery, hub::Delivery::Reliable);
     auto client = connect(args);
     const bool numeric = !to.empty() && to.find_first_not_of("0123456789") == std::string::npos;
-    const hub::SendStatus status =
-        numeric ? client->send(static_cast<hub::ModuleId>(std::stoul(to)), p.major, p.minor,
-                               payload, delivery)
-                : client->send(to, p.major, p.minor, payload, delivery);
+    const hub::SendStatus status = numeric
+                                       ? client->send(static_cast<hub::ModuleId>(std::stoul(to)),
+                                                      p.major, p.minor, payload, delivery)
+                                       : client->send(to, p.major, p.minor, payload, delivery);
     if (json) {
-        printJson({{"to", to}, {"status", hub::toString(status)},
+        printJson({{"to", to},
+                   {"status", hub::toString(status)},
                    {"queued", status == hub::SendStatus::Queued}});
     } else {
         std::cout << "to " << to << ": " << hub::toString(status) << "\n";
@@ -262,7 +272,9 @@ int runPublish(const CtlArgs& args, const PayloadArgs& p, bool json) {
         return 1;
     }
     if (json) {
-        printJson({{"published", true}, {"major", p.major}, {"minor", p.minor},
+        printJson({{"published", true},
+                   {"major", p.major},
+                   {"minor", p.minor},
                    {"bytes", payload.size()}});
     } else {
         std::cout << "published " << payload.size() << " bytes as " << p.major << "/" << p.minor
@@ -273,10 +285,12 @@ int runPublish(const CtlArgs& args, const PayloadArgs& p, bool json) {
 
 int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<int>& minor,
                  const std::string& from, int count, double waitSeconds) {
-    if (minor && (*minor < 0 || *minor > 65535)) throw UsageError("--minor must be 0..65535");
+    if (minor && (*minor < 0 || *minor > 65535))
+        throw UsageError("--minor must be 0..65535");
     auto client = connect(args);
     hub::Subscription subscription{major, std::nullopt, from};
-    if (minor) subscription.minor = static_cast<std::uint16_t>(*minor);
+    if (minor)
+        subscription.minor = static_cast<std::uint16_t>(*minor);
     if (!client->subscribe(subscription)) {
         std::cerr << "rosa hubctl: the hub did not confirm the subscription\n";
         return 1;
@@ -286,8 +300,8 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
     action.sa_handler = [](int) { interrupted = true; };
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
-    const TimePoint deadline =
-        SteadyClock::instance().now() + (waitSeconds > 0 ? fromSeconds(waitSeconds) : Duration::max() / 2);
+    const TimePoint deadline = SteadyClock::instance().now() +
+                               (waitSeconds > 0 ? fromSeconds(waitSeconds) : Duration::max() / 2);
     int printed = 0;
     while ((count == 0 || printed < count) && !interrupted) {
         if (SteadyClock::instance().now() >= deadline) {
@@ -300,7 +314,8 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
             std::cerr << "rosa hubctl: lost the hub\n";
             return 1;
         }
-        if (!m) continue;
+        if (!m)
+            continue;
         nlohmann::json line;
         line["major"] = m->major;
         line["minor"] = m->minor;
@@ -361,9 +376,8 @@ void registerHubctlCommand(CLI::App& app) {
     send->add_option("--to", *to, "Target module name or numeric ID")->required();
     addPayload(send, *sendArgs);
     bool* sendJson = addJsonFlag(send);
-    setAction(send, [args, to, sendArgs, sendJson] {
-        return runSend(*args, *to, *sendArgs, *sendJson);
-    });
+    setAction(send,
+              [args, to, sendArgs, sendJson] { return runSend(*args, *to, *sendArgs, *sendJson); });
 
     auto publishArgs = std::make_shared<PayloadArgs>();
     CLI::App* publish = ctl->add_subcommand("publish", "Publish a message to its subscribers");
@@ -378,16 +392,16 @@ void registerHubctlCommand(CLI::App& app) {
     auto subFrom = std::make_shared<std::string>();
     auto subCount = std::make_shared<int>(0);
     auto subWait = std::make_shared<double>(0);
-    CLI::App* subscribe = ctl->add_subcommand(
-        "subscribe", "Print messages of a type, one JSON object per line: "
-                     "{\"major\", \"minor\", \"sender\", \"data\" | \"data_base64\"}");
+    CLI::App* subscribe =
+        ctl->add_subcommand("subscribe",
+                            "Print messages of a type, one JSON object per line: "
+                            "{\"major\", \"minor\", \"sender\", \"data\" | \"data_base64\"}");
     subscribe->add_option("--major", *subMajor, "Major type")->required();
     subscribe->add_option("--minor", *subMinor, "Only this minor type");
     subscribe->add_option("--from", *subFrom, "Only from this module");
     subscribe->add_option("--count", *subCount, "Stop after K messages (0: until interrupted)")
         ->check(CLI::NonNegativeNumber);
-    subscribe->add_option("--wait", *subWait,
-                          "Give up (exit 1) after this many seconds (0: never)")
+    subscribe->add_option("--wait", *subWait, "Give up (exit 1) after this many seconds (0: never)")
         ->check(CLI::NonNegativeNumber);
     addJsonFlag(subscribe);  // accepted for uniformity: the output is always JSON lines
     setAction(subscribe, [args, subMajor, subMinor, subFrom, subCount, subWait] {

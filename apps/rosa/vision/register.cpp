@@ -84,17 +84,18 @@ int runRender(const RenderOptions& o) {
     const Eigen::Vector3d middle = scene::ledPositionBase(pose, capture::Led::Middle);
     const frames::PtuAngles angles =
         o.aim ? scene::aimAt(calibration, middle) : frames::PtuAngles{o.pan, o.tilt};
-    const double range = (renderer.cameraToBase(capture::Camera::Left, angles).translation() -
-                          middle).norm();
+    const double range =
+        (renderer.cameraToBase(capture::Camera::Left, angles).translation() - middle).norm();
     const double brightness =
         o.brightness >= 0 ? o.brightness : renderer.brightnessForPeak(range, o.peakDn);
-    const capture::CaptureSet set = renderer.renderCaptureSet(angles, pose, leds, brightness, o.seed);
+    const capture::CaptureSet set =
+        renderer.renderCaptureSet(angles, pose, leds, brightness, o.seed);
     for (capture::Led led : leds) {
         const auto t = renderer.truth(capture::Camera::Left, angles, pose, led);
         const auto tr = renderer.truth(capture::Camera::Right, angles, pose, led);
         if (!t.visible || !tr.visible) {
-            std::cerr << "rosa: warning: the " << capture::toString(led)
-                      << " LED is outside the " << (!t.visible ? "left" : "right") << " image\n";
+            std::cerr << "rosa: warning: the " << capture::toString(led) << " LED is outside the "
+                      << (!t.visible ? "left" : "right") << " image\n";
         }
     }
     capture::writeCaptureSet(o.out, set);
@@ -104,10 +105,10 @@ int runRender(const RenderOptions& o) {
                    {"brightness", brightness},
                    {"frames", set.images.size()}});
     } else {
-        std::printf("rendered %zu frames into %s (pan %.3f deg, tilt %.3f deg, range %.0f mm, "
-                    "brightness %.4f)\n",
-                    set.images.size(), o.out.c_str(), angles.panDeg, angles.tiltDeg, range,
-                    brightness);
+        std::printf(
+            "rendered %zu frames into %s (pan %.3f deg, tilt %.3f deg, range %.0f mm, "
+            "brightness %.4f)\n",
+            set.images.size(), o.out.c_str(), angles.panDeg, angles.tiltDeg, range, brightness);
     }
     return 0;
 }
@@ -120,11 +121,12 @@ void printTable(const stereo::Localization& result) {
             std::printf("%-7s error: %s\n", capture::toString(led), r.error.c_str());
             continue;
         }
-        std::printf("%-7s (%8.3f, %8.3f) (%8.3f, %8.3f) (%8.1f, %8.1f, %8.1f) "
-                    "(%8.1f, %8.1f, %8.1f) %.4f\n",
-                    capture::toString(led), r.left.centroid.x, r.left.centroid.y,
-                    r.right.centroid.x, r.right.centroid.y, r.cameraMm.x(), r.cameraMm.y(),
-                    r.cameraMm.z(), r.baseMm.x(), r.baseMm.y(), r.baseMm.z(), r.residualPx);
+        std::printf(
+            "%-7s (%8.3f, %8.3f) (%8.3f, %8.3f) (%8.1f, %8.1f, %8.1f) "
+            "(%8.1f, %8.1f, %8.1f) %.4f\n",
+            capture::toString(led), r.left.centroid.x, r.left.centroid.y, r.right.centroid.x,
+            r.right.centroid.y, r.cameraMm.x(), r.cameraMm.y(), r.cameraMm.z(), r.baseMm.x(),
+            r.baseMm.y(), r.baseMm.z(), r.residualPx);
     }
     if (result.positionOk) {
         std::printf("rover at (%.1f, %.1f, %.1f) mm in the base frame", result.roverBaseMm.x(),
@@ -133,9 +135,8 @@ void printTable(const stereo::Localization& result) {
         std::printf("rover: not localized (the middle LED failed)");
     }
     if (result.attitude) {
-        std::printf(", heading %.2f deg, inclination %.2f deg (%s)\n",
-                    result.attitude->headingDeg, result.attitude->inclinationDeg,
-                    result.attitudeFrom.c_str());
+        std::printf(", heading %.2f deg, inclination %.2f deg (%s)\n", result.attitude->headingDeg,
+                    result.attitude->inclinationDeg, result.attitudeFrom.c_str());
     } else {
         std::printf("; %s\n", result.attitudeError.c_str());
     }
@@ -205,8 +206,8 @@ void registerVisionCommands(CLI::App& app) {
             printTable(result);
         }
         if (!result.positionOk) {
-            std::cerr << "rosa: the middle LED failed: " << result.leds.at(capture::Led::Middle).error
-                      << "\n";
+            std::cerr << "rosa: the middle LED failed: "
+                      << result.leds.at(capture::Led::Middle).error << "\n";
             return 1;
         }
         return 0;

@@ -2,9 +2,9 @@
 
 #include "rosa/core/atomic_file.h"
 
+#include <spdlog/spdlog.h>
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
-#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <iomanip>
@@ -45,9 +45,9 @@ Eigen::Vector2d CameraModel::undistortToNormalized(const Eigen::Vector2d& pixel)
     std::vector<cv::Point2d> dst;
     const cv::Vec<double, 5> coefficients(distortion[0], distortion[1], distortion[2],
                                           distortion[3], distortion[4]);
-    cv::undistortPoints(src, dst, cv::Matx33d::eye(), coefficients, cv::noArray(), cv::noArray(),
-                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50,
-                                         1e-12));
+    cv::undistortPoints(
+        src, dst, cv::Matx33d::eye(), coefficients, cv::noArray(), cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
     return {dst[0].x, dst[0].y};
 }
 
@@ -79,8 +79,9 @@ void requireFinite(const std::string& origin, const std::string& key, double v) 
 }
 
 class Reader {
-public:
-    Reader(const cv::FileNode& root, std::string origin) : root_(root), origin_(std::move(origin)) {}
+  public:
+    Reader(const cv::FileNode& root, std::string origin)
+        : root_(root), origin_(std::move(origin)) {}
 
     cv::FileNode node(const std::string& key) const {
         cv::FileNode n = root_;
@@ -173,7 +174,7 @@ public:
         return c;
     }
 
-private:
+  private:
     cv::FileNode root_;
     std::string origin_;
 };
@@ -182,8 +183,8 @@ void validateCamera(const std::string& origin, const std::string& prefix, const 
     if (c.imageSize.width < 1 || c.imageSize.height < 1) {
         fail(origin, prefix + ".image_width", "image size must be positive");
     }
-    const std::pair<const char*, double> values[] = {{"fx", c.fx}, {"fy", c.fy}, {"ox", c.ox},
-                                                     {"oy", c.oy}, {"skew", c.skew}};
+    const std::pair<const char*, double> values[] = {
+        {"fx", c.fx}, {"fy", c.fy}, {"ox", c.ox}, {"oy", c.oy}, {"skew", c.skew}};
     for (const auto& [key, v] : values) {
         requireFinite(origin, prefix + "." + key, v);
     }
@@ -248,8 +249,8 @@ void validate(const Calibration& c) {
 Calibration parseCalibration(const std::string& yamlText, const std::string& origin) {
     cv::FileStorage fs;
     try {
-        fs.open(yamlText, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                              cv::FileStorage::FORMAT_YAML);
+        fs.open(yamlText,
+                cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     } catch (const cv::Exception& e) {
         throw CalibrationError(origin + ": not OpenCV FileStorage YAML: " + e.err);
     }

@@ -9,7 +9,9 @@
 
 namespace rosa::capture {
 
-const char* toString(Camera camera) { return camera == Camera::Left ? "left" : "right"; }
+const char* toString(Camera camera) {
+    return camera == Camera::Left ? "left" : "right";
+}
 
 const char* toString(Led led) {
     switch (led) {
@@ -162,8 +164,8 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
             fail(origin, where + ": file \"" + frame.file + "\" listed twice");
         }
         if (m.find(frame.camera, frame.lit)) {
-            fail(origin, where + ": a second " + toString(frame.camera) +
-                             " frame with the same LEDs lit");
+            fail(origin,
+                 where + ": a second " + toString(frame.camera) + " frame with the same LEDs lit");
         }
         m.frames.push_back(frame);
     }
@@ -193,8 +195,8 @@ Manifest readManifest(const std::filesystem::path& dir) {
     Manifest m = manifestFromJson(doc, file.string());
     for (const auto& f : m.frames) {
         if (!std::filesystem::is_regular_file(dir / f.file)) {
-            fail((dir / f.file).string(), std::string("image listed in ") + kManifestName +
-                                              " is missing");
+            fail((dir / f.file).string(),
+                 std::string("image listed in ") + kManifestName + " is missing");
         }
     }
     return m;
@@ -253,15 +255,16 @@ void writeCaptureSet(const std::filesystem::path& dir, const CaptureSet& set) {
             const cv::Mat& image = set.images[i];
             const auto& frame = set.manifest.frames[i];
             if (image.type() != CV_8UC1 || image.size() != set.manifest.imageSize) {
-                fail((dir / frame.file).string(), "image must be 8-bit grey of the manifest's size");
+                fail((dir / frame.file).string(),
+                     "image must be 8-bit grey of the manifest's size");
             }
             std::vector<uchar> png;
             cv::imencode(".png", image, png,
                          {cv::IMWRITE_PNG_COMPRESSION, 9, cv::IMWRITE_PNG_STRATEGY,
                           cv::IMWRITE_PNG_STRATEGY_FILTERED});
-            rosa::writeFileAtomically(dir / frame.file,
-                                      std::string_view(reinterpret_cast<const char*>(png.data()),
-                                                       png.size()));
+            rosa::writeFileAtomically(
+                dir / frame.file,
+                std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
         }
         rosa::writeFileAtomically(dir / kManifestName, toJson(set.manifest).dump(2) + "\n");
     } catch (const rosa::FileExistsError& e) {

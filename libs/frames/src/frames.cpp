@@ -4,8 +4,12 @@
 
 namespace rosa::frames {
 
-double degToRad(double deg) { return deg * M_PI / 180.0; }
-double radToDeg(double rad) { return rad * 180.0 / M_PI; }
+double degToRad(double deg) {
+    return deg * M_PI / 180.0;
+}
+double radToDeg(double rad) {
+    return rad * 180.0 / M_PI;
+}
 
 Eigen::Matrix3d ptuRotation(double panDeg, double tiltDeg) {
     // Eigen's AngleAxis about Z and Y gives exactly eq. 4.16 and 4.18.
@@ -41,7 +45,9 @@ Eigen::Vector3d LanderFrames::leftCameraCentreInPtu() const {
     return ptuToCamera_.inverse().translation();
 }
 
-Eigen::Vector3d LanderFrames::rotationCentreInBase() const { return ptuToBase().translation(); }
+Eigen::Vector3d LanderFrames::rotationCentreInBase() const {
+    return ptuToBase().translation();
+}
 
 Attitude attitudeFromLeds(const Eigen::Vector3d& rearBase, const Eigen::Vector3d& frontBase) {
     const Eigen::Vector3d v = frontBase - rearBase;

@@ -54,26 +54,34 @@ bool Filter::matches(const Message& message) const {
 
 const char* toString(SendStatus status) {
     switch (status) {
-        case SendStatus::Queued: return "queued";
-        case SendStatus::QueueFull: return "queue full";
-        case SendStatus::NoSuchTarget: return "no such target";
-        case SendStatus::NotConnected: return "not connected";
-        case SendStatus::Timeout: return "timed out";
+        case SendStatus::Queued:
+            return "queued";
+        case SendStatus::QueueFull:
+            return "queue full";
+        case SendStatus::NoSuchTarget:
+            return "no such target";
+        case SendStatus::NotConnected:
+            return "not connected";
+        case SendStatus::Timeout:
+            return "timed out";
     }
     return "?";
 }
 
 const char* toString(LinkState state) {
     switch (state) {
-        case LinkState::Disconnected: return "disconnected";
-        case LinkState::Connected: return "connected";
-        case LinkState::Reconnecting: return "reconnecting";
+        case LinkState::Disconnected:
+            return "disconnected";
+        case LinkState::Connected:
+            return "connected";
+        case LinkState::Reconnecting:
+            return "reconnecting";
     }
     return "?";
 }
 
 class Client::Impl {
-public:
+  public:
     struct Pending {
         bool done = false;
         bool failed = false;  // the link went down first
@@ -82,8 +90,7 @@ public:
         TimePoint answeredAt{};
     };
 
-    explicit Impl(const ClientOptions& options)
-        : options_(options), rng_(std::random_device{}()) {
+    explicit Impl(const ClientOptions& options) : options_(options), rng_(std::random_device{}()) {
         eventFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
         wakeFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     }
@@ -142,13 +149,15 @@ public:
         std::function<void(LinkState)> callback;
         {
             std::lock_guard<std::mutex> lock(mutex_);
-            if (state_ == state) return;
+            if (state_ == state)
+                return;
             state_ = state;
             callback = callback_;
         }
         changed_.notify_all();
         signalEvent();
-        if (callback) callback(state);
+        if (callback)
+            callback(state);
     }
 
     // Writes a frame, or queues what the socket does not take at once for the I/O thread.
@@ -156,19 +165,21 @@ public:
     bool submit(const Bytes& frame) {
         {
             std::lock_guard<std::mutex> lock(mutex_);
-            if (state_ != LinkState::Connected) return false;
+            if (state_ != LinkState::Connected)
+                return false;
         }
         std::lock_guard<std::mutex> lock(writeMutex_);
-        if (out_.size() - outOffset_ + frame.size() > kOutboxLimitBytes) return false;
+        if (out_.size() - outOffset_ + frame.size() > kOutboxLimitBytes)
+            return false;
         std::size_t written = 0;
         if (directOk_ && outOffset_ == out_.size()) {
-            const ssize_t n =
-                ::send(fd_, frame.data(), frame.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+            const ssize_t n = ::send(fd_, frame.data(), frame.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
             if (n > 0) {
                 written = static_cast<std::size_t>(n);
                 lastSent_ = now();
             }
-            if (written == frame.size()) return true;
+            if (written == frame.size())
+                return true;
         }
         out_.insert(out_.end(), frame.begin() + static_cast<std::ptrdiff_t>(written), frame.end());
         wake();
@@ -177,13 +188,14 @@ public:
 
     // Sends a request and waits for the hub's answer. Empty when the link is down, the
     // answer does not come in time (timedOut set), or the link drops first.
-    std::optional<Pending> request(FrameType type,
-                                   const std::function<Bytes(std::uint32_t)>& body,
+    std::optional<Pending> request(FrameType type, const std::function<Bytes(std::uint32_t)>& body,
                                    Duration timeout, bool* timedOut = nullptr) {
         std::unique_lock<std::mutex> lock(mutex_);
-        if (state_ != LinkState::Connected) return std::nullopt;
+        if (state_ != LinkState::Connected)
+            return std::nullopt;
         const std::uint32_t requestId = nextRequest_++;
-        if (nextRequest_ == 0) nextRequest_ = 1;
+        if (nextRequest_ == 0)
+            nextRequest_ = 1;
         pending_[requestId].sentAt = now();
         lock.unlock();
         if (!submit(encodeFrame(type, body(requestId)))) {
@@ -198,9 +210,12 @@ public:
         });
         auto it = pending_.find(requestId);
         std::optional<Pending> result;
-        if (answered && it != pending_.end() && it->second.done) result = std::move(it->second);
-        if (!answered && timedOut != nullptr) *timedOut = true;
-        if (it != pending_.end()) pending_.erase(it);
+        if (answered && it != pending_.end() && it->second.done)
+            result = std::move(it->second);
+        if (!answered && timedOut != nullptr)
+            *timedOut = true;
+        if (it != pending_.end())
+            pending_.erase(it);
         return result;
     }
 
@@ -211,7 +226,10 @@ public:
     Frame readFrameBlocking(TimePoint deadline);
     void writeBlocking(const Bytes& frame);
     void dispatch(Frame& frame);
+    // Messages are pushed by the I/O thread a read at a time and announced once per read.
     void pushInbox(Message message);
+    void announceInbox();
+    bool inboxGrew_ = false;
     void dropLink();
 };
 
@@ -252,7 +270,8 @@ void Client::Impl::run() {
         backoff = options_.backoffInitial;
         serve();
         dropLink();
-        if (stopping_ || !options_.autoReconnect) break;
+        if (stopping_ || !options_.autoReconnect)
+            break;
         setState(LinkState::Reconnecting);
     }
     setState(LinkState::Disconnected);
@@ -267,31 +286,40 @@ void Client::Impl::dropLink() {
         outOffset_ = 0;
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto& [id, p] : pending_) p.failed = true;
+    for (auto& [id, p] : pending_)
+        p.failed = true;
     changed_.notify_all();
 }
 
 Frame Client::Impl::readFrameBlocking(TimePoint deadline) {
     while (true) {
-        if (auto frame = decoder_.next()) return std::move(*frame);
+        if (auto frame = decoder_.next())
+            return std::move(*frame);
         const TimePoint t = now();
-        if (t >= deadline) throw HubError(HubError::Kind::Timeout, "the hub did not answer in time");
+        if (t >= deadline)
+            throw HubError(HubError::Kind::Timeout, "the hub did not answer in time");
         pollfd p{fd_, POLLIN, 0};
         const int ready = poll(&p, 1, std::max(1, toMs(deadline - t)));
-        if (ready < 0 && errno == EINTR) continue;
-        if (ready <= 0) continue;
+        if (ready < 0 && errno == EINTR)
+            continue;
+        if (ready <= 0)
+            continue;
         std::uint8_t buffer[16384];
         const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
-        if (n == 0) throw HubError(HubError::Kind::Closed, "the hub closed the connection");
+        if (n == 0)
+            throw HubError(HubError::Kind::Closed, "the hub closed the connection");
         if (n < 0) {
-            if (errno == EINTR || errno == EAGAIN) continue;
-            throw HubError(HubError::Kind::Closed, std::string("read failed: ") + std::strerror(errno));
+            if (errno == EINTR || errno == EAGAIN)
+                continue;
+            throw HubError(HubError::Kind::Closed,
+                           std::string("read failed: ") + std::strerror(errno));
         }
         lastHeard_ = now();
         try {
             decoder_.feed(buffer, static_cast<std::size_t>(n));
         } catch (const ProtocolError& e) {
-            throw HubError(HubError::Kind::Protocol, std::string("bad frame from the hub: ") + e.what());
+            throw HubError(HubError::Kind::Protocol,
+                           std::string("bad frame from the hub: ") + e.what());
         }
     }
 }
@@ -301,8 +329,10 @@ void Client::Impl::writeBlocking(const Bytes& frame) {
     while (done < frame.size()) {
         const ssize_t n = ::send(fd_, frame.data() + done, frame.size() - done, MSG_NOSIGNAL);
         if (n < 0) {
-            if (errno == EINTR) continue;
-            throw HubError(HubError::Kind::Closed, std::string("write failed: ") + std::strerror(errno));
+            if (errno == EINTR)
+                continue;
+            throw HubError(HubError::Kind::Closed,
+                           std::string("write failed: ") + std::strerror(errno));
         }
         done += static_cast<std::size_t>(n);
     }
@@ -327,12 +357,13 @@ void Client::Impl::establish() {
         } catch (const ProtocolError& e) {
             throw HubError(HubError::Kind::Protocol, std::string("handshake: ") + e.what());
         }
-        for (const Bytes& reply : replies) writeBlocking(reply);
+        for (const Bytes& reply : replies)
+            writeBlocking(reply);
     }
     if (handshake.verdict() == ClientHandshake::Verdict::Refused) {
-        throw HubError(HubError::Kind::AuthRefused,
-                       "authentication with the hub at " + options_.hub.toString() +
-                           " failed: " + handshake.refusal());
+        throw HubError(HubError::Kind::AuthRefused, "authentication with the hub at " +
+                                                        options_.hub.toString() +
+                                                        " failed: " + handshake.refusal());
     }
     RegisterBody registration;
     std::vector<Subscription> subscriptions;
@@ -356,10 +387,10 @@ void Client::Impl::establish() {
         }
         if (frame.type == FrameType::Error) {
             const ErrorBody error = decodeError(frame.body);
-            throw HubError(error.code == ErrorCode::NameTaken ? HubError::Kind::NameTaken
-                                                              : HubError::Kind::Protocol,
-                           "the hub refused to register '" + options_.moduleName +
-                               "': " + error.text);
+            throw HubError(
+                error.code == ErrorCode::NameTaken ? HubError::Kind::NameTaken
+                                                   : HubError::Kind::Protocol,
+                "the hub refused to register '" + options_.moduleName + "': " + error.text);
         }
         if (frame.type != FrameType::Heartbeat) {
             throw HubError(HubError::Kind::Protocol,
@@ -388,6 +419,7 @@ void Client::Impl::establish() {
             --acks;
         } else {
             dispatch(frame);
+            announceInbox();
         }
     }
     detail::setNonBlocking(fd_, true);
@@ -418,6 +450,13 @@ void Client::Impl::pushInbox(Message message) {
         inbox_.push_back(std::move(message));
         ++stats_.received;
     }
+    inboxGrew_ = true;
+}
+
+void Client::Impl::announceInbox() {
+    if (!inboxGrew_)
+        return;
+    inboxGrew_ = false;
     changed_.notify_all();
     signalEvent();
 }
@@ -430,27 +469,40 @@ void Client::Impl::dispatch(Frame& frame) {
             return;
         case FrameType::Ping: {
             const PingBody ping = decodePing(frame.body);
-            const Bytes pong =
-                encodeFrame(FrameType::Pong, encode(PongBody{ping.requestId, ping.originId,
-                                                             PingStatus::Ok}));
+            const Bytes pong = encodeFrame(
+                FrameType::Pong, encode(PongBody{ping.requestId, ping.originId, PingStatus::Ok}));
             std::lock_guard<std::mutex> lock(writeMutex_);
             out_.insert(out_.end(), pong.begin(), pong.end());
             return;
         }
-        case FrameType::Heartbeat: return;
-        case FrameType::SendResult: requestId = decodeSendResult(frame.body).requestId; break;
-        case FrameType::Ack: requestId = decodeAck(frame.body).requestId; break;
-        case FrameType::ModuleList: requestId = decodeModuleList(frame.body).requestId; break;
-        case FrameType::StatsReply: requestId = decodeStatsReply(frame.body).requestId; break;
-        case FrameType::Error: requestId = decodeError(frame.body).requestId; break;
-        case FrameType::Pong: requestId = decodePong(frame.body).requestId; break;
+        case FrameType::Heartbeat:
+            return;
+        case FrameType::SendResult:
+            requestId = decodeSendResult(frame.body).requestId;
+            break;
+        case FrameType::Ack:
+            requestId = decodeAck(frame.body).requestId;
+            break;
+        case FrameType::ModuleList:
+            requestId = decodeModuleList(frame.body).requestId;
+            break;
+        case FrameType::StatsReply:
+            requestId = decodeStatsReply(frame.body).requestId;
+            break;
+        case FrameType::Error:
+            requestId = decodeError(frame.body).requestId;
+            break;
+        case FrameType::Pong:
+            requestId = decodePong(frame.body).requestId;
+            break;
         default:
             throw ProtocolError(std::string("the hub sent an unexpected ") + toString(frame.type));
     }
     {
         std::lock_guard<std::mutex> lock(mutex_);
         auto it = pending_.find(requestId);
-        if (it == pending_.end()) return;  // answered after the caller gave up
+        if (it == pending_.end())
+            return;  // answered after the caller gave up
         it->second.done = true;
         it->second.answeredAt = now();
         it->second.reply = std::move(frame);
@@ -469,7 +521,8 @@ void Client::Impl::serve() {
                 const ssize_t n = ::send(fd_, out_.data() + outOffset_, out_.size() - outOffset_,
                                          MSG_NOSIGNAL | MSG_DONTWAIT);
                 if (n < 0) {
-                    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
+                    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                        break;
                     spdlog::warn("hub client '{}': write failed: {}", options_.moduleName,
                                  std::strerror(errno));
                     return;
@@ -489,7 +542,8 @@ void Client::Impl::serve() {
         pollfd fds[2] = {{fd_, static_cast<short>(POLLIN | (waiting ? POLLOUT : 0)), 0},
                          {wakeFd_, POLLIN, 0}};
         const int ready = poll(fds, 2, std::max(10, toMs(heartbeat_ / 4)));
-        if (ready < 0 && errno != EINTR) return;
+        if (ready < 0 && errno != EINTR)
+            return;
         if (fds[1].revents & POLLIN) {
             std::uint64_t value = 0;
             (void)!::read(wakeFd_, &value, sizeof value);
@@ -502,7 +556,8 @@ void Client::Impl::serve() {
                     return;
                 }
                 if (n < 0) {
-                    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
+                    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                        break;
                     spdlog::warn("hub client '{}': read failed: {}", options_.moduleName,
                                  std::strerror(errno));
                     return;
@@ -510,13 +565,16 @@ void Client::Impl::serve() {
                 lastHeard_ = now();
                 try {
                     decoder_.feed(buffer, static_cast<std::size_t>(n));
-                    while (auto frame = decoder_.next()) dispatch(*frame);
+                    while (auto frame = decoder_.next())
+                        dispatch(*frame);
+                    announceInbox();
                 } catch (const ProtocolError& e) {
-                    spdlog::warn("hub client '{}': bad frame from the hub: {}",
-                                 options_.moduleName, e.what());
+                    spdlog::warn("hub client '{}': bad frame from the hub: {}", options_.moduleName,
+                                 e.what());
                     return;
                 }
-                if (static_cast<std::size_t>(n) < sizeof buffer) break;
+                if (static_cast<std::size_t>(n) < sizeof buffer)
+                    break;
             }
         }
         const TimePoint t = now();
@@ -547,7 +605,9 @@ Client::Client(ClientOptions options)
     }
 }
 
-Client::~Client() { close(); }
+Client::~Client() {
+    close();
+}
 
 void Client::connect() {
     if (impl_->thread_.joinable()) {
@@ -566,7 +626,8 @@ void Client::connect() {
 }
 
 void Client::close() {
-    if (!impl_->thread_.joinable()) return;
+    if (!impl_->thread_.joinable())
+        return;
     impl_->stopping_ = true;
     impl_->wake();
     impl_->thread_.join();
@@ -602,9 +663,13 @@ SendStatus sendTo(Client::Impl& impl, const std::string& targetName, ModuleId ta
     m.payload = std::move(payload);
     bool timedOut = false;
     auto reply = impl.request(
-        FrameType::Message, [&](std::uint32_t id) { return encode(MessageBody{id, m}); },
+        FrameType::Message,
+        [&](std::uint32_t id) {
+            return encode(MessageBody{id, m});
+        },
         impl.options_.requestTimeout, &timedOut);
-    if (!reply) return timedOut ? SendStatus::Timeout : SendStatus::NotConnected;
+    if (!reply)
+        return timedOut ? SendStatus::Timeout : SendStatus::NotConnected;
     {
         std::lock_guard<std::mutex> lock(impl.mutex_);
         ++impl.stats_.sent;
@@ -616,13 +681,15 @@ SendStatus sendTo(Client::Impl& impl, const std::string& targetName, ModuleId ta
 
 SendStatus Client::send(const std::string& targetName, std::uint16_t major, std::uint16_t minor,
                         std::vector<std::uint8_t> payload, Delivery delivery) {
-    if (!isValidModuleName(targetName)) return SendStatus::NoSuchTarget;
+    if (!isValidModuleName(targetName))
+        return SendStatus::NoSuchTarget;
     return sendTo(*impl_, targetName, kNoModule, major, minor, std::move(payload), delivery);
 }
 
 SendStatus Client::send(ModuleId targetId, std::uint16_t major, std::uint16_t minor,
                         std::vector<std::uint8_t> payload, Delivery delivery) {
-    if (targetId == kNoModule) return SendStatus::NoSuchTarget;
+    if (targetId == kNoModule)
+        return SendStatus::NoSuchTarget;
     return sendTo(*impl_, "", targetId, major, minor, std::move(payload), delivery);
 }
 
@@ -636,7 +703,8 @@ bool fanOut(Client::Impl& impl, Routing routing, std::uint16_t major, std::uint1
     m.routing = routing;
     m.delivery = delivery;
     m.payload = std::move(payload);
-    if (!impl.submit(encodeFrame(FrameType::Message, encode(MessageBody{0, m})))) return false;
+    if (!impl.submit(encodeFrame(FrameType::Message, encode(MessageBody{0, m}))))
+        return false;
     std::lock_guard<std::mutex> lock(impl.mutex_);
     ++impl.stats_.sent;
     return true;
@@ -649,8 +717,8 @@ bool Client::publish(std::uint16_t major, std::uint16_t minor, std::vector<std::
     return fanOut(*impl_, Routing::Publish, major, minor, std::move(payload), delivery);
 }
 
-bool Client::broadcast(std::uint16_t major, std::uint16_t minor,
-                       std::vector<std::uint8_t> payload, Delivery delivery) {
+bool Client::broadcast(std::uint16_t major, std::uint16_t minor, std::vector<std::uint8_t> payload,
+                       Delivery delivery) {
     return fanOut(*impl_, Routing::Broadcast, major, minor, std::move(payload), delivery);
 }
 
@@ -664,7 +732,9 @@ bool Client::subscribe(const Subscription& subscription) {
     }
     auto reply = impl_->request(
         FrameType::Subscribe,
-        [&](std::uint32_t id) { return encode(SubscribeBody{id, subscription}); },
+        [&](std::uint32_t id) {
+            return encode(SubscribeBody{id, subscription});
+        },
         options_.requestTimeout);
     return reply && reply->reply.type == FrameType::Ack;
 }
@@ -677,7 +747,9 @@ bool Client::unsubscribe(const Subscription& subscription) {
     }
     auto reply = impl_->request(
         FrameType::Unsubscribe,
-        [&](std::uint32_t id) { return encode(SubscribeBody{id, subscription}); },
+        [&](std::uint32_t id) {
+            return encode(SubscribeBody{id, subscription});
+        },
         options_.requestTimeout);
     return reply && reply->reply.type == FrameType::Ack;
 }
@@ -694,7 +766,9 @@ bool Client::declareServices(std::vector<Service> services) {
     }
     auto reply = impl_->request(
         FrameType::DeclareServices,
-        [&](std::uint32_t id) { return encode(ServicesBody{id, services}); },
+        [&](std::uint32_t id) {
+            return encode(ServicesBody{id, services});
+        },
         options_.requestTimeout);
     return reply && reply->reply.type == FrameType::Ack;
 }
@@ -715,9 +789,8 @@ std::vector<ModuleInfo> Client::listModules() {
 std::vector<ModuleInfo> Client::discover(std::uint16_t major, Service::Role role) {
     std::vector<ModuleInfo> found;
     for (ModuleInfo& m : listModules()) {
-        if (std::any_of(m.services.begin(), m.services.end(), [&](const Service& s) {
-                return s.major == major && s.role == role;
-            })) {
+        if (std::any_of(m.services.begin(), m.services.end(),
+                        [&](const Service& s) { return s.major == major && s.role == role; })) {
             found.push_back(std::move(m));
         }
     }
@@ -738,12 +811,18 @@ nlohmann::json Client::hubStats() {
 }
 
 std::optional<Duration> Client::ping(const std::string& target, Duration timeout) {
-    if (!target.empty() && !isValidModuleName(target)) return std::nullopt;
+    if (!target.empty() && !isValidModuleName(target))
+        return std::nullopt;
     auto reply = impl_->request(
-        FrameType::Ping, [&](std::uint32_t id) { return encode(PingBody{id, kNoModule, target}); },
+        FrameType::Ping,
+        [&](std::uint32_t id) {
+            return encode(PingBody{id, kNoModule, target});
+        },
         timeout);
-    if (!reply || reply->reply.type != FrameType::Pong) return std::nullopt;
-    if (decodePong(reply->reply.body).status != PingStatus::Ok) return std::nullopt;
+    if (!reply || reply->reply.type != FrameType::Pong)
+        return std::nullopt;
+    if (decodePong(reply->reply.body).status != PingStatus::Ok)
+        return std::nullopt;
     return reply->answeredAt - reply->sentAt;
 }
 
@@ -759,11 +838,12 @@ std::optional<Message> Client::receive(const Filter& filter, Duration timeout) {
             inbox.erase(it);
             return m;
         }
-        if (Impl::now() >= deadline) return std::nullopt;
-        impl_->changed_.wait_until(lock, std::chrono::steady_clock::time_point(
-                                             std::chrono::duration_cast<
-                                                 std::chrono::steady_clock::duration>(
-                                                 deadline.time_since_epoch())));
+        if (Impl::now() >= deadline)
+            return std::nullopt;
+        impl_->changed_.wait_until(
+            lock, std::chrono::steady_clock::time_point(
+                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          deadline.time_since_epoch())));
     }
 }
 
@@ -772,7 +852,9 @@ std::size_t Client::pending() const {
     return impl_->inbox_.size();
 }
 
-int Client::eventFd() const { return impl_->eventFd_; }
+int Client::eventFd() const {
+    return impl_->eventFd_;
+}
 
 void Client::clearEvents() {
     std::uint64_t value = 0;

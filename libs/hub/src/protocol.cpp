@@ -12,12 +12,12 @@ namespace rosa::hub::wire {
 
 namespace {
 
-constexpr std::uint8_t kFrameTypes[] = {1, 2, 3, 4, 10, 11, 12, 20, 21, 30, 31,
+constexpr std::uint8_t kFrameTypes[] = {1,  2,  3,  4,  10, 11, 12, 20, 21, 30, 31,
                                         32, 40, 41, 42, 43, 44, 50, 51, 60, 61};
 
 std::uint32_t readU32(const std::uint8_t* p) {
-    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
-           (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+           std::uint32_t{p[3]};
 }
 
 Mac hmac(const std::string& secret, const std::string& label, const Nonce& first,
@@ -27,8 +27,8 @@ Mac hmac(const std::string& secret, const std::string& label, const Nonce& first
     data.insert(data.end(), second.begin(), second.end());
     Mac mac{};
     unsigned int length = 0;
-    if (HMAC(EVP_sha256(), secret.data(), static_cast<int>(secret.size()), data.data(),
-             data.size(), mac.data(), &length) == nullptr ||
+    if (HMAC(EVP_sha256(), secret.data(), static_cast<int>(secret.size()), data.data(), data.size(),
+             mac.data(), &length) == nullptr ||
         length != kMacBytes) {
         throw std::runtime_error("HMAC-SHA256 failed (OpenSSL)");
     }
@@ -44,7 +44,8 @@ Service readService(Reader& r) {
     s.major = r.u16("service major");
     s.minor = r.u16("service minor");
     const std::uint8_t role = r.u8("service role");
-    if (role > 1) throw ProtocolError("service role " + std::to_string(role) + " is not 0 or 1");
+    if (role > 1)
+        throw ProtocolError("service role " + std::to_string(role) + " is not 0 or 1");
     s.role = static_cast<Service::Role>(role);
     s.description = r.str16("service description");
     return s;
@@ -53,33 +54,53 @@ Service readService(Reader& r) {
 }  // namespace
 
 bool isKnownFrameType(std::uint8_t type) {
-    return std::find(std::begin(kFrameTypes), std::end(kFrameTypes), type) !=
-           std::end(kFrameTypes);
+    return std::find(std::begin(kFrameTypes), std::end(kFrameTypes), type) != std::end(kFrameTypes);
 }
 
 const char* toString(FrameType type) {
     switch (type) {
-        case FrameType::Hello: return "Hello";
-        case FrameType::Challenge: return "Challenge";
-        case FrameType::Auth: return "Auth";
-        case FrameType::AuthResult: return "AuthResult";
-        case FrameType::Register: return "Register";
-        case FrameType::Registered: return "Registered";
-        case FrameType::Error: return "Error";
-        case FrameType::Message: return "Message";
-        case FrameType::SendResult: return "SendResult";
-        case FrameType::Subscribe: return "Subscribe";
-        case FrameType::Unsubscribe: return "Unsubscribe";
-        case FrameType::Ack: return "Ack";
-        case FrameType::DeclareServices: return "DeclareServices";
-        case FrameType::ListModules: return "ListModules";
-        case FrameType::ModuleList: return "ModuleList";
-        case FrameType::StatsRequest: return "StatsRequest";
-        case FrameType::StatsReply: return "StatsReply";
-        case FrameType::Ping: return "Ping";
-        case FrameType::Pong: return "Pong";
-        case FrameType::Heartbeat: return "Heartbeat";
-        case FrameType::Bye: return "Bye";
+        case FrameType::Hello:
+            return "Hello";
+        case FrameType::Challenge:
+            return "Challenge";
+        case FrameType::Auth:
+            return "Auth";
+        case FrameType::AuthResult:
+            return "AuthResult";
+        case FrameType::Register:
+            return "Register";
+        case FrameType::Registered:
+            return "Registered";
+        case FrameType::Error:
+            return "Error";
+        case FrameType::Message:
+            return "Message";
+        case FrameType::SendResult:
+            return "SendResult";
+        case FrameType::Subscribe:
+            return "Subscribe";
+        case FrameType::Unsubscribe:
+            return "Unsubscribe";
+        case FrameType::Ack:
+            return "Ack";
+        case FrameType::DeclareServices:
+            return "DeclareServices";
+        case FrameType::ListModules:
+            return "ListModules";
+        case FrameType::ModuleList:
+            return "ModuleList";
+        case FrameType::StatsRequest:
+            return "StatsRequest";
+        case FrameType::StatsReply:
+            return "StatsReply";
+        case FrameType::Ping:
+            return "Ping";
+        case FrameType::Pong:
+            return "Pong";
+        case FrameType::Heartbeat:
+            return "Heartbeat";
+        case FrameType::Bye:
+            return "Bye";
     }
     return "?";
 }
@@ -118,7 +139,8 @@ void FrameDecoder::feed(const std::uint8_t* data, std::size_t size) {
         size -= headerPart;
     }
     buffer_.insert(buffer_.end(), data, data + size);
-    if (before >= kHeaderBytes || buffered() >= kHeaderBytes) checkHeader();
+    if (before >= kHeaderBytes || buffered() >= kHeaderBytes)
+        checkHeader();
 }
 
 void FrameDecoder::checkHeader() {
@@ -141,11 +163,13 @@ void FrameDecoder::checkHeader() {
 }
 
 std::optional<Frame> FrameDecoder::next() {
-    if (buffered() < kHeaderBytes) return std::nullopt;
+    if (buffered() < kHeaderBytes)
+        return std::nullopt;
     checkHeader();
     const std::uint8_t* h = buffer_.data() + consumed_;
     const std::uint32_t length = readU32(h + 4);
-    if (buffered() < kHeaderBytes + length) return std::nullopt;
+    if (buffered() < kHeaderBytes + length)
+        return std::nullopt;
     Frame frame;
     frame.type = static_cast<FrameType>(h[3]);
     frame.body.assign(h + kHeaderBytes, h + kHeaderBytes + length);
@@ -175,13 +199,15 @@ Writer& Writer::raw(const std::uint8_t* data, std::size_t size) {
     return *this;
 }
 Writer& Writer::str8(const std::string& s) {
-    if (s.size() > 255) throw std::length_error("string over 255 bytes: " + s.substr(0, 32));
+    if (s.size() > 255)
+        throw std::length_error("string over 255 bytes: " + s.substr(0, 32));
     u8(static_cast<std::uint8_t>(s.size()));
     out_.insert(out_.end(), s.begin(), s.end());
     return *this;
 }
 Writer& Writer::str16(const std::string& s) {
-    if (s.size() > 65535) throw std::length_error("string over 65535 bytes");
+    if (s.size() > 65535)
+        throw std::length_error("string over 65535 bytes");
     u16(static_cast<std::uint16_t>(s.size()));
     out_.insert(out_.end(), s.begin(), s.end());
     return *this;
@@ -253,9 +279,15 @@ void Reader::finish(const char* frame) {
 }
 
 // ---- bodies ----
-std::vector<std::uint8_t> encode(const HelloBody& b) { return Writer().raw(b.clientNonce).take(); }
-std::vector<std::uint8_t> encode(const ChallengeBody& b) { return Writer().raw(b.hubNonce).take(); }
-std::vector<std::uint8_t> encode(const AuthBody& b) { return Writer().raw(b.clientMac).take(); }
+std::vector<std::uint8_t> encode(const HelloBody& b) {
+    return Writer().raw(b.clientNonce).take();
+}
+std::vector<std::uint8_t> encode(const ChallengeBody& b) {
+    return Writer().raw(b.hubNonce).take();
+}
+std::vector<std::uint8_t> encode(const AuthBody& b) {
+    return Writer().raw(b.clientMac).take();
+}
 std::vector<std::uint8_t> encode(const AuthResultBody& b) {
     return Writer().u8(b.accepted ? 1 : 0).raw(b.hubMac).take();
 }
@@ -290,11 +322,14 @@ std::vector<std::uint8_t> encode(const SubscribeBody& b) {
         .str8(s.sender)
         .take();
 }
-std::vector<std::uint8_t> encode(const AckBody& b) { return Writer().u32(b.requestId).take(); }
+std::vector<std::uint8_t> encode(const AckBody& b) {
+    return Writer().u32(b.requestId).take();
+}
 std::vector<std::uint8_t> encode(const ServicesBody& b) {
     Writer w;
     w.u32(b.requestId).u16(static_cast<std::uint16_t>(b.services.size()));
-    for (const Service& s : b.services) writeService(w, s);
+    for (const Service& s : b.services)
+        writeService(w, s);
     return w.take();
 }
 std::vector<std::uint8_t> encode(const ModuleListBody& b) {
@@ -302,7 +337,8 @@ std::vector<std::uint8_t> encode(const ModuleListBody& b) {
     w.u32(b.requestId).u16(static_cast<std::uint16_t>(b.modules.size()));
     for (const ModuleInfo& m : b.modules) {
         w.u32(m.id).str8(m.name).u16(static_cast<std::uint16_t>(m.services.size()));
-        for (const Service& s : m.services) writeService(w, s);
+        for (const Service& s : m.services)
+            writeService(w, s);
     }
     return w.take();
 }
@@ -339,7 +375,8 @@ AuthResultBody decodeAuthResult(const std::vector<std::uint8_t>& body) {
     Reader r(body);
     AuthResultBody b;
     const std::uint8_t accepted = r.u8("accepted");
-    if (accepted > 1) throw ProtocolError("AuthResult accepted flag is not 0 or 1");
+    if (accepted > 1)
+        throw ProtocolError("AuthResult accepted flag is not 0 or 1");
     b.accepted = accepted == 1;
     b.hubMac = r.raw<kMacBytes>("hub mac");
     r.finish("AuthResult");
@@ -370,7 +407,8 @@ ErrorBody decodeError(const std::vector<std::uint8_t>& body) {
     ErrorBody b;
     b.requestId = r.u32("request id");
     const std::uint8_t code = r.u8("error code");
-    if (code < 1 || code > 5) throw ProtocolError("unknown error code " + std::to_string(code));
+    if (code < 1 || code > 5)
+        throw ProtocolError("unknown error code " + std::to_string(code));
     b.code = static_cast<ErrorCode>(code);
     b.text = r.str16("error text");
     r.finish("Error");
@@ -384,10 +422,12 @@ MessageBody decodeMessage(const std::vector<std::uint8_t>& body) {
     m.major = r.u16("major");
     m.minor = r.u16("minor");
     const std::uint8_t routing = r.u8("routing");
-    if (routing > 2) throw ProtocolError("routing " + std::to_string(routing) + " is not 0..2");
+    if (routing > 2)
+        throw ProtocolError("routing " + std::to_string(routing) + " is not 0..2");
     m.routing = static_cast<Routing>(routing);
     const std::uint8_t delivery = r.u8("delivery");
-    if (delivery > 1) throw ProtocolError("delivery " + std::to_string(delivery) + " is not 0..1");
+    if (delivery > 1)
+        throw ProtocolError("delivery " + std::to_string(delivery) + " is not 0..1");
     m.delivery = static_cast<Delivery>(delivery);
     m.senderId = r.u32("sender id");
     m.senderName = r.str8("sender name", kMaxNameBytes);
@@ -402,7 +442,8 @@ SendResultBody decodeSendResult(const std::vector<std::uint8_t>& body) {
     SendResultBody b;
     b.requestId = r.u32("request id");
     const std::uint8_t status = r.u8("status");
-    if (status > 2) throw ProtocolError("send status " + std::to_string(status) + " is not 0..2");
+    if (status > 2)
+        throw ProtocolError("send status " + std::to_string(status) + " is not 0..2");
     b.status = static_cast<SendStatus>(status);
     b.targetId = r.u32("target id");
     r.finish("SendResult");
@@ -414,9 +455,11 @@ SubscribeBody decodeSubscribe(const std::vector<std::uint8_t>& body) {
     b.requestId = r.u32("request id");
     b.subscription.major = r.u16("major");
     const std::uint8_t hasMinor = r.u8("has minor");
-    if (hasMinor > 1) throw ProtocolError("has-minor flag is not 0 or 1");
+    if (hasMinor > 1)
+        throw ProtocolError("has-minor flag is not 0 or 1");
     const std::uint16_t minor = r.u16("minor");
-    if (hasMinor) b.subscription.minor = minor;
+    if (hasMinor)
+        b.subscription.minor = minor;
     b.subscription.sender = r.str8("sender", kMaxNameBytes);
     r.finish("Subscribe");
     return b;
@@ -432,7 +475,8 @@ ServicesBody decodeServices(const std::vector<std::uint8_t>& body) {
     ServicesBody b;
     b.requestId = r.u32("request id");
     const std::uint16_t count = r.u16("service count");
-    for (std::uint16_t i = 0; i < count; ++i) b.services.push_back(readService(r));
+    for (std::uint16_t i = 0; i < count; ++i)
+        b.services.push_back(readService(r));
     r.finish("DeclareServices");
     return b;
 }
@@ -446,7 +490,8 @@ ModuleListBody decodeModuleList(const std::vector<std::uint8_t>& body) {
         m.id = r.u32("module id");
         m.name = r.str8("module name", kMaxNameBytes);
         const std::uint16_t services = r.u16("service count");
-        for (std::uint16_t j = 0; j < services; ++j) m.services.push_back(readService(r));
+        for (std::uint16_t j = 0; j < services; ++j)
+            m.services.push_back(readService(r));
         b.modules.push_back(std::move(m));
     }
     r.finish("ModuleList");
@@ -476,7 +521,8 @@ PongBody decodePong(const std::vector<std::uint8_t>& body) {
     b.requestId = r.u32("request id");
     b.originId = r.u32("origin id");
     const std::uint8_t status = r.u8("status");
-    if (status > 1) throw ProtocolError("pong status " + std::to_string(status) + " is not 0..1");
+    if (status > 1)
+        throw ProtocolError("pong status " + std::to_string(status) + " is not 0..1");
     b.status = static_cast<PingStatus>(status);
     r.finish("Pong");
     return b;
@@ -485,32 +531,67 @@ PongBody decodePong(const std::vector<std::uint8_t>& body) {
 void validateBody(const Frame& frame) {
     const auto& b = frame.body;
     switch (frame.type) {
-        case FrameType::Hello: decodeHello(b); return;
-        case FrameType::Challenge: decodeChallenge(b); return;
-        case FrameType::Auth: decodeAuth(b); return;
-        case FrameType::AuthResult: decodeAuthResult(b); return;
-        case FrameType::Register: decodeRegister(b); return;
-        case FrameType::Registered: decodeRegistered(b); return;
-        case FrameType::Error: decodeError(b); return;
-        case FrameType::Message: decodeMessage(b); return;
-        case FrameType::SendResult: decodeSendResult(b); return;
+        case FrameType::Hello:
+            decodeHello(b);
+            return;
+        case FrameType::Challenge:
+            decodeChallenge(b);
+            return;
+        case FrameType::Auth:
+            decodeAuth(b);
+            return;
+        case FrameType::AuthResult:
+            decodeAuthResult(b);
+            return;
+        case FrameType::Register:
+            decodeRegister(b);
+            return;
+        case FrameType::Registered:
+            decodeRegistered(b);
+            return;
+        case FrameType::Error:
+            decodeError(b);
+            return;
+        case FrameType::Message:
+            decodeMessage(b);
+            return;
+        case FrameType::SendResult:
+            decodeSendResult(b);
+            return;
         case FrameType::Subscribe:
-        case FrameType::Unsubscribe: decodeSubscribe(b); return;
+        case FrameType::Unsubscribe:
+            decodeSubscribe(b);
+            return;
         case FrameType::Ack:
         case FrameType::ListModules:
-        case FrameType::StatsRequest: decodeAck(b); return;
-        case FrameType::DeclareServices: decodeServices(b); return;
-        case FrameType::ModuleList: decodeModuleList(b); return;
-        case FrameType::StatsReply: decodeStatsReply(b); return;
-        case FrameType::Ping: decodePing(b); return;
-        case FrameType::Pong: decodePong(b); return;
+        case FrameType::StatsRequest:
+            decodeAck(b);
+            return;
+        case FrameType::DeclareServices:
+            decodeServices(b);
+            return;
+        case FrameType::ModuleList:
+            decodeModuleList(b);
+            return;
+        case FrameType::StatsReply:
+            decodeStatsReply(b);
+            return;
+        case FrameType::Ping:
+            decodePing(b);
+            return;
+        case FrameType::Pong:
+            decodePong(b);
+            return;
         case FrameType::Heartbeat:
-        case FrameType::Bye: Reader(b).finish(toString(frame.type)); return;
+        case FrameType::Bye:
+            Reader(b).finish(toString(frame.type));
+            return;
     }
 }
 
 bool isValidModuleName(const std::string& name) {
-    if (name.empty() || name.size() > kMaxNameBytes) return false;
+    if (name.empty() || name.size() > kMaxNameBytes)
+        return false;
     return std::all_of(name.begin(), name.end(), [](char c) {
         return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                c == '_' || c == '.' || c == '-';
@@ -523,7 +604,9 @@ Mac clientProof(const std::string& secret, const Nonce& clientNonce, const Nonce
 Mac hubProof(const std::string& secret, const Nonce& clientNonce, const Nonce& hubNonce) {
     return hmac(secret, "rosa-hub/1 hub", hubNonce, clientNonce);
 }
-bool macEqual(const Mac& a, const Mac& b) { return CRYPTO_memcmp(a.data(), b.data(), kMacBytes) == 0; }
+bool macEqual(const Mac& a, const Mac& b) {
+    return CRYPTO_memcmp(a.data(), b.data(), kMacBytes) == 0;
+}
 
 void randomBytes(std::uint8_t* out, std::size_t size) {
     if (RAND_bytes(out, static_cast<int>(size)) != 1) {

@@ -4,6 +4,7 @@
 #include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
@@ -40,7 +41,9 @@ constexpr std::size_t kMaxControlQueue = 4096;
 constexpr std::size_t kMaxSubscriptions = 256;
 constexpr std::size_t kMaxServices = 256;
 
-Shared share(Bytes bytes) { return std::make_shared<const Bytes>(std::move(bytes)); }
+Shared share(Bytes bytes) {
+    return std::make_shared<const Bytes>(std::move(bytes));
+}
 
 bool subscriptionMatches(const Subscription& s, const Message& m) {
     return s.major == m.major && (!s.minor || *s.minor == m.minor) &&
@@ -69,7 +72,8 @@ struct Connection {
     std::deque<Shared> reliable;  // bounded by reliableQueueLimit
     std::map<LatestKey, Shared> latest;
     std::deque<LatestKey> latestOrder;
-    Shared current;
+    // Frames taken from the queues, written with one writev(); `offset` into the first.
+    std::deque<Shared> inflight;
     std::size_t offset = 0;
 
     std::uint64_t messagesIn = 0, messagesOut = 0, bytesOut = 0;
@@ -80,13 +84,19 @@ struct Connection {
     Connection(std::string secret, Nonce nonce) : handshake(std::move(secret), nonce) {}
 
     bool hasOutput() const {
-        return current || !control.empty() || !reliable.empty() || !latest.empty();
+        return !inflight.empty() || !control.empty() || !reliable.empty() || !latest.empty();
     }
     std::size_t pendingBytes() const {
-        std::size_t n = current ? current->size() - offset : 0;
-        for (const auto& f : control) n += f->size();
-        for (const auto& f : reliable) n += f->size();
-        for (const auto& [key, f] : latest) n += f->size();
+        std::size_t n = 0;
+        for (const auto& f : inflight)
+            n += f->size();
+        n -= offset;
+        for (const auto& f : control)
+            n += f->size();
+        for (const auto& f : reliable)
+            n += f->size();
+        for (const auto& [key, f] : latest)
+            n += f->size();
         return n;
     }
 };
@@ -100,7 +110,7 @@ struct Reservation {
 }  // namespace
 
 class Server::Impl {
-public:
+  public:
     explicit Impl(ServerOptions options) : options_(std::move(options)) {}
 
     ServerOptions options_;
@@ -118,12 +128,11 @@ public:
     ModuleId nextId_ = 1;
     TimePoint startedAt_{}, lastTick_{}, lastHeartbeat_{};
 
-    std::uint64_t messagesIn_ = 0, droppedLatest_ = 0, rejectedFull_ = 0,
-                  droppedReliablePublish_ = 0, noSuchTarget_ = 0;
+    std::uint64_t messagesIn_ = 0, messagesOut_ = 0, bytesOut_ = 0, droppedLatest_ = 0,
+                  rejectedFull_ = 0, droppedReliablePublish_ = 0, noSuchTarget_ = 0;
     std::map<std::uint16_t, std::uint64_t> dropsByMajor_;
-    std::uint64_t refusedAuth_ = 0, refusedName_ = 0, protocolErrors_ = 0,
-                  handshakeTimeouts_ = 0, silentDropped_ = 0, stalledDropped_ = 0,
-                  accepted_ = 0;
+    std::uint64_t refusedAuth_ = 0, refusedName_ = 0, protocolErrors_ = 0, handshakeTimeouts_ = 0,
+                  silentDropped_ = 0, stalledDropped_ = 0, accepted_ = 0;
 
     static TimePoint now() { return SteadyClock::instance().now(); }
 
@@ -139,7 +148,8 @@ public:
     void removeDead();
 
     void sendControl(Connection& c, Bytes frame, TimePoint t) {
-        if (!c.hasOutput()) c.lastWriteProgress = t;
+        if (!c.hasOutput())
+            c.lastWriteProgress = t;
         if (c.control.size() >= kMaxControlQueue) {
             drop(c, "not reading the hub's replies (control queue full)");
             return;
@@ -148,7 +158,8 @@ public:
     }
     // Queues a module message for `c`; false when its reliable queue is full.
     bool deliver(Connection& c, const Shared& frame, const Message& m, TimePoint t) {
-        if (!c.hasOutput()) c.lastWriteProgress = t;
+        if (!c.hasOutput())
+            c.lastWriteProgress = t;
         if (m.delivery == Delivery::LatestOnly) {
             const LatestKey key{m.major, m.minor, m.senderId};
             auto it = c.latest.find(key);
@@ -163,7 +174,8 @@ public:
             }
             return true;
         }
-        if (c.reliable.size() >= options_.reliableQueueLimit) return false;
+        if (c.reliable.size() >= options_.reliableQueueLimit)
+            return false;
         c.reliable.push_back(frame);
         return true;
     }
@@ -190,7 +202,8 @@ void Server::Impl::run() {
             std::lock_guard<std::mutex> lock(mutex_);
             for (auto& [fd, c] : connections_) {
                 short events = c->closeAfterFlush ? 0 : POLLIN;
-                if (c->hasOutput()) events |= POLLOUT;
+                if (c->hasOutput())
+                    events |= POLLOUT;
                 fds.push_back({fd, events, 0});
                 order.push_back(c.get());
             }
@@ -206,16 +219,21 @@ void Server::Impl::run() {
             std::uint64_t value = 0;
             (void)!::read(wakeFd_, &value, sizeof value);
         }
-        if (fds[1].revents & POLLIN) acceptAll(t);
+        if (fds[1].revents & POLLIN)
+            acceptAll(t);
         for (std::size_t i = 0; i < order.size(); ++i) {
             Connection& c = *order[i];
             const short revents = fds[i + 2].revents;
-            if (c.dead) continue;
-            if (revents & (POLLIN | POLLHUP | POLLERR)) readFrom(c, t);
+            if (c.dead)
+                continue;
+            if (revents & (POLLIN | POLLHUP | POLLERR))
+                readFrom(c, t);
         }
         for (auto& [fd, c] : connections_) {
-            if (!c->dead && c->hasOutput()) flush(*c, t);
-            if (!c->dead && c->closeAfterFlush && !c->hasOutput()) c->dead = true;
+            if (!c->dead && c->hasOutput())
+                flush(*c, t);
+            if (!c->dead && c->closeAfterFlush && !c->hasOutput())
+                c->dead = true;
         }
         timers(t);
         removeDead();
@@ -251,7 +269,8 @@ void Server::Impl::readFrom(Connection& c, TimePoint t) {
             return;
         }
         if (n < 0) {
-            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return;
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                return;
             drop(c, std::string("read failed: ") + std::strerror(errno));
             return;
         }
@@ -260,7 +279,8 @@ void Server::Impl::readFrom(Connection& c, TimePoint t) {
             c.decoder.feed(buffer, static_cast<std::size_t>(n));
             while (!c.dead && !c.closeAfterFlush) {
                 auto frame = c.decoder.next();
-                if (!frame) break;
+                if (!frame)
+                    break;
                 handleFrame(c, *frame, t);
             }
         } catch (const ProtocolError& e) {
@@ -270,13 +290,15 @@ void Server::Impl::readFrom(Connection& c, TimePoint t) {
             drop(c, std::string("protocol error: ") + e.what());
             return;
         }
-        if (static_cast<std::size_t>(n) < sizeof buffer) return;
+        if (static_cast<std::size_t>(n) < sizeof buffer)
+            return;
     }
 }
 
 void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
     if (c.state == Connection::State::Handshake) {
-        for (auto& reply : c.handshake.onFrame(frame)) sendControl(c, std::move(reply), t);
+        for (auto& reply : c.handshake.onFrame(frame))
+            sendControl(c, std::move(reply), t);
         if (c.handshake.verdict() == HubHandshake::Verdict::Accepted) {
             c.state = Connection::State::Authenticated;
         } else if (c.handshake.verdict() == HubHandshake::Verdict::Refused) {
@@ -315,12 +337,12 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
             auto it = std::find(subs.begin(), subs.end(), body.subscription);
             if (frame.type == FrameType::Subscribe && it == subs.end()) {
                 if (subs.size() >= kMaxSubscriptions) {
-                    sendControl(c,
-                                encodeFrame(FrameType::Error,
-                                            encode(ErrorBody{body.requestId,
-                                                             ErrorCode::TooManyRequests,
-                                                             "too many subscriptions"})),
-                                t);
+                    sendControl(
+                        c,
+                        encodeFrame(FrameType::Error,
+                                    encode(ErrorBody{body.requestId, ErrorCode::TooManyRequests,
+                                                     "too many subscriptions"})),
+                        t);
                     return;
                 }
                 subs.push_back(body.subscription);
@@ -343,7 +365,8 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
             const AckBody request = decodeAck(frame.body);
             ModuleListBody list{request.requestId, {}};
             for (const auto& [id, other] : byId_) {
-                if (other->dead) continue;
+                if (other->dead)
+                    continue;
                 list.modules.push_back(ModuleInfo{id, other->name, other->services});
             }
             std::sort(list.modules.begin(), list.modules.end(),
@@ -353,10 +376,11 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
         }
         case FrameType::StatsRequest: {
             const AckBody request = decodeAck(frame.body);
-            sendControl(c,
-                        encodeFrame(FrameType::StatsReply,
-                                    encode(StatsReplyBody{request.requestId, statsLocked().dump()})),
-                        t);
+            sendControl(
+                c,
+                encodeFrame(FrameType::StatsReply,
+                            encode(StatsReplyBody{request.requestId, statsLocked().dump()})),
+                t);
             return;
         }
         case FrameType::Ping: {
@@ -370,10 +394,11 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
             }
             Connection* target = findLive(kNoModule, ping.target);
             if (target == nullptr) {
-                sendControl(c,
-                            encodeFrame(FrameType::Pong, encode(PongBody{ping.requestId, c.id,
-                                                                         PingStatus::NoSuchTarget})),
-                            t);
+                sendControl(
+                    c,
+                    encodeFrame(FrameType::Pong,
+                                encode(PongBody{ping.requestId, c.id, PingStatus::NoSuchTarget})),
+                    t);
                 return;
             }
             ping.originId = c.id;
@@ -401,8 +426,8 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
         c.closeAfterFlush = true;
     };
     if (!isValidModuleName(body.name)) {
-        refuse(ErrorCode::BadName, "module name '" + body.name +
-                                       "' is not 1..64 characters of A-Z a-z 0-9 _ . -");
+        refuse(ErrorCode::BadName,
+               "module name '" + body.name + "' is not 1..64 characters of A-Z a-z 0-9 _ . -");
         return;
     }
     const bool hasToken = body.token != Token{};
@@ -411,8 +436,8 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
     if (Connection* holder = findLive(kNoModule, body.name); holder != nullptr) {
         if (!hasToken || body.token != holder->token || body.reclaimId != holder->id) {
             ++refusedName_;
-            spdlog::warn("hub: refused {}: name '{}' is held by live module {}", c.peer,
-                         body.name, holder->id);
+            spdlog::warn("hub: refused {}: name '{}' is held by live module {}", c.peer, body.name,
+                         holder->id);
             refuse(ErrorCode::NameTaken, "the name '" + body.name + "' is held by a live module");
             return;
         }
@@ -441,7 +466,8 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
         }
     }
     if (id == kNoModule) {
-        while (byId_.count(nextId_) != 0 || reservations_.count(nextId_) != 0) ++nextId_;
+        while (byId_.count(nextId_) != 0 || reservations_.count(nextId_) != 0)
+            ++nextId_;
         id = nextId_++;
         token = randomArray<kTokenBytes>();
     }
@@ -501,7 +527,8 @@ void Server::Impl::handleMessage(Connection& c, MessageBody body) {
     m.targetName.clear();
     const Shared frame = share(encodeFrame(FrameType::Message, encode(MessageBody{0, m})));
     for (const auto& [id, other] : byId_) {
-        if (other == &c || other->dead) continue;
+        if (other == &c || other->dead)
+            continue;
         if (m.routing == Routing::Publish &&
             std::none_of(other->subscriptions.begin(), other->subscriptions.end(),
                          [&](const Subscription& s) { return subscriptionMatches(s, m); })) {
@@ -516,38 +543,68 @@ void Server::Impl::handleMessage(Connection& c, MessageBody body) {
 }
 
 void Server::Impl::flush(Connection& c, TimePoint t) {
+    constexpr std::size_t kMaxBatch = 64;
+    constexpr std::size_t kMaxBatchBytes = 256 * 1024;
     while (!c.dead) {
-        if (!c.current) {
+        // Top up the batch in priority order: control, then reliable, then latest-only.
+        std::size_t batchBytes = 0;
+        for (const auto& f : c.inflight)
+            batchBytes += f->size();
+        while (c.inflight.size() < kMaxBatch && batchBytes < kMaxBatchBytes) {
+            Shared next;
             if (!c.control.empty()) {
-                c.current = std::move(c.control.front());
+                next = std::move(c.control.front());
                 c.control.pop_front();
             } else if (!c.reliable.empty()) {
-                c.current = std::move(c.reliable.front());
+                next = std::move(c.reliable.front());
                 c.reliable.pop_front();
             } else if (!c.latestOrder.empty()) {
                 const LatestKey key = c.latestOrder.front();
                 c.latestOrder.pop_front();
                 auto it = c.latest.find(key);
-                c.current = std::move(it->second);
+                next = std::move(it->second);
                 c.latest.erase(it);
             } else {
-                return;
+                break;
             }
-            c.offset = 0;
+            batchBytes += next->size();
+            c.inflight.push_back(std::move(next));
         }
-        const ssize_t n = ::send(c.fd, c.current->data() + c.offset, c.current->size() - c.offset,
-                                 MSG_NOSIGNAL | MSG_DONTWAIT);
+        if (c.inflight.empty())
+            return;
+        iovec iov[kMaxBatch];
+        int count = 0;
+        for (const auto& f : c.inflight) {
+            const std::size_t skip = count == 0 ? c.offset : 0;
+            iov[count].iov_base = const_cast<std::uint8_t*>(f->data() + skip);
+            iov[count].iov_len = f->size() - skip;
+            ++count;
+        }
+        msghdr message{};
+        message.msg_iov = iov;
+        message.msg_iovlen = static_cast<std::size_t>(count);
+        const ssize_t n = ::sendmsg(c.fd, &message, MSG_NOSIGNAL | MSG_DONTWAIT);
         if (n < 0) {
-            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return;
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                return;
             drop(c, std::string("write failed: ") + std::strerror(errno));
             return;
         }
-        c.offset += static_cast<std::size_t>(n);
         c.bytesOut += static_cast<std::size_t>(n);
+        bytesOut_ += static_cast<std::size_t>(n);
         c.lastWriteProgress = c.lastSent = t;
-        if (c.offset == c.current->size()) {
-            c.current.reset();
+        std::size_t left = static_cast<std::size_t>(n);
+        while (left > 0) {
+            const std::size_t rest = c.inflight.front()->size() - c.offset;
+            if (left < rest) {
+                c.offset += left;
+                break;
+            }
+            left -= rest;
+            c.offset = 0;
+            c.inflight.pop_front();
             ++c.messagesOut;
+            ++messagesOut_;
         }
     }
 }
@@ -555,7 +612,8 @@ void Server::Impl::flush(Connection& c, TimePoint t) {
 void Server::Impl::timers(TimePoint t) {
     for (auto& [fd, cp] : connections_) {
         Connection& c = *cp;
-        if (c.dead) continue;
+        if (c.dead)
+            continue;
         if (c.state != Connection::State::Registered) {
             if (t - c.acceptedAt > options_.handshakeTimeout) {
                 ++handshakeTimeouts_;
@@ -605,9 +663,11 @@ void Server::Impl::timers(TimePoint t) {
 }
 
 void Server::Impl::drop(Connection& c, const std::string& reason) {
-    if (c.dead) return;
+    if (c.dead)
+        return;
     c.dead = true;
-    if (c.deathReason.empty()) c.deathReason = reason;
+    if (c.deathReason.empty())
+        c.deathReason = reason;
 }
 
 void Server::Impl::removeDead() {
@@ -626,7 +686,8 @@ void Server::Impl::removeDead() {
                 reservations_[c.id] = Reservation{c.name, c.token, t + options_.reclaimWindow};
             }
             auto byName = byName_.find(c.name);
-            if (byName != byName_.end() && byName->second == &c) byName_.erase(byName);
+            if (byName != byName_.end() && byName->second == &c)
+                byName_.erase(byName);
         } else {
             spdlog::info("hub: connection from {} closed: {}", c.peer,
                          c.deathReason.empty() ? "before registering" : c.deathReason);
@@ -639,18 +700,18 @@ void Server::Impl::removeDead() {
 nlohmann::json Server::Impl::statsLocked() const {
     nlohmann::json modules = nlohmann::json::array();
     std::size_t registered = 0;
-    std::uint64_t messagesOut = 0, bytesOut = 0;
     for (const auto& [fd, cp] : connections_) {
         const Connection& c = *cp;
-        messagesOut += c.messagesOut;
-        bytesOut += c.bytesOut;
-        if (c.state != Connection::State::Registered || c.dead) continue;
+        if (c.state != Connection::State::Registered || c.dead)
+            continue;
         ++registered;
         nlohmann::json subs = nlohmann::json::array();
         for (const Subscription& s : c.subscriptions) {
             nlohmann::json j{{"major", s.major}};
-            if (s.minor) j["minor"] = *s.minor;
-            if (!s.sender.empty()) j["from"] = s.sender;
+            if (s.minor)
+                j["minor"] = *s.minor;
+            if (!s.sender.empty())
+                j["from"] = s.sender;
             subs.push_back(j);
         }
         modules.push_back({{"name", c.name},
@@ -661,7 +722,7 @@ nlohmann::json Server::Impl::statsLocked() const {
                            {"queued_control", c.control.size()},
                            {"pending_bytes", c.pendingBytes()},
                            {"messages_in", c.messagesIn},
-                           {"messages_out", c.messagesOut},
+                           {"frames_out", c.messagesOut},
                            {"bytes_out", c.bytesOut},
                            {"rate_in_per_s", c.rateIn},
                            {"rate_out_per_s", c.rateOut},
@@ -671,7 +732,8 @@ nlohmann::json Server::Impl::statsLocked() const {
                            {"subscriptions", subs}});
     }
     nlohmann::json byMajor = nlohmann::json::object();
-    for (const auto& [major, n] : dropsByMajor_) byMajor[std::to_string(major)] = n;
+    for (const auto& [major, n] : dropsByMajor_)
+        byMajor[std::to_string(major)] = n;
     return {{"uptime_s", toSeconds(now() - startedAt_)},
             {"port", port_},
             {"connections", connections_.size()},
@@ -680,8 +742,8 @@ nlohmann::json Server::Impl::statsLocked() const {
             {"totals",
              {{"connections_accepted", accepted_},
               {"messages_in", messagesIn_},
-              {"messages_out", messagesOut},
-              {"bytes_out", bytesOut},
+              {"frames_out", messagesOut_},
+              {"bytes_out", bytesOut_},
               {"dropped_latest_only", droppedLatest_},
               {"rejected_queue_full", rejectedFull_},
               {"dropped_reliable_publish", droppedReliablePublish_},
@@ -699,17 +761,19 @@ nlohmann::json Server::Impl::statsLocked() const {
 
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
     if (impl_->options_.secret.size() < kMinSecretBytes) {
-        throw std::invalid_argument("hub secret is " +
-                                    std::to_string(impl_->options_.secret.size()) +
-                                    " bytes; at least " + std::to_string(kMinSecretBytes) +
-                                    " are needed");
+        throw std::invalid_argument(
+            "hub secret is " + std::to_string(impl_->options_.secret.size()) + " bytes; at least " +
+            std::to_string(kMinSecretBytes) + " are needed");
     }
 }
 
-Server::~Server() { stop(); }
+Server::~Server() {
+    stop();
+}
 
 void Server::start() {
-    if (impl_->thread_.joinable()) return;
+    if (impl_->thread_.joinable())
+        return;
     impl_->listenFd_ = detail::listenTcp(impl_->options_.listen);
     impl_->port_ = detail::boundPort(impl_->listenFd_);
     impl_->wakeFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
@@ -720,12 +784,14 @@ void Server::start() {
 }
 
 void Server::stop() {
-    if (!impl_->thread_.joinable()) return;
+    if (!impl_->thread_.joinable())
+        return;
     impl_->stopping_ = true;
     const std::uint64_t one = 1;
     (void)!::write(impl_->wakeFd_, &one, sizeof one);
     impl_->thread_.join();
-    for (auto& [fd, c] : impl_->connections_) ::close(fd);
+    for (auto& [fd, c] : impl_->connections_)
+        ::close(fd);
     impl_->connections_.clear();
     impl_->byId_.clear();
     impl_->byName_.clear();
@@ -734,7 +800,9 @@ void Server::stop() {
     spdlog::info("hub: stopped");
 }
 
-std::uint16_t Server::port() const { return impl_->port_; }
+std::uint16_t Server::port() const {
+    return impl_->port_;
+}
 
 nlohmann::json Server::stats() const {
     std::lock_guard<std::mutex> lock(impl_->mutex_);
@@ -746,7 +814,8 @@ std::string readSecretFile(const std::string& path) {
     if (::stat(path.c_str(), &info) != 0) {
         throw std::runtime_error("secret file " + path + ": " + std::strerror(errno));
     }
-    if (!S_ISREG(info.st_mode)) throw std::runtime_error("secret file " + path + " is not a file");
+    if (!S_ISREG(info.st_mode))
+        throw std::runtime_error("secret file " + path + " is not a file");
     if ((info.st_mode & (S_IRWXO | S_IWGRP)) != 0) {
         std::ostringstream mode;
         mode << std::oct << (info.st_mode & 0777);
@@ -755,9 +824,12 @@ std::string readSecretFile(const std::string& path) {
     }
     std::ifstream in(path, std::ios::binary);
     std::string secret((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) throw std::runtime_error("cannot read secret file " + path);
-    if (!secret.empty() && secret.back() == '\n') secret.pop_back();
-    if (!secret.empty() && secret.back() == '\r') secret.pop_back();
+    if (!in.good() && !in.eof())
+        throw std::runtime_error("cannot read secret file " + path);
+    if (!secret.empty() && secret.back() == '\n')
+        secret.pop_back();
+    if (!secret.empty() && secret.back() == '\r')
+        secret.pop_back();
     if (secret.size() < kMinSecretBytes) {
         throw std::runtime_error("secret file " + path + " holds " + std::to_string(secret.size()) +
                                  " bytes; at least " + std::to_string(kMinSecretBytes) +

@@ -18,8 +18,7 @@ namespace rosa::hub::detail {
 
 namespace {
 
-std::unique_ptr<addrinfo, decltype(&freeaddrinfo)> resolve(const Endpoint& endpoint,
-                                                          bool passive) {
+std::unique_ptr<addrinfo, decltype(&freeaddrinfo)> resolve(const Endpoint& endpoint, bool passive) {
     addrinfo hints{};
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
@@ -28,8 +27,7 @@ std::unique_ptr<addrinfo, decltype(&freeaddrinfo)> resolve(const Endpoint& endpo
     const std::string port = std::to_string(endpoint.port);
     const int rc = getaddrinfo(endpoint.host.c_str(), port.c_str(), &hints, &result);
     if (rc != 0) {
-        throw std::runtime_error("cannot resolve " + endpoint.toString() + ": " +
-                                 gai_strerror(rc));
+        throw std::runtime_error("cannot resolve " + endpoint.toString() + ": " + gai_strerror(rc));
     }
     return {result, &freeaddrinfo};
 }
@@ -117,7 +115,8 @@ int connectTcp(const Endpoint& endpoint, Duration timeout) {
 std::string peerName(int fd) {
     sockaddr_storage address{};
     socklen_t length = sizeof address;
-    if (getpeername(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) return "?";
+    if (getpeername(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0)
+        return "?";
     char host[INET6_ADDRSTRLEN] = {};
     std::uint16_t port = 0;
     if (address.ss_family == AF_INET6) {

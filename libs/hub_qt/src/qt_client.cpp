@@ -13,7 +13,9 @@ QtClient::QtClient(hub::Client& client, hub::Filter filter, QObject* parent)
     connect(&notifier_, &QSocketNotifier::activated, this, [this] { drain(); });
 }
 
-QtClient::~QtClient() { notifier_.setEnabled(false); }
+QtClient::~QtClient() {
+    notifier_.setEnabled(false);
+}
 
 void QtClient::drain() {
     // Reset the fd first: anything arriving while we drain signals it again.
@@ -23,7 +25,8 @@ void QtClient::drain() {
         lastState_ = state;
         emit linkStateChanged(state);
     }
-    while (auto message = client_.tryReceive(filter_)) emit messageReceived(*message);
+    while (auto message = client_.tryReceive(filter_))
+        emit messageReceived(*message);
 }
 
 }  // namespace rosa::hub_qt

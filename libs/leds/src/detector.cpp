@@ -76,8 +76,8 @@ std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat
 
 // Gauss-Newton fit of b + a exp(-r^2 / 2 s^2) centred at (x0, y0) to diff - median over
 // the window. Returns false (and leaves `centre` alone) if it does not converge inside it.
-bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv::Rect& window, cv::Point2d& centre,
-                 double sigma0, double amplitude0) {
+bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv::Rect& window,
+                 cv::Point2d& centre, double sigma0, double amplitude0) {
     Eigen::Matrix<double, 5, 1> p;
     p << centre.x, centre.y, amplitude0, sigma0, 0.0;
     const int n = window.area();
@@ -102,7 +102,8 @@ bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv:
                 j(k, 4) = 1.0;
             }
         }
-        const Eigen::Matrix<double, 5, 1> step = (j.transpose() * j).ldlt().solve(j.transpose() * r);
+        const Eigen::Matrix<double, 5, 1> step =
+            (j.transpose() * j).ldlt().solve(j.transpose() * r);
         if (!step.allFinite()) {
             return false;
         }

@@ -2,12 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "rosa/serial/byte_stream.h"
 
 namespace rosa::marker {
 namespace {
-// How often the thread looks at the clock when nothing is queued.
-constexpr auto kIdleWait = std::chrono::milliseconds(20);
+// The longest the thread sleeps without looking at the clock.
+constexpr Duration kIdleWait = std::chrono::milliseconds(250);
 }  // namespace
 
 BoardWorker::BoardWorker(WorkerOptions options, Clock& clock, Opener opener)
@@ -195,9 +197,13 @@ void BoardWorker::run() {
         if (board_ && clock_.now() >= nextStatus_) {
             pollStatus();
         }
+        // Sleep until the next status poll or reopen (a request wakes it sooner), but
+        // look at the clock at least every kIdleWait: it may be a scaled or manual one.
+        const TimePoint next = board_ ? nextStatus_ : nextOpen_;
+        const Duration untilNext = next - clock_.now();
         lock.lock();
         if (requests_.empty() && !stop_) {
-            wake_.wait_for(lock, kIdleWait);
+            wake_.wait_for(lock, std::clamp<Duration>(untilNext, Duration(0), kIdleWait));
         }
     }
 }

@@ -149,9 +149,10 @@ void Daemon::loop() {
     TimePoint nextTick = clock_.now();
     pollfd fds[2] = {{stopFd_, POLLIN, 0}, {client_->eventFd(), POLLIN, 0}};
     while (true) {
+        // Rounded up: a time-out rounded down would wake just before the tick and spin.
         const Duration untilTick = nextTick - clock_.now();
         const auto timeoutMs = std::max<long long>(
-            0, std::chrono::duration_cast<std::chrono::milliseconds>(untilTick).count());
+            0, std::chrono::ceil<std::chrono::milliseconds>(untilTick).count());
         fds[0].revents = fds[1].revents = 0;
         ::poll(fds, 2, static_cast<int>(timeoutMs));
         if (fds[0].revents & POLLIN) {

@@ -24,6 +24,17 @@ public:
         return {msg::MobilityCommand, msg::KeepAlive, msg::Localization};
     }
 
+    std::vector<hub::Service> services() const override {
+        using Role = hub::Service::Role;
+        return {
+            {msg::MobilityCommand, 0, Role::Accepts, "drive modes, stop, parameters (mobility)"},
+            {msg::KeepAlive, proto::Alive, Role::Accepts, "ground link keep-alive (watchdog)"},
+            {msg::Localization, 0, Role::Accepts, "rover pose fixes from the lander"},
+            {msg::MobilityStatus, proto::StatusReport, Role::Provides, "rover pose and speeds"},
+            {msg::MobilityReply, 0, Role::Provides, "answers to mobility commands"},
+        };
+    }
+
     void start(ModuleContext& context) override {
         config_ = parseMobilityConfig(context.config);
         hub_ = &context.hub;

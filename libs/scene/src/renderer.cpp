@@ -60,10 +60,9 @@ Renderer::Renderer(const calib::Calibration& calibration, Realism realism)
         std::vector<cv::Point2d> undistorted;
         const cv::Vec<double, 5> d(m.distortion[0], m.distortion[1], m.distortion[2],
                                    m.distortion[3], m.distortion[4]);
-        cv::undistortPoints(distorted, undistorted, cv::Matx33d::eye(), d, cv::noArray(),
-                            cv::noArray(),
-                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20,
-                                             1e-10));
+        cv::undistortPoints(
+            distorted, undistorted, cv::Matx33d::eye(), d, cv::noArray(), cv::noArray(),
+            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 1e-10));
         rays_[camera == Camera::Left ? 0 : 1] =
             cv::Mat(undistorted, true).reshape(2, m.imageSize.height);
     }
@@ -214,7 +213,9 @@ cv::Mat Renderer::render(Camera camera, const frames::PtuAngles& angles, const R
 
 namespace {
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Eigen::Vector3d& v) {
+    return {v.x(), v.y(), v.z()};
+}
 
 }  // namespace
 
@@ -227,9 +228,8 @@ nlohmann::json toJson(const Realism& r) {
 }
 
 capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
-                                               const RoverPose& pose,
-                                               const std::vector<Led>& leds, double brightness,
-                                               uint64_t seed) const {
+                                               const RoverPose& pose, const std::vector<Led>& leds,
+                                               double brightness, uint64_t seed) const {
     capture::CaptureSet set;
     set.manifest.imageSize = calibration_.left.imageSize;
     set.manifest.panDeg = angles.panDeg;
@@ -263,18 +263,17 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
         }
         ledTruth[capture::toString(led)] = entry;
     }
-    set.manifest.truth = nlohmann::json{
-        {"source", "rosa render (rosa::scene::Renderer)"},
-        {"seed", seed},
-        {"rover",
-         {{"x_mm", pose.xMm},
-          {"y_mm", pose.yMm},
-          {"heading_deg", pose.headingDeg},
-          {"inclination_deg", pose.inclinationDeg},
-          {"led_height_mm", pose.ledHeightMm}}},
-        {"brightness", brightness},
-        {"realism", toJson(realism_)},
-        {"leds", ledTruth}};
+    set.manifest.truth = nlohmann::json{{"source", "rosa render (rosa::scene::Renderer)"},
+                                        {"seed", seed},
+                                        {"rover",
+                                         {{"x_mm", pose.xMm},
+                                          {"y_mm", pose.yMm},
+                                          {"heading_deg", pose.headingDeg},
+                                          {"inclination_deg", pose.inclinationDeg},
+                                          {"led_height_mm", pose.ledHeightMm}}},
+                                        {"brightness", brightness},
+                                        {"realism", toJson(realism_)},
+                                        {"leds", ledTruth}};
     return set;
 }
 
@@ -287,8 +286,7 @@ frames::PtuAngles aimAt(const calib::Calibration& calibration, const Eigen::Vect
     };
     // Start from the direction of the target seen from the rotation centre.
     const Eigen::Vector3d d = target - chain.rotationCentreInBase();
-    frames::PtuAngles a{calibration.lander.panSign *
-                            frames::radToDeg(std::atan2(-d.y(), -d.x())),
+    frames::PtuAngles a{calibration.lander.panSign * frames::radToDeg(std::atan2(-d.y(), -d.x())),
                         frames::radToDeg(std::atan2(d.z(), std::hypot(d.x(), d.y()))) + 14};
     for (int iteration = 0; iteration < 20; ++iteration) {
         const Eigen::Vector2d e = seen(a) - pixel;

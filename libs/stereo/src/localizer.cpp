@@ -41,9 +41,9 @@ LedResult Localizer::localizeLed(const cv::Mat& leftOff, const cv::Mat& leftOn,
         r.error = !r.left.ok() ? describe("left", r.left) : describe("right", r.right);
         return r;
     }
-    const StereoPoint p = triangulator_.triangulate({r.left.centroid.x, r.left.centroid.y},
-                                                    {r.right.centroid.x, r.right.centroid.y},
-                                                    settings_.method);
+    const StereoPoint p =
+        triangulator_.triangulate({r.left.centroid.x, r.left.centroid.y},
+                                  {r.right.centroid.x, r.right.centroid.y}, settings_.method);
     r.cameraMm = p.leftCamera;
     r.residualPx = p.residualPx;
     r.baseMm = frames_.leftCameraToBase(angles) * p.leftCamera;
@@ -100,7 +100,8 @@ Localization Localizer::localize(const capture::CaptureSet& set) const {
     for (const auto& [back, ahead] : pairs) {
         if (found(back) && found(ahead)) {
             out.attitude = frames::attitudeFromLeds(out.leds[back].baseMm, out.leds[ahead].baseMm);
-            out.attitudeFrom = std::string(capture::toString(back)) + "-" + capture::toString(ahead);
+            out.attitudeFrom =
+                std::string(capture::toString(back)) + "-" + capture::toString(ahead);
             break;
         }
     }

@@ -17,7 +17,7 @@ namespace rosa::calib {
 
 // A load or validation failure; the message names the file, the key and the problem.
 class CalibrationError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

@@ -16,7 +16,7 @@ namespace rosa::capture {
 
 // Any problem with a capture set; the message names the file and what was wrong.
 class CaptureError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

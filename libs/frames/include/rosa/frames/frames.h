@@ -20,7 +20,7 @@ struct PtuAngles {
 Eigen::Matrix3d ptuRotation(double panDeg, double tiltDeg);
 
 class LanderFrames {
-public:
+  public:
     explicit LanderFrames(const calib::LanderChain& chain);
 
     // Maps points in the left camera frame at `angles` to the base frame.
@@ -34,7 +34,7 @@ public:
     Eigen::Vector3d leftCameraCentreInPtu() const;
     Eigen::Vector3d rotationCentreInBase() const;
 
-private:
+  private:
     calib::LanderChain chain_;
     Eigen::Isometry3d ptuToCamera_;
 };

@@ -33,24 +33,24 @@ using namespace std::chrono_literals;
 // Connect / register failures that retrying will not fix on its own (wrong secret, name
 // held by a live module, protocol mismatch), or a hub that cannot be reached in time.
 class HubError : public std::runtime_error {
-public:
+  public:
     enum class Kind { Unreachable, AuthRefused, NameTaken, Protocol, Closed, Timeout };
     HubError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
     Kind kind() const { return kind_; }
 
-private:
+  private:
     Kind kind_;
 };
 
 struct ClientOptions {
     Endpoint hub{"127.0.0.1", 5600};
-    std::string secret;      // the deployment's shared secret (bytes)
-    std::string moduleName;  // unique among live modules: [A-Za-z0-9_.-], 1..64 chars
+    std::string secret;            // the deployment's shared secret (bytes)
+    std::string moduleName;        // unique among live modules: [A-Za-z0-9_.-], 1..64 chars
     Duration connectTimeout = 3s;  // connect + handshake + registration
     Duration requestTimeout = 2s;  // a request's answer from the hub (send ack, list, ...)
     bool autoReconnect = true;
-    Duration backoffInitial = 100ms;  // doubled after each failed attempt ...
-    Duration backoffMax = 3s;         // ... up to this, each with +-25 % jitter
+    Duration backoffInitial = 100ms;   // doubled after each failed attempt ...
+    Duration backoffMax = 3s;          // ... up to this, each with +-25 % jitter
     std::size_t inboxCapacity = 4096;  // beyond it the oldest message is dropped (counted)
 };
 
@@ -116,7 +116,7 @@ struct ClientStats {
 };
 
 class Client {
-public:
+  public:
     explicit Client(ClientOptions options);
     ~Client();  // closes
     Client(const Client&) = delete;
@@ -184,7 +184,7 @@ public:
 
     class Impl;
 
-private:
+  private:
     ClientOptions options_;
     std::unique_ptr<Impl> impl_;
 };

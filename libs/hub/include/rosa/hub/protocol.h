@@ -32,18 +32,18 @@ using Mac = std::array<std::uint8_t, kMacBytes>;
 using Token = std::array<std::uint8_t, kTokenBytes>;
 
 enum class FrameType : std::uint8_t {
-    Hello = 1,       // client -> hub: client nonce
-    Challenge = 2,   // hub -> client: hub nonce
-    Auth = 3,        // client -> hub: HMAC over both nonces
-    AuthResult = 4,  // hub -> client: accepted + the hub's own HMAC, or refused
-    Register = 10,   // client -> hub: name, ID to reclaim, token
-    Registered = 11, // hub -> client: ID, token, heartbeat interval
-    Error = 12,      // hub -> client: a request failed (code, text)
-    Message = 20,    // both ways: a module message
-    SendResult = 21, // hub -> client: the fate of a unicast
+    Hello = 1,        // client -> hub: client nonce
+    Challenge = 2,    // hub -> client: hub nonce
+    Auth = 3,         // client -> hub: HMAC over both nonces
+    AuthResult = 4,   // hub -> client: accepted + the hub's own HMAC, or refused
+    Register = 10,    // client -> hub: name, ID to reclaim, token
+    Registered = 11,  // hub -> client: ID, token, heartbeat interval
+    Error = 12,       // hub -> client: a request failed (code, text)
+    Message = 20,     // both ways: a module message
+    SendResult = 21,  // hub -> client: the fate of a unicast
     Subscribe = 30,
     Unsubscribe = 31,
-    Ack = 32,        // hub -> client: a request without other answer succeeded
+    Ack = 32,  // hub -> client: a request without other answer succeeded
     DeclareServices = 40,
     ListModules = 41,
     ModuleList = 42,
@@ -59,7 +59,7 @@ const char* toString(FrameType type);
 
 // Malformed input: names what was wrong. The connection that sent it is closed.
 class ProtocolError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -74,7 +74,7 @@ std::vector<std::uint8_t> encodeFrame(FrameType type, const std::vector<std::uin
 // Cuts a byte stream into frames. The header is checked (magic, version, known type,
 // length <= the limit) before any body memory is reserved.
 class FrameDecoder {
-public:
+  public:
     explicit FrameDecoder(std::uint32_t maxBody) : maxBody_(maxBody) {}
     void setMaxBody(std::uint32_t maxBody) { maxBody_ = maxBody; }
     // Appends bytes; throws ProtocolError on a bad header.
@@ -84,7 +84,7 @@ public:
     // Bytes of an incomplete frame held.
     std::size_t buffered() const { return buffer_.size() - consumed_; }
 
-private:
+  private:
     void checkHeader();
     std::uint32_t maxBody_;
     std::vector<std::uint8_t> buffer_;
@@ -94,7 +94,7 @@ private:
 // Big-endian field writer / reader. Reader throws ProtocolError naming the field when the
 // body is short, a length is out of range, or bytes are left over.
 class Writer {
-public:
+  public:
     Writer& u8(std::uint8_t v);
     Writer& u16(std::uint16_t v);
     Writer& u32(std::uint32_t v);
@@ -104,17 +104,17 @@ public:
     Writer& raw(const std::array<std::uint8_t, N>& a) {
         return raw(a.data(), N);
     }
-    Writer& str8(const std::string& s);   // u8 length + bytes
-    Writer& str16(const std::string& s);  // u16 length + bytes
+    Writer& str8(const std::string& s);                   // u8 length + bytes
+    Writer& str16(const std::string& s);                  // u16 length + bytes
     Writer& bytes32(const std::vector<std::uint8_t>& b);  // u32 length + bytes
     std::vector<std::uint8_t> take() { return std::move(out_); }
 
-private:
+  private:
     std::vector<std::uint8_t> out_;
 };
 
 class Reader {
-public:
+  public:
     explicit Reader(const std::vector<std::uint8_t>& body) : body_(body) {}
     std::uint8_t u8(const char* field);
     std::uint16_t u16(const char* field);
@@ -124,7 +124,8 @@ public:
     std::array<std::uint8_t, N> raw(const char* field) {
         need(N, field);
         std::array<std::uint8_t, N> a{};
-        for (std::size_t i = 0; i < N; ++i) a[i] = body_[pos_ + i];
+        for (std::size_t i = 0; i < N; ++i)
+            a[i] = body_[pos_ + i];
         pos_ += N;
         return a;
     }
@@ -133,7 +134,7 @@ public:
     std::vector<std::uint8_t> bytes32(const char* field);
     void finish(const char* frame);  // throws if bytes are left over
 
-private:
+  private:
     void need(std::size_t n, const char* field);
     const std::vector<std::uint8_t>& body_;
     std::size_t pos_ = 0;
@@ -262,7 +263,7 @@ bool isValidModuleName(const std::string& name);
 // hub -> client: HMAC-SHA256(secret, "rosa-hub/1 hub" | hubNonce | clientNonce)
 Mac clientProof(const std::string& secret, const Nonce& clientNonce, const Nonce& hubNonce);
 Mac hubProof(const std::string& secret, const Nonce& clientNonce, const Nonce& hubNonce);
-bool macEqual(const Mac& a, const Mac& b);  // constant time
+bool macEqual(const Mac& a, const Mac& b);              // constant time
 void randomBytes(std::uint8_t* out, std::size_t size);  // OpenSSL RAND_bytes; throws
 template <std::size_t N>
 std::array<std::uint8_t, N> randomArray() {
@@ -274,7 +275,7 @@ std::array<std::uint8_t, N> randomArray() {
 // The hub's side of the handshake as a state machine fed with frames: Hello -> Challenge,
 // Auth -> AuthResult. Verdict Accepted once the client proved the secret.
 class HubHandshake {
-public:
+  public:
     enum class Verdict { InProgress, Accepted, Refused };
     HubHandshake(std::string secret, Nonce hubNonce);
     // The frames to send back (encoded); sets verdict(). Throws ProtocolError on a frame
@@ -283,7 +284,7 @@ public:
     Verdict verdict() const { return verdict_; }
     const std::string& refusal() const { return refusal_; }
 
-private:
+  private:
     std::string secret_;
     Nonce hubNonce_;
     Nonce clientNonce_{};
@@ -294,7 +295,7 @@ private:
 
 // The client's side: hello() first, then onFrame() with the hub's frames.
 class ClientHandshake {
-public:
+  public:
     enum class Verdict { InProgress, Accepted, Refused };
     ClientHandshake(std::string secret, Nonce clientNonce);
     std::vector<std::uint8_t> hello() const;
@@ -302,7 +303,7 @@ public:
     Verdict verdict() const { return verdict_; }
     const std::string& refusal() const { return refusal_; }
 
-private:
+  private:
     std::string secret_;
     Nonce clientNonce_;
     Nonce hubNonce_{};

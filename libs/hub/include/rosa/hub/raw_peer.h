@@ -15,7 +15,7 @@
 namespace rosa::hub {
 
 class RawPeer {
-public:
+  public:
     // Connects (throws std::runtime_error). A non-zero receiveBuffer shrinks SO_RCVBUF.
     explicit RawPeer(const Endpoint& hub, int receiveBuffer = 0);
     ~RawPeer();
@@ -40,7 +40,7 @@ public:
     void close();
     int fd() const { return fd_; }
 
-private:
+  private:
     int fd_ = -1;
     wire::FrameDecoder decoder_{0xFFFFFFFFu};
     std::uint32_t nextRequest_ = 1;

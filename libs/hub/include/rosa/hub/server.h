@@ -19,20 +19,20 @@ using namespace std::chrono_literals;
 
 struct ServerOptions {
     Endpoint listen{"127.0.0.1", 0};
-    std::string secret;                      // at least kMinSecretBytes
-    Duration handshakeTimeout = 3s;          // connect -> registered, or dropped
-    Duration peerTimeout = 10s;              // nothing heard from a peer: dropped
-    Duration heartbeatInterval = 2s;         // the hub and clients send one when idle
-    Duration writeTimeout = 10s;             // output waiting, none written: dropped
-    std::size_t reliableQueueLimit = 256;    // reliable messages waiting per receiver
+    std::string secret;                        // at least kMinSecretBytes
+    Duration handshakeTimeout = 3s;            // connect -> registered, or dropped
+    Duration peerTimeout = 10s;                // nothing heard from a peer: dropped
+    Duration heartbeatInterval = 2s;           // the hub and clients send one when idle
+    Duration writeTimeout = 10s;               // output waiting, none written: dropped
+    std::size_t reliableQueueLimit = 256;      // reliable messages waiting per receiver
     std::uint32_t maxPayloadBytes = 8u << 20;  // larger frames close the connection
-    Duration reclaimWindow = 60s;            // a gone module's ID is kept for its token
+    Duration reclaimWindow = 60s;              // a gone module's ID is kept for its token
 };
 
 constexpr std::size_t kMinSecretBytes = 16;
 
 class Server {
-public:
+  public:
     explicit Server(ServerOptions options);
     ~Server();  // stops
     Server(const Server&) = delete;
@@ -50,7 +50,7 @@ public:
 
     class Impl;
 
-private:
+  private:
     std::unique_ptr<Impl> impl_;
 };
 

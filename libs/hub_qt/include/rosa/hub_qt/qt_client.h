@@ -15,7 +15,7 @@ namespace rosa::hub_qt {
 
 class QtClient : public QObject {
     Q_OBJECT
-public:
+  public:
     // `client` must outlive this object. Messages matching `filter` are taken from its inbox
     // and emitted; others stay for the caller's own receive().
     explicit QtClient(hub::Client& client, hub::Filter filter = {}, QObject* parent = nullptr);
@@ -24,11 +24,11 @@ public:
     hub::Client& client() { return client_; }
     hub::LinkState linkState() const { return lastState_; }
 
-signals:
+  signals:
     void messageReceived(const rosa::hub::Message& message);
     void linkStateChanged(rosa::hub::LinkState state);
 
-private:
+  private:
     void drain();
 
     hub::Client& client_;

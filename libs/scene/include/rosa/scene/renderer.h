@@ -40,14 +40,14 @@ struct Realism {
     // camera's exposure folded in). A real LED is thousands of times brighter than the
     // ground; the marker board's brightness setting scales it down.
     double ledFullRadianceDn = 20000.0;
-    double psfSigmaPx = 0.8;        // lens + sensor blur, Gaussian sigma
-    double readNoiseDn = 1.0;       // sigma, grey levels
-    double electronsPerDn = 20.0;   // shot noise: variance = level / electronsPerDn
-    double ambientChange = 0.01;    // relative sigma of the scene's light between frames
+    double psfSigmaPx = 0.8;       // lens + sensor blur, Gaussian sigma
+    double readNoiseDn = 1.0;      // sigma, grey levels
+    double electronsPerDn = 20.0;  // shot noise: variance = level / electronsPerDn
+    double ambientChange = 0.01;   // relative sigma of the scene's light between frames
     double groundMeanDn = 60.0;
-    double groundContrast = 0.25;   // relative amplitude of the smooth ground texture
-    double backgroundDn = 45.0;     // above the horizon (lobby walls)
-    int supersample = 8;            // sub-pixels per pixel side for the LED spot
+    double groundContrast = 0.25;  // relative amplitude of the smooth ground texture
+    double backgroundDn = 45.0;    // above the horizon (lobby walls)
+    int supersample = 8;           // sub-pixels per pixel side for the LED spot
 };
 
 struct LedState {
@@ -58,14 +58,14 @@ using LedStates = std::map<capture::Led, LedState>;
 
 // What the simulator knew about one LED in one camera.
 struct LedTruth {
-    bool visible = false;                 // in front of the camera and inside the image
-    Eigen::Vector3d cameraMm;             // in this camera's frame
-    Eigen::Vector2d pixel;                // projection of the LED's centre, distorted
-    double diameterPx = 0;                // apparent diameter of the disc
+    bool visible = false;      // in front of the camera and inside the image
+    Eigen::Vector3d cameraMm;  // in this camera's frame
+    Eigen::Vector2d pixel;     // projection of the LED's centre, distorted
+    double diameterPx = 0;     // apparent diameter of the disc
 };
 
 class Renderer {
-public:
+  public:
     Renderer(const calib::Calibration& calibration, Realism realism = {});
 
     // One 8-bit grey frame. `noiseSeed` draws the sensor noise and the frame's ambient
@@ -84,15 +84,15 @@ public:
     // of `leds` lit alone. The manifest's truth holds the pose, the LEDs' true positions,
     // the realism and the seed.
     capture::CaptureSet renderCaptureSet(const frames::PtuAngles& angles, const RoverPose& pose,
-                                         const std::vector<capture::Led>& leds,
-                                         double brightness, uint64_t seed) const;
+                                         const std::vector<capture::Led>& leds, double brightness,
+                                         uint64_t seed) const;
 
     const Realism& realism() const { return realism_; }
     const calib::Calibration& calibration() const { return calibration_; }
     // Camera (left or right) to base transform at the given PTU angles.
     Eigen::Isometry3d cameraToBase(capture::Camera camera, const frames::PtuAngles& angles) const;
 
-private:
+  private:
     cv::Mat renderGround(capture::Camera camera, const frames::PtuAngles& angles) const;
     void addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) const;
 

@@ -47,7 +47,7 @@ struct Localization {
 };
 
 class Localizer {
-public:
+  public:
     explicit Localizer(const calib::Calibration& calibration, LocalizerSettings settings = {});
 
     Localization localize(const capture::CaptureSet& set) const;
@@ -58,7 +58,7 @@ public:
     const Triangulator& triangulator() const { return triangulator_; }
     const frames::LanderFrames& frames() const { return frames_; }
 
-private:
+  private:
     Triangulator triangulator_;
     frames::LanderFrames frames_;
     LocalizerSettings settings_;

@@ -29,7 +29,7 @@ Eigen::Vector3d linearLeastSquares(const calib::CameraModel& left, const calib::
                                    const Eigen::Vector2d& rightPixel);
 
 class Triangulator {
-public:
+  public:
     explicit Triangulator(const calib::Calibration& calibration);
 
     StereoPoint triangulate(const Eigen::Vector2d& leftPixel, const Eigen::Vector2d& rightPixel,
@@ -45,7 +45,7 @@ public:
     Eigen::Vector2d idealLeft(const Eigen::Vector2d& pixel) const;
     Eigen::Vector2d idealRight(const Eigen::Vector2d& pixel) const;
 
-private:
+  private:
     Eigen::Vector3d refine(Eigen::Vector3d x, const Eigen::Vector2d& leftPixel,
                            const Eigen::Vector2d& rightPixel) const;
 

@@ -47,6 +47,8 @@ public:
     bool connected() const;
     bool roverLinked() const { return linked_; }
     const ConnectionSettings& settings() const { return settings_; }
+    // The settings the next connection dialog shows.
+    void setSettings(const ConnectionSettings& settings) { settings_ = settings; }
 
     // Commands; false (and the reason in lastError()) when not sent. The rover's answer
     // arrives as replyReceived().

@@ -1,0 +1,8 @@
+rosa_test(NAME gui_ground_station GUI
+  SOURCES ground_station_test.cpp
+  LINK rosa::ground_station_ui Qt5::Test rosa::hub
+  LABELS mobility gui
+  TIMEOUT 120)
+if(TARGET test_gui_ground_station AND TARGET rosad)
+  add_dependencies(test_gui_ground_station rosad)
+endif()

@@ -1,0 +1,251 @@
+// The whole pipeline on the recorded capture sets (data/recordings) and through the `rosa`
+// command line. Every bound is derived from the noise the set's manifest records:
+//
+//  centroid: for a least-squares Gaussian fit of a spot of flux F and width s in
+//    background noise sigma_b per pixel, sigma_c^2 ~ 8 pi s^4 sigma_b^2 / F^2 (background
+//    term) + s^2 / (F e) (the spot's own shot noise, e electrons per grey level).
+//    sigma_b^2 = 2 (read^2 + ground / e): the difference of two frames.
+//    s^2 = psf^2 + r^2 / 4 + 1/12 (disc of radius r, lens blur, pixel).
+//    F = L b pi r^2 (radiance at full brightness, brightness, disc area).
+//  depth: sigma_Z = Z^2 / (f B) * sqrt(2) sigma_c (the depth-error formula for the
+//    disparity error of two independent centroids).
+// Tests allow 5 sigma, plus a fixed allowance for 8-bit rounding where stated.
+#include "rosa/calib/calibration.h"
+#include "rosa/capture/capture_set.h"
+#include "rosa/core/atomic_file.h"
+#include "rosa/stereo/localizer.h"
+#include "rosa/testing/paths.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+using namespace rosa;
+using capture::Camera;
+using capture::Led;
+namespace fs = std::filesystem;
+
+namespace {
+
+const calib::Calibration& thesis() {
+    static const calib::Calibration c =
+        calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
+    return c;
+}
+
+fs::path recordings() {
+    return rosa::testing::sourceDir() / "data/recordings";
+}
+
+Eigen::Vector3d vec(const nlohmann::json& j) {
+    return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+// Expected centroid noise (px) of one LED in one camera of a recorded set.
+double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
+    const auto& r = truth["realism"];
+    const double e = r["electrons_per_dn"], read = r["read_noise_dn"];
+    const double ground = r["ground_mean_dn"].get<double>() *
+                          (1 + r["ground_contrast"].get<double>());  // brightest ground
+    const double radius =
+        truth["leds"][capture::toString(led)][capture::toString(camera)]["diameter_px"]
+            .get<double>() /
+        2;
+    const double psf = r["psf_sigma_px"];
+    const double s2 = psf * psf + radius * radius / 4 + 1.0 / 12;
+    const double flux = r["led_full_radiance_dn"].get<double>() *
+                        truth["brightness"].get<double>() * M_PI * radius * radius;
+    const double sigmaB2 = 2 * (read * read + ground / e);
+    return std::sqrt(8 * M_PI * s2 * s2 * sigmaB2 / (flux * flux) + s2 / (flux * e));
+}
+
+double depthSigma(const nlohmann::json& truth, Led led) {
+    const double z = vec(truth["leds"][capture::toString(led)]["left"]["camera_mm"]).norm() / 1000;
+    const double fb = thesis().left.fx * thesis().stereo.T.norm() / 1000;  // px * m
+    const double sc =
+        std::max(centroidSigma(truth, led, Camera::Left), centroidSigma(truth, led, Camera::Right));
+    return z * z / fb * std::sqrt(2.0) * sc * 1000;  // mm
+}
+
+std::vector<fs::path> recordedSets() {
+    std::vector<fs::path> sets;
+    for (const auto& entry : fs::directory_iterator(recordings())) {
+        if (fs::exists(entry.path() / capture::kManifestName)) {
+            sets.push_back(entry.path());
+        }
+    }
+    std::sort(sets.begin(), sets.end());
+    return sets;
+}
+
+struct Shell {
+    int status;
+    std::string out;
+};
+
+Shell run(const std::string& args) {
+    const fs::path rosa = rosa::testing::binaryDir() / "apps/rosa/rosa";
+    const std::string command = rosa.string() + " " + args + " 2>&1";
+    Shell r{0, ""};
+    FILE* pipe = popen(command.c_str(), "r");
+    std::array<char, 4096> buf{};
+    size_t n;
+    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) {
+        r.out.append(buf.data(), n);
+    }
+    const int status = pclose(pipe);
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+}  // namespace
+
+TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
+    const stereo::Localizer localizer(thesis());
+    const auto sets = recordedSets();
+    ASSERT_GE(sets.size(), 10u) << "data/recordings is incomplete";
+    for (const auto& dir : sets) {
+        SCOPED_TRACE(dir.filename().string());
+        const capture::CaptureSet set = capture::readCaptureSet(dir);
+        ASSERT_TRUE(set.manifest.truth);
+        const auto& truth = *set.manifest.truth;
+        const stereo::Localization result = localizer.localize(set);
+        ASSERT_TRUE(result.positionOk) << result.leds.at(Led::Middle).error;
+        for (const auto& [led, r] : result.leds) {
+            ASSERT_TRUE(r.ok) << r.error;
+            const auto& t = truth["leds"][capture::toString(led)];
+            // 5 sigma of centroid noise + 0.03 px for 8-bit rounding and the ambient drift.
+            const double left = 5 * centroidSigma(truth, led, Camera::Left) + 0.03;
+            const double right = 5 * centroidSigma(truth, led, Camera::Right) + 0.03;
+            EXPECT_NEAR(r.left.centroid.x, t["left"]["px"][0].get<double>(), left);
+            EXPECT_NEAR(r.left.centroid.y, t["left"]["px"][1].get<double>(), left);
+            EXPECT_NEAR(r.right.centroid.x, t["right"]["px"][0].get<double>(), right);
+            EXPECT_NEAR(r.right.centroid.y, t["right"]["px"][1].get<double>(), right);
+            // Position: 5 sigma of depth (lateral error is ~Z/f per px, far smaller) + 0.5 mm.
+            EXPECT_LT((r.baseMm - vec(t["base_mm"])).norm(), 5 * depthSigma(truth, led) + 0.5)
+                << capture::toString(led);
+            // A true match reprojects within centroid noise.
+            EXPECT_LT(r.residualPx, 5 * std::max(left, right));
+        }
+    }
+}
+
+TEST(LocalizeRecordings, HeadingWithinTheNoiseBound) {
+    const stereo::Localizer localizer(thesis());
+    for (const char* name : {"line-01.5m", "line-07m", "side-left-02m"}) {
+        SCOPED_TRACE(name);
+        const capture::CaptureSet set = capture::readCaptureSet(recordings() / name);
+        const auto& truth = *set.manifest.truth;
+        const stereo::Localization result = localizer.localize(set);
+        ASSERT_TRUE(result.attitude) << result.attitudeError;
+        // Two LEDs a distance L apart, each off by up to sigma_Z in depth: the direction
+        // turns by at most sqrt(2) sigma_Z / L radians (1 sigma).
+        const bool rearFront = result.attitudeFrom == "rear-front";
+        const double spacing = rearFront ? 250 : 170;
+        const double sigmaZ = std::max(depthSigma(truth, Led::Middle),
+                                       depthSigma(truth, rearFront ? Led::Rear : Led::Front));
+        const double bound = 5 * std::sqrt(2.0) * sigmaZ / spacing * 180 / M_PI;
+        double error = result.attitude->headingDeg - truth["rover"]["heading_deg"].get<double>();
+        error = std::remainder(error, 360.0);
+        EXPECT_LT(std::abs(error), bound);
+        EXPECT_LT(std::abs(result.attitude->inclinationDeg), bound);
+    }
+}
+
+TEST(LocalizeRecordings, RepeatabilityTable7) {
+    const stereo::Localizer localizer(thesis());
+    std::vector<Eigen::Vector3d> points;
+    double sigmaZ = 0;
+    for (int k = 1; k <= 5; ++k) {
+        const auto set =
+            capture::readCaptureSet(recordings() / ("repeat-02m-" + std::to_string(k)));
+        sigmaZ = depthSigma(*set.manifest.truth, Led::Middle);
+        const auto result = localizer.localize(set);
+        ASSERT_TRUE(result.positionOk);
+        points.push_back(result.roverBaseMm);
+    }
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : points) {
+        mean += p / 5.0;
+    }
+    double sum = 0;
+    for (const auto& p : points) {
+        sum += (p - mean).squaredNorm();
+    }
+    // RMS distance to the mean of 5 draws of sigma_Z noise: under 3 sigma_Z (chi, 4 dof).
+    EXPECT_LT(std::sqrt(sum / 5), 3 * sigmaZ);
+}
+
+TEST(LocalizeRecordings, AppendixAPointLandsInOnePlace) {
+    const stereo::Localizer localizer(thesis());
+    const auto a = capture::readCaptureSet(recordings() / "appendix-a-pan00");
+    const auto b = capture::readCaptureSet(recordings() / "appendix-a-pan10");
+    ASSERT_EQ(a.manifest.panDeg, 0);
+    ASSERT_EQ(b.manifest.panDeg, 10);
+    const auto ra = localizer.localize(a), rb = localizer.localize(b);
+    ASSERT_TRUE(ra.positionOk && rb.positionOk);
+    const double bound = 5 * std::hypot(depthSigma(*a.manifest.truth, Led::Middle),
+                                        depthSigma(*b.manifest.truth, Led::Middle)) +
+                         0.5;
+    EXPECT_LT((ra.roverBaseMm - rb.roverBaseMm).norm(), bound);
+}
+
+TEST(LocalizeCli, RenderThenLocalizeRoundTrips) {
+    rosa::testing::TempDir tmp;
+    const std::string calib =
+        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string dir = (tmp.path() / "set").string();
+    const Shell render =
+        run("render --calib " + calib + " --rover -3000,400,120 --aim --seed 9 --out " + dir);
+    ASSERT_EQ(render.status, 0) << render.out;
+    // Rendering into an existing set is refused.
+    const Shell again =
+        run("render --calib " + calib + " --rover -3000,400,120 --aim --seed 9 --out " + dir);
+    EXPECT_EQ(again.status, 1);
+    EXPECT_NE(again.out.find("refusing to overwrite"), std::string::npos) << again.out;
+
+    const Shell localize = run("localize --calib " + calib + " --json " + dir);
+    ASSERT_EQ(localize.status, 0) << localize.out;
+    const auto doc = nlohmann::json::parse(localize.out);
+    const auto truth = capture::readManifest(dir).truth.value();
+    for (const char* led : {"rear", "middle", "front"}) {
+        const auto& l = doc["leds"][led];
+        ASSERT_TRUE(l.contains("left_px") && l.contains("right_px") && l.contains("camera_mm") &&
+                    l.contains("base_mm") && l.contains("residual_px"))
+            << l.dump();
+        EXPECT_LT((vec(l["base_mm"]) - vec(truth["leds"][led]["base_mm"])).norm(),
+                  5 * depthSigma(truth, capture::ledFromString(led)) + 0.5);
+    }
+    EXPECT_EQ(doc["rover"]["base_mm"], doc["leds"]["middle"]["base_mm"]);
+    EXPECT_NEAR(doc["rover"]["heading_deg"].get<double>(), 120, 2.0);
+    EXPECT_TRUE(doc["rover"].contains("inclination_deg"));
+
+    const Shell table = run("localize --calib " + calib + " " + dir);
+    EXPECT_EQ(table.status, 0);
+    EXPECT_NE(table.out.find("rover at"), std::string::npos) << table.out;
+}
+
+TEST(LocalizeCli, MiddleLedFailureExitsOne) {
+    rosa::testing::TempDir tmp;
+    const std::string calib =
+        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string dir = (tmp.path() / "set").string();
+    // The rover is behind the cameras' view: every LED is outside the image.
+    ASSERT_EQ(
+        run("render --calib " + calib +
+            " --rover -3000,0,180 --pan 90 --tilt -20 --leds middle,front --seed 4 --out " + dir)
+            .status,
+        0);
+    const Shell r = run("localize --calib " + calib + " --json " + dir);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("\"error\""), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("middle LED failed"), std::string::npos) << r.out;
+    // A missing image is an error naming it.
+    std::filesystem::remove(tmp.path() / "set" / "right-front.png");
+    const Shell missing = run("localize --calib " + calib + " " + dir);
+    EXPECT_EQ(missing.status, 1);
+    EXPECT_NE(missing.out.find("right-front.png"), std::string::npos) << missing.out;
+}
