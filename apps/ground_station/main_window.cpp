@@ -1,6 +1,8 @@
 #include "main_window.h"
 
+#include <QApplication>
 #include <QCheckBox>
+#include <QKeyEvent>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -55,11 +57,9 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
         "QPushButton { background: #c62828; color: white; font-size: 20px; font-weight: bold; "
         "border-radius: 6px; } QPushButton:pressed { background: #8e0000; }");
     stopButton_->setFocusPolicy(Qt::NoFocus);
-    // Esc stops from any window of the application, dialogs included.
-    auto* stopShortcut = new QShortcut(QKeySequence(Qt::Key_Escape), this);
-    stopShortcut->setObjectName("stopShortcut");
-    stopShortcut->setContext(Qt::ApplicationShortcut);
-    connect(stopShortcut, &QShortcut::activated, this, &MainWindow::stopNow);
+    // Esc stops from any window of the application, dialogs and input fields included: an
+    // application-wide event filter sees the key before any widget can take it.
+    qApp->installEventFilter(this);
     connect(stopButton_, &QPushButton::clicked, this, &MainWindow::stopNow);
 
     // Drive modes.
@@ -326,6 +326,18 @@ void MainWindow::showConnectDialog() {
 void MainWindow::go() {
     if (!controller_.drive(commandFromInputs()))
         statusBar()->showMessage(controller_.lastError(), 8000);
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (event->type() == QEvent::ShortcutOverride || event->type() == QEvent::KeyPress) {
+        auto* key = static_cast<QKeyEvent*>(event);
+        if (key->key() == Qt::Key_Escape && key->modifiers() == Qt::NoModifier) {
+            if (event->type() == QEvent::KeyPress && !key->isAutoRepeat()) stopNow();
+            event->accept();
+            return true;  // Esc means STOP here, never "close the dialog"
+        }
+    }
+    return QMainWindow::eventFilter(watched, event);
 }
 
 void MainWindow::stopNow() {

@@ -35,6 +35,9 @@ public slots:
     void go();
     void stopNow();
 
+protected:
+    bool eventFilter(QObject* watched, QEvent* event) override;
+
 private:
     QWidget* buildModePages();
     void refreshStatus();

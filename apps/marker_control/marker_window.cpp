@@ -170,8 +170,8 @@ void MarkerWindow::showMode() {
     const int shown = serialMode_->isChecked() ? 0 : 1;
     // A stacked widget is as tall as its tallest page: let only the shown page count.
     for (int i = 0; i < pages_->count(); ++i) {
-        pages_->widget(i)->setSizePolicy(QSizePolicy::Preferred,
-                                         i == shown ? QSizePolicy::Preferred : QSizePolicy::Ignored);
+        pages_->widget(i)->setSizePolicy(
+            QSizePolicy::Preferred, i == shown ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     }
     pages_->setCurrentIndex(shown);
     pages_->adjustSize();
@@ -223,15 +223,17 @@ void MarkerWindow::showState() {
             widgets.spin->setValue(state.brightness);
             widgets.slider->setValue(state.brightness);
         }
+        // The lamp glows from dark grey to warm white with the light the LED gives.
         const int light = usable ? state.lightLevel() : 0;
-        const int grey = 60 + light * 195 / 255;
+        auto mix = [light](int dark, int lit) { return dark + (lit - dark) * light / 255; };
         widgets.lamp->setStyleSheet(
-            QString("border-radius: 9px; border: 1px solid #555; background: rgb(%1,%1,%2);")
-                .arg(grey)
-                .arg(light > 0 ? std::min(255, grey / 2 + 40) : grey));
-        widgets.lamp->setToolTip(state.on ? QString("on, brightness %1").arg(state.brightness)
-                                          : QString("off (brightness %1 remembered)")
-                                                .arg(state.brightness));
+            QString("border-radius: 9px; border: 1px solid #555; background: rgb(%1,%2,%3);")
+                .arg(mix(60, 255))
+                .arg(mix(60, 244))
+                .arg(mix(60, 170)));
+        widgets.lamp->setToolTip(
+            state.on ? QString("on, brightness %1").arg(state.brightness)
+                     : QString("off (brightness %1 remembered)").arg(state.brightness));
     }
 }
 

@@ -21,7 +21,7 @@ namespace rosa::marker_control {
 
 class MarkerWindow : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit MarkerWindow(MarkerController& controller, QWidget* parent = nullptr);
 
     // For tests: the widgets an operator uses.
@@ -38,7 +38,7 @@ public:
     QSlider* levelSlider(Led led) const { return rows_[static_cast<std::size_t>(led)].slider; }
     QLabel* statusLabel() const { return status_; }
 
-private:
+  private:
     struct LedRow {
         QCheckBox* on = nullptr;
         QSpinBox* spin = nullptr;

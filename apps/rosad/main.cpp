@@ -5,8 +5,8 @@
 #include <iostream>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "rosa/core/log.h"
 #include "rosa/hub/server.h"
@@ -45,10 +45,13 @@ std::string builtModules() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"rosad: the ROSA rover daemon. Connects to the hub and hosts the rover's "
-                 "modules (built with: " + builtModules() + "). Configuration: a JSON file "
-                 "(docs/rosad.md), overridden by the flags below. Stops cleanly on SIGTERM/SIGINT.",
-                 "rosad"};
+    CLI::App app{
+        "rosad: the ROSA rover daemon. Connects to the hub and hosts the rover's "
+        "modules (built with: " +
+            builtModules() +
+            "). Configuration: a JSON file "
+            "(docs/rosad.md), overridden by the flags below. Stops cleanly on SIGTERM/SIGINT.",
+        "rosad"};
     std::string configPath;
     std::string hub;
     std::string secretFile;

@@ -227,6 +227,17 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
     using namespace rosa::hub;
     Figures f;
     f.idleMiB = rssMiB(hubPid, "VmRSS:");
+    // Memory with 20 clients, first, while the hub is fresh.
+    {
+        std::vector<std::unique_ptr<Client>> clients;
+        for (int i = 0; i < 20; ++i) {
+            clients.push_back(hubClient(port, "idle-" + std::to_string(i)));
+            clients.back()->subscribe({101, std::nullopt, ""});
+        }
+        clients.front()->ping("idle-19");
+        f.rss20MiB = rssMiB(hubPid, "VmRSS:");
+        f.anon20MiB = rssMiB(hubPid, "RssAnon:");
+    }
     // Round trip: A publishes to B, B publishes the same bytes back.
     {
         auto a = hubClient(port, "rtt-a");
@@ -362,18 +373,7 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
             }
         }
     }
-    // Memory with 20 clients.
-    {
-        std::vector<std::unique_ptr<Client>> clients;
-        for (int i = 0; i < 20; ++i) {
-            clients.push_back(hubClient(port, "idle-" + std::to_string(i)));
-            clients.back()->subscribe({101, std::nullopt, ""});
-        }
-        clients.front()->ping("idle-19");
-        f.rss20MiB = rssMiB(hubPid, "VmRSS:");
-        f.anon20MiB = rssMiB(hubPid, "RssAnon:");
-        f.peakMiB = rssMiB(hubPid, "VmHWM:");
-    }
+    f.peakMiB = rssMiB(hubPid, "VmHWM:");
     return f;
 }
 
@@ -432,6 +432,17 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
     const std::string out = "tcp://127.0.0.1:" + std::to_string(proxy.ports[1]);
     f.idleMiB = rssMiB(proxy.pid, "VmRSS:");
     void* context = zmq_ctx_new();
+    {
+        std::vector<std::unique_ptr<ZmqSocket>> clients;
+        for (int i = 0; i < 10; ++i) {
+            clients.push_back(std::make_unique<ZmqSocket>(context, ZMQ_PUB, in));
+            clients.push_back(std::make_unique<ZmqSocket>(context, ZMQ_SUB, out));
+            clients.back()->subscribe('M');
+        }
+        std::this_thread::sleep_for(300ms);  // let the 20 connections settle
+        f.rss20MiB = rssMiB(proxy.pid, "VmRSS:");
+        f.anon20MiB = rssMiB(proxy.pid, "RssAnon:");
+    }
     {
         ZmqSocket aPub(context, ZMQ_PUB, in), aSub(context, ZMQ_SUB, out);
         ZmqSocket bPub(context, ZMQ_PUB, in), bSub(context, ZMQ_SUB, out);
@@ -563,18 +574,7 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         f.cmdCount = latencies.size();
         zmq_close(stalled);
     }
-    {
-        std::vector<std::unique_ptr<ZmqSocket>> clients;
-        for (int i = 0; i < 10; ++i) {
-            clients.push_back(std::make_unique<ZmqSocket>(context, ZMQ_PUB, in));
-            clients.push_back(std::make_unique<ZmqSocket>(context, ZMQ_SUB, out));
-            clients.back()->subscribe('M');
-        }
-        std::this_thread::sleep_for(300ms);  // let the 20 connections settle
-        f.rss20MiB = rssMiB(proxy.pid, "VmRSS:");
-        f.anon20MiB = rssMiB(proxy.pid, "RssAnon:");
-        f.peakMiB = rssMiB(proxy.pid, "VmHWM:");
-    }
+    f.peakMiB = rssMiB(proxy.pid, "VmHWM:");
     zmq_ctx_term(context);
     return f;
 }

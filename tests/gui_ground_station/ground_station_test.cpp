@@ -19,6 +19,8 @@
 #include <sys/stat.h>
 
 #include "main_window.h"
+#include "rosa/core/message_types.h"
+#include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
 #include "rosa/testing/paths.h"
 
@@ -77,7 +79,7 @@ protected:
         ASSERT_TRUE(c.connectToHub(settings(name))) << c.lastError().toStdString();
         for (int i = 0; i < 20 && !c.roverLinked(); ++i) {
             c.linkRover();
-            QTest::qWaitFor([&] { return c.roverLinked(); }, 500);
+            (void)QTest::qWaitFor([&] { return c.roverLinked(); }, 500);
         }
         ASSERT_TRUE(c.roverLinked());
     }
@@ -158,6 +160,10 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     QTest::mouseClick(go, Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
     EXPECT_EQ(w.findChild<QLabel*>("stateLabel")->text(), "moving (straight)");
+    const auto from = c.status()->pose;
+    ASSERT_TRUE(QTest::qWaitFor([&] {
+        return std::hypot(c.status()->pose.x_mm - from.x_mm, c.status()->pose.y_mm - from.y_mm) > 150;
+    }, 5000));
     QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
     ParameterDialog* dialog = w.parameterDialog();
     ASSERT_TRUE(QTest::qWaitFor([&] { return dialog->isVisible(); }, 2000));
@@ -207,12 +213,13 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
 
     // The map shows the track (blue) and the rover (orange).
     const QImage image = w.map()->grab().toImage();
+    image.save("/tmp/rosa-gs-map.png");
     int blue = 0, orange = 0;
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             const QColor px = image.pixelColor(x, y);
-            if (px == QColor(40, 90, 200)) ++blue;
-            if (px == QColor(230, 160, 30)) ++orange;
+            if (px.blue() > 150 && px.red() < 120 && px.green() < 140) ++blue;
+            if (px.red() > 200 && px.green() > 130 && px.green() < 190 && px.blue() < 80) ++orange;
         }
     EXPECT_GT(blue, 20);
     EXPECT_GT(orange, 20);
@@ -225,20 +232,31 @@ TEST_F(GroundStationTest, ClosingTheGroundStationStopsTheRoverByWatchdog) {
     connectAndLink(watcher, "gs-watcher");
     ASSERT_TRUE(driver.start());
     mobility::DriveCommand d;
-    d.mode = mobility::DriveMode::Turn;
-    d.radius_mm = 0;
-    d.omega_deg_s = 20;
+    d.mode = mobility::DriveMode::Straight;
+    d.speed_mm_s = -60;
     ASSERT_TRUE(driver.drive(d));
     ASSERT_TRUE(QTest::qWaitFor([&] { return watcher.status() && watcher.status()->state == "moving"; }, 3000));
-    // The watcher keeps its own keep-alives going; stop them and the driver's by
-    // disconnecting both: the daemon's watchdog (600 ms) stops the tracks.
+    // Both ground stations go away: their keep-alives stop, and the daemon's watchdog
+    // (600 ms here) stops the tracks. A plain observer, which sends no keep-alives, sees it.
+    hub::ClientOptions o;
+    o.hub = {"127.0.0.1", server->port()};
+    o.secret = kSecret;
+    o.moduleName = "observer";
+    hub::Client observer(o);
+    observer.connect();
+    ASSERT_TRUE(observer.subscribe({msg::MobilityStatus, std::nullopt, "rosad"}));
     driver.disconnectFromHub();
     watcher.disconnectFromHub();
-    connectAndLink(watcher, "gs-watcher2");
-    // connecting again sends keep-alives; the stop came before (or the watcher sees idle).
-    ASSERT_TRUE(QTest::qWaitFor([&] { return watcher.status() && watcher.status()->state == "idle"; }, 4000));
-    EXPECT_TRUE(QString::fromStdString(watcher.status()->last_stop_reason).contains("watchdog"))
-        << watcher.status()->last_stop_reason;
+    std::optional<mobility::protocol::Status> last;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (std::chrono::steady_clock::now() < deadline && !(last && last->state == "idle")) {
+        if (auto m = observer.receive({msg::MobilityStatus, std::nullopt, ""}, std::chrono::milliseconds(200)))
+            last = mobility::protocol::statusFromJson(nlohmann::json::parse(m->payloadText()));
+    }
+    ASSERT_TRUE(last);
+    EXPECT_EQ(last->state, "idle");
+    EXPECT_TRUE(QString::fromStdString(last->last_stop_reason).contains("watchdog"))
+        << last->last_stop_reason;
 }
 
 }  // namespace

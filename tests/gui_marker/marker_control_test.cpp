@@ -49,11 +49,12 @@ TEST(MarkerControlSerial, TheWindowDrivesTheBoardAndShowsItsReplies) {
     EXPECT_EQ(window.connectButton()->text(), "Disconnect");
     EXPECT_TRUE(window.statusLabel()->text().contains("Connected"));
 
-    window.levelBox(Led::Middle)->setValue(120);  // spin box
+    window.levelBox(Led::Middle)->setValue(120);               // spin box
     EXPECT_EQ(window.levelSlider(Led::Middle)->value(), 120);  // the slider follows at once
     window.onBox(Led::Middle)->click();
-    ASSERT_TRUE(eventually([&] { return board.state()[Led::Middle] == LedState{true, 120}; }))
-        << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] {
+        return board.state()[Led::Middle] == LedState{true, 120};
+    })) << controller.lastError().toStdString();
     ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
     EXPECT_TRUE(window.onBox(Led::Middle)->isChecked());
     EXPECT_FALSE(window.onBox(Led::Rear)->isChecked());
@@ -87,7 +88,7 @@ TEST(MarkerControlSerial, AWrongPortIsShownAndNothingIsConnected) {
 
 // The whole chain of issue 4: Marker Control -> hub -> rosad -> pty -> simulator.
 class MarkerControlThroughHub : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         hub::ServerOptions options;
         options.secret = kSecret;
@@ -132,8 +133,9 @@ TEST_F(MarkerControlThroughHub, TheSameBoardThroughRosad) {
     QTest::mouseClick(window.connectButton(), Qt::LeftButton);
     ASSERT_TRUE(controller.isConnected()) << controller.lastError().toStdString();
     ASSERT_TRUE(eventually([&] { return controller.boardReachable(); }));
-    EXPECT_TRUE(window.statusLabel()->text().contains("rosad")) <<
-        window.statusLabel()->text().toStdString();
+    EXPECT_TRUE(controller.lastError().isEmpty()) << controller.lastError().toStdString();
+    EXPECT_TRUE(window.statusLabel()->text().contains("rosad"))
+        << window.statusLabel()->text().toStdString();
     EXPECT_TRUE(window.statusLabel()->text().contains(QString::fromStdString(board_.devicePath())));
 
     window.levelSlider(Led::Rear)->setValue(60);

@@ -29,9 +29,10 @@ using State = PtuController::State;
 constexpr int kWaitMs = 5000;
 
 class PtuGui : public ::testing::Test {
-protected:
+  protected:
     PtuGui()
-        : settings_(QString::fromStdString((dir_.path() / "settings.ini").string()), QSettings::IniFormat),
+        : settings_(QString::fromStdString((dir_.path() / "settings.ini").string()),
+                    QSettings::IniFormat),
           link_(dir_.path() / "ptu") {
         SimulatorConfig config;
         config.resetSeconds = 10.0;
@@ -61,7 +62,8 @@ TEST_F(PtuGui, ControllerConnectsMovesAndRemembersThePort) {
     EXPECT_LE(controller.panRange().max, 160.0);
 
     controller.moveTo(12.5, -4.0);
-    QTRY_VERIFY_WITH_TIMEOUT(std::abs(controller.panDeg() - 12.5) < 0.0065 && !controller.moving(), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(std::abs(controller.panDeg() - 12.5) < 0.0065 && !controller.moving(),
+                             kWaitMs);
     EXPECT_NEAR(controller.tiltDeg(), -4.0, 0.0065);
     EXPECT_EQ(sim_->state().panTarget, degToPositions(12.5));
 
@@ -77,7 +79,8 @@ TEST_F(PtuGui, ControllerRefusesOutOfLimitMovesAndNothingMoves) {
     const long served = sim_->state().commandsServed;
     controller.moveTo(170.0, 0.0);
     QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, kWaitMs);
-    EXPECT_THAT(errors.at(0).at(0).toString().toStdString(), ::testing::HasSubstr("nothing was sent"));
+    EXPECT_THAT(errors.at(0).at(0).toString().toStdString(),
+                ::testing::HasSubstr("nothing was sent"));
     EXPECT_EQ(sim_->state().panTarget, 0);
     EXPECT_EQ(sim_->state().tiltTarget, 0);
     (void)served;
@@ -90,7 +93,8 @@ TEST_F(PtuGui, ControllerSaysWhenThePortIsWrong) {
     QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, kWaitMs);
     EXPECT_EQ(controller.state(), State::Disconnected);
     EXPECT_THAT(errors.at(0).at(0).toString().toStdString(), ::testing::HasSubstr("nothing-here"));
-    EXPECT_TRUE(settings_.value("ptu/lastPort").toString().isEmpty());  // only a port that worked is kept
+    EXPECT_TRUE(
+        settings_.value("ptu/lastPort").toString().isEmpty());  // only a port that worked is kept
 }
 
 TEST_F(PtuGui, ControllerShowsTheLostLinkAndComesBack) {
@@ -133,7 +137,8 @@ TEST_F(PtuGui, PanelDrivesThePtuThroughItsWidgets) {
     EXPECT_TRUE(panel.commandLog()->toPlainText().contains("> PR"));
     panel.commandEdit()->setText("PP99999");
     QTest::keyClick(panel.commandEdit(), Qt::Key_Return);
-    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("! Maximum allowable Pan position"), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(
+        panel.commandLog()->toPlainText().contains("! Maximum allowable Pan position"), kWaitMs);
     EXPECT_EQ(sim_->state().panTarget, 0);
 
     // Spin box: precise target.

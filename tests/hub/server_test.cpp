@@ -1,7 +1,10 @@
 // The hub and its client library over real sockets on 127.0.0.1:0.
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -255,6 +258,52 @@ TEST_F(HubServer, AClientKilledMidFrameIsRemovedAndOthersCarryOn) {
     EXPECT_EQ(server_->stats()["refusals"]["silent_dropped"], 1);
     EXPECT_EQ(a->send("b", 100, 0, Message::bytes("ok")), SendStatus::Queued);
     EXPECT_TRUE(b->receive({}, 2s));
+}
+
+TEST(HubKill, AProcessKilledMidFrameIsRemoved) {
+    // The child is forked before this process starts any thread.
+    int portPipe[2], readyPipe[2];
+    ASSERT_EQ(pipe(portPipe), 0);
+    ASSERT_EQ(pipe(readyPipe), 0);
+    const pid_t child = fork();
+    if (child == 0) {
+        std::uint16_t port = 0;
+        if (::read(portPipe[0], &port, sizeof port) != sizeof port)
+            _exit(2);
+        RawPeer peer({"127.0.0.1", port});
+        if (!peer.authenticate(kSecret) || peer.registerAs("doomed") == kNoModule)
+            _exit(3);
+        auto frame = wire::encodeFrame(
+            FrameType::Message,
+            wire::encode(wire::MessageBody{
+                0, Message{100, 0, "", 0, "survivor", 0, Routing::Unicast, Delivery::Reliable,
+                           std::vector<std::uint8_t>(5000, 7)}}));
+        frame.resize(frame.size() / 2);
+        peer.sendBytes(frame);
+        const char ready = 1;
+        (void)!::write(readyPipe[1], &ready, 1);
+        while (true)
+            pause();  // until SIGKILL
+    }
+    Server server(fastServerOptions());
+    server.start();
+    auto survivor = connectClient(server.port(), "survivor");
+    const std::uint16_t port = server.port();
+    ASSERT_EQ(::write(portPipe[1], &port, sizeof port), static_cast<ssize_t>(sizeof port));
+    char ready = 0;
+    ASSERT_EQ(::read(readyPipe[0], &ready, 1), 1);
+    ASSERT_EQ(survivor->listModules().size(), 2u);
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status));
+    ASSERT_TRUE(eventually([&] { return survivor->listModules().size() == 1; }));
+    EXPECT_FALSE(survivor->receive({}, 50ms)) << "half a frame was delivered";
+    auto other = connectClient(server.port(), "other");
+    EXPECT_EQ(other->send("survivor", 100, 0, Message::bytes("ok")), SendStatus::Queued);
+    EXPECT_TRUE(survivor->receive({}, 2s));
+    for (int fd : {portPipe[0], portPipe[1], readyPipe[0], readyPipe[1]})
+        ::close(fd);
 }
 
 TEST_F(HubServer, ManyClientsAllReceiveAPublish) {

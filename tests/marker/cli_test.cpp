@@ -20,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-std::string rosa() { return ROSA_CLI_PATH; }
+std::string rosa() {
+    return ROSA_CLI_PATH;
+}
 
 struct CommandRun {
     int status = -1;
@@ -41,7 +43,7 @@ CommandRun run(const std::string& arguments) {
 }
 
 class Simulator {
-public:
+  public:
     Simulator(const fs::path& link, const std::string& fault) {
         pid_ = fork();
         if (pid_ == 0) {
@@ -70,7 +72,7 @@ public:
         }
     }
 
-private:
+  private:
     pid_t pid_ = -1;
 };
 

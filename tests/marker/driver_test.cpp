@@ -101,7 +101,7 @@ TEST(MarkerDriver, RetriesASilentBoardThenGivesUpNamingTheStream) {
         return writes < 3 ? std::string("garbage\r\n") : std::string("*SR0000M0000F0000\r\n");
     });
     MarkerBoard board(stream, fast());
-    EXPECT_EQ(board.status(), BoardState{});  // third attempt answered
+    EXPECT_EQ(board.status(), BoardState{});       // third attempt answered
     EXPECT_EQ(stream.written(), "S\r\rS\r\rS\r");  // retries lead with a CR
 
     serial::ScriptedStream silent;

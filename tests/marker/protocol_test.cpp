@@ -42,13 +42,20 @@ TEST(MarkerProtocol, DecodesShortBrightnessNumbers) {
 
 TEST(MarkerProtocol, AnswersEveryBadCommandWithItsError) {
     const std::vector<std::pair<std::string, ErrorCode>> table = {
-        {"Q", ErrorCode::UnknownCommand},  {"o", ErrorCode::UnknownCommand},
-        {"O", ErrorCode::UnknownLed},      {"OZ", ErrorCode::UnknownLed},
-        {"BQ100", ErrorCode::UnknownLed},  {"ORX", ErrorCode::Extra},
-        {"S1", ErrorCode::Extra},          {"VV", ErrorCode::Extra},
-        {"BR", ErrorCode::BadNumber},      {"BR1000", ErrorCode::BadNumber},
-        {"BR1a", ErrorCode::BadNumber},    {"BR-1", ErrorCode::BadNumber},
-        {"BR256", ErrorCode::OutOfRange},  {"BR999", ErrorCode::OutOfRange},
+        {"Q", ErrorCode::UnknownCommand},
+        {"o", ErrorCode::UnknownCommand},
+        {"O", ErrorCode::UnknownLed},
+        {"OZ", ErrorCode::UnknownLed},
+        {"BQ100", ErrorCode::UnknownLed},
+        {"ORX", ErrorCode::Extra},
+        {"S1", ErrorCode::Extra},
+        {"VV", ErrorCode::Extra},
+        {"BR", ErrorCode::BadNumber},
+        {"BR1000", ErrorCode::BadNumber},
+        {"BR1a", ErrorCode::BadNumber},
+        {"BR-1", ErrorCode::BadNumber},
+        {"BR256", ErrorCode::OutOfRange},
+        {"BR999", ErrorCode::OutOfRange},
         {"BR123456789", ErrorCode::TooLong},
     };
     for (const auto& [line, code] : table) {
@@ -80,8 +87,8 @@ TEST(MarkerProtocol, EncodesAndDecodesReplies) {
 
 TEST(MarkerProtocol, RefusesMalformedReplies) {
     for (const std::string line :
-         {"", "R1128", "*R112", "*R11280", "*Z1128", "*R2128", "*R1x28", "*R1256", "!", "!LL",
-          "!Q", "*SR1128M0064", "*SR1128F0064M1255", "*", "* 1"}) {
+         {"", "R1128", "*R112", "*R11280", "*Z1128", "*R2128", "*R1x28", "*R1256", "!", "!LL", "!Q",
+          "*SR1128M0064", "*SR1128F0064M1255", "*", "* 1"}) {
         EXPECT_THROW(decodeReply(line), MalformedReply) << line;
     }
 }

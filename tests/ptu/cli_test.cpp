@@ -23,7 +23,9 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-std::string rosaProgram() { return (rosa::testing::binaryDir() / "apps/rosa/rosa").string(); }
+std::string rosaProgram() {
+    return (rosa::testing::binaryDir() / "apps/rosa/rosa").string();
+}
 
 struct Run {
     int status = -1;
@@ -34,28 +36,33 @@ Run run(const std::string& args) {
     Run r;
     const std::string command = rosaProgram() + " " + args + " 2>/dev/null";
     FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) return r;
+    if (pipe == nullptr)
+        return r;
     char buf[4096];
     std::size_t n;
-    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0)
+        r.out.append(buf, n);
     const int status = pclose(pipe);
     r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
 }
 
 class SimProcess {
-public:
+  public:
     explicit SimProcess(const fs::path& link) : link_(link) {
         const std::string program = rosaProgram();
-        std::vector<std::string> args = {program, "ptu-sim", "--link", link.string(), "--time-scale", "20",
-                                         "--reset-seconds", "10"};
+        std::vector<std::string> args = {
+            program,        "ptu-sim", "--link",          link.string(),
+            "--time-scale", "20",      "--reset-seconds", "10"};
         std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
+        for (auto& a : args)
+            argv.push_back(a.data());
         argv.push_back(nullptr);
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
         posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-        if (posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+        if (posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ) != 0)
+            pid_ = -1;
         posix_spawn_file_actions_destroy(&actions);
     }
     ~SimProcess() { stop(SIGKILL); }
@@ -63,7 +70,8 @@ public:
         return testing::eventually([&] { return fs::exists(link_); }, 5000ms);
     }
     int stop(int signal) {
-        if (pid_ <= 0) return -1;
+        if (pid_ <= 0)
+            return -1;
         kill(pid_, signal);
         int status = 0;
         waitpid(pid_, &status, 0);
@@ -71,7 +79,7 @@ public:
         return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     }
 
-private:
+  private:
     fs::path link_;
     pid_t pid_ = -1;
 };
@@ -86,7 +94,8 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
     Run status = run("ptu " + port + " status --json");
     ASSERT_EQ(status.status, 0);
     const auto s = nlohmann::json::parse(status.out);
-    for (const char* key : {"pan_deg", "tilt_deg", "pan_limits_deg", "tilt_limits_deg", "resolution_arcsec"}) {
+    for (const char* key :
+         {"pan_deg", "tilt_deg", "pan_limits_deg", "tilt_limits_deg", "resolution_arcsec"}) {
         EXPECT_TRUE(s.contains(key)) << key;
     }
     EXPECT_DOUBLE_EQ(s["resolution_arcsec"][0].get<double>(), 46.2857);
@@ -110,7 +119,7 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
     EXPECT_EQ(nlohmann::json::parse(raw.out)["reply"], "* 46.2857");
     EXPECT_EQ(run("ptu " + port + " raw POS").status, 1);
 
-    EXPECT_EQ(run("ptu " + port + " move").status, 2);        // usage: neither --pan nor --tilt
+    EXPECT_EQ(run("ptu " + port + " move").status, 2);  // usage: neither --pan nor --tilt
     EXPECT_EQ(run("ptu " + port + " move --pan abc").status, 2);
     EXPECT_EQ(run("ptu --port /dev/rosa-none status").status, 1);
 

@@ -67,8 +67,8 @@ TEST(PtuDriver, RoundsDegreesToTheNearestStep) {
     Simulator sim({}, clock);
     auto driver = driverFor(sim.devicePath());
     driver->moveTo(10.0, -0.02);
-    EXPECT_EQ(sim.state().panTarget, 778);   // 777.78: rounded, not truncated to 777
-    EXPECT_EQ(sim.state().tiltTarget, -2);   // -1.56 -> -2
+    EXPECT_EQ(sim.state().panTarget, 778);  // 777.78: rounded, not truncated to 777
+    EXPECT_EQ(sim.state().tiltTarget, -2);  // -1.56 -> -2
     EXPECT_EQ(driver->toPositions(Axis::Pan, 0.0064), 0);
     EXPECT_EQ(driver->toPositions(Axis::Pan, 0.0065), 1);
 }
@@ -198,7 +198,8 @@ TEST(PtuDriver, IgnoresStrayBangPInFrontOfReplies) {
     EXPECT_EQ(driver->raw("PS2900"), "*");
     EXPECT_EQ(driver->raw("PP13000"), "*");
     ASSERT_TRUE(testing::eventually([&] { return !sim.state().moving; }, 5000ms));
-    EXPECT_NEAR(driver->position().panDeg, geometryFor(Model::Ptu46_70).panStopMax * 46.2857 / 3600, 1e-6);
+    EXPECT_NEAR(driver->position().panDeg, geometryFor(Model::Ptu46_70).panStopMax * 46.2857 / 3600,
+                1e-6);
     driver->setSoftLimits(true);
 }
 
@@ -243,7 +244,8 @@ TEST(PtuDriver, SaysWhenGarbageAnswers) {
     std::atomic<bool> done{false};
     std::thread wrongBaud([&] {  // what a 9600 reader sees from a unit at 19200: noise
         while (!done) {
-            if (!noisy.master().read(64, 20ms).empty()) noisy.master().write("\x80\xf8\x1e\xe0\xfe\x86");
+            if (!noisy.master().read(64, 20ms).empty())
+                noisy.master().write("\x80\xf8\x1e\xe0\xfe\x86");
         }
     });
     DriverOptions options;
@@ -273,7 +275,8 @@ TEST(PtuDriver, RecoversWhenTheDeviceVanishesAndComesBack) {
     EXPECT_FALSE(driver->isConnected());
     EXPECT_THROW(driver->position(), LinkLostError);  // still gone: a clear error, no hang
 
-    sim = std::make_unique<Simulator>(SimulatorConfig{}, clock, link);  // power-cycled: echo on again
+    sim =
+        std::make_unique<Simulator>(SimulatorConfig{}, clock, link);  // power-cycled: echo on again
     const Angles back = driver->position();
     EXPECT_TRUE(driver->isConnected());
     EXPECT_NEAR(back.panDeg, 0.0, 1e-9);  // a fresh controller starts at home

@@ -45,24 +45,19 @@ TEST_P(PtuParse, ByLongestPrefix) {
     EXPECT_EQ(parsed.illegalArgument, c.illegalArgument);
 }
 
-INSTANTIATE_TEST_SUITE_P(Table, PtuParse,
-                         ::testing::Values(ParseCase{"PP", "PP", std::nullopt, false},
-                                           ParseCase{"PP-500", "PP", -500, false},
-                                           ParseCase{"tp297", "TP", 297, false},
-                                           ParseCase{"PP+12", "PP", 12, false},
-                                           ParseCase{"POS", "PO", std::nullopt, true},
-                                           ParseCase{"PO-30", "PO", -30, false},
-                                           ParseCase{"PR5", "PR", std::nullopt, true},
-                                           ParseCase{"PP1.5", "PP", std::nullopt, true},
-                                           ParseCase{"PP-", "PP", std::nullopt, true},
-                                           ParseCase{"LD", "LD", std::nullopt, false},
-                                           ParseCase{"LX", "L", std::nullopt, true},
-                                           ParseCase{"HP", "HP", std::nullopt, false},
-                                           ParseCase{"ed", "ED", std::nullopt, false},
-                                           ParseCase{"FT", "FT", std::nullopt, false},
-                                           ParseCase{"XYZ", nullptr, std::nullopt, false},
-                                           ParseCase{"P", nullptr, std::nullopt, false},
-                                           ParseCase{"Q", nullptr, std::nullopt, false}));
+INSTANTIATE_TEST_SUITE_P(
+    Table, PtuParse,
+    ::testing::Values(
+        ParseCase{"PP", "PP", std::nullopt, false}, ParseCase{"PP-500", "PP", -500, false},
+        ParseCase{"tp297", "TP", 297, false}, ParseCase{"PP+12", "PP", 12, false},
+        ParseCase{"POS", "PO", std::nullopt, true}, ParseCase{"PO-30", "PO", -30, false},
+        ParseCase{"PR5", "PR", std::nullopt, true}, ParseCase{"PP1.5", "PP", std::nullopt, true},
+        ParseCase{"PP-", "PP", std::nullopt, true}, ParseCase{"LD", "LD", std::nullopt, false},
+        ParseCase{"LX", "L", std::nullopt, true}, ParseCase{"HP", "HP", std::nullopt, false},
+        ParseCase{"ed", "ED", std::nullopt, false}, ParseCase{"FT", "FT", std::nullopt, false},
+        ParseCase{"XYZ", nullptr, std::nullopt, false},
+        ParseCase{"P", nullptr, std::nullopt, false},
+        ParseCase{"Q", nullptr, std::nullopt, false}));
 
 TEST(PtuProtocol, FormatsCommandsWithTheSpaceDelimiter) {
     EXPECT_EQ(formatCommand(CommandId::Position, Axis::Pan, -500), "PP-500 ");
@@ -74,17 +69,23 @@ TEST(PtuProtocol, FormatsCommandsWithTheSpaceDelimiter) {
 
 TEST(PtuProtocol, VerboseAndTerseReplyTexts) {
     EXPECT_EQ(numericReply(CommandId::Position, Axis::Pan, 0, true), "* Current Pan position is 0");
-    EXPECT_EQ(numericReply(CommandId::Position, Axis::Tilt, -12, true), "* Current Tilt position is -12");
+    EXPECT_EQ(numericReply(CommandId::Position, Axis::Tilt, -12, true),
+              "* Current Tilt position is -12");
     EXPECT_EQ(numericReply(CommandId::Offset, Axis::Pan, 0, true), "* Target Pan position is 0");
-    EXPECT_EQ(numericReply(CommandId::MinPosition, Axis::Pan, -3100, true), "* Minimum Pan position is -3100");
-    EXPECT_EQ(numericReply(CommandId::MaxPosition, Axis::Pan, 3101, true), "* Maximum Pan position is 3101");
-    EXPECT_EQ(numericReply(CommandId::Speed, Axis::Pan, 1000, true), "* Target Pan speed is 1000 positions/sec");
+    EXPECT_EQ(numericReply(CommandId::MinPosition, Axis::Pan, -3100, true),
+              "* Minimum Pan position is -3100");
+    EXPECT_EQ(numericReply(CommandId::MaxPosition, Axis::Pan, 3101, true),
+              "* Maximum Pan position is 3101");
+    EXPECT_EQ(numericReply(CommandId::Speed, Axis::Pan, 1000, true),
+              "* Target Pan speed is 1000 positions/sec");
     EXPECT_EQ(numericReply(CommandId::Acceleration, Axis::Pan, 2000, true),
               "* Pan acceleration is 2000 positions/sec^2");
     EXPECT_EQ(numericReply(CommandId::BaseSpeed, Axis::Pan, 1000, true),
               "* Current Pan base speed is 1000 positions/sec");
-    EXPECT_EQ(numericReply(CommandId::UpperSpeed, Axis::Pan, 2902, true), "* Maximum Pan speed is 2902 positions/sec");
-    EXPECT_EQ(numericReply(CommandId::LowerSpeed, Axis::Pan, 31, true), "* Minimum Pan speed is 31 positions/sec");
+    EXPECT_EQ(numericReply(CommandId::UpperSpeed, Axis::Pan, 2902, true),
+              "* Maximum Pan speed is 2902 positions/sec");
+    EXPECT_EQ(numericReply(CommandId::LowerSpeed, Axis::Pan, 31, true),
+              "* Minimum Pan speed is 31 positions/sec");
     EXPECT_EQ(numericReply(CommandId::Position, Axis::Pan, 1000, false), "* 1000");
     EXPECT_EQ(resolutionReply(185.1428, true), "* 185.1428 seconds arc per position");
     EXPECT_EQ(resolutionReply(46.2857, false), "* 46.2857");

@@ -22,10 +22,12 @@ inline std::string readUntil(serial::ByteStream& s, const std::string& text,
 
 // Waits (bounded) until `condition()` holds.
 template <typename Condition>
-bool eventually(Condition condition, std::chrono::milliseconds deadline = std::chrono::milliseconds(3000)) {
+bool eventually(Condition condition,
+                std::chrono::milliseconds deadline = std::chrono::milliseconds(3000)) {
     const auto end = std::chrono::steady_clock::now() + deadline;
     while (std::chrono::steady_clock::now() < end) {
-        if (condition()) return true;
+        if (condition())
+            return true;
         std::this_thread::yield();
     }
     return condition();

@@ -12,8 +12,8 @@ namespace rosa::ptu {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::readUntil;
 using ::testing::HasSubstr;
+using testing::readUntil;
 
 std::unique_ptr<serial::ByteStream> openSim(const Simulator& sim) {
     return serial::openSerialPort(sim.devicePath(), serial::ptuSerialSettings());
@@ -35,7 +35,8 @@ TEST(PtuSimulator, EchoOnAndVerboseAfterPowerUp) {
     EXPECT_EQ(readUntil(*port, "\r\n"), "* 0\r\n");
     port->write("E F L ");
     EXPECT_EQ(readUntil(*port, "enabled)\r\n"),
-              "* Echoing OFF\r\n* ASCII terse mode\r\n* Limit bounds are ENABLED (soft limits enabled)\r\n");
+              "* Echoing OFF\r\n* ASCII terse mode\r\n* Limit bounds are ENABLED (soft limits "
+              "enabled)\r\n");
     const auto s = sim.state();
     EXPECT_FALSE(s.echo);
     EXPECT_FALSE(s.verbose);
@@ -49,7 +50,8 @@ TEST(PtuSimulator, AnswersEachCommandOfOneWriteInOrder) {
     readUntil(*port, "*\r\n*\r\n");
     port->write("PP TP PS\rPOS XYZ pr5 ");
     EXPECT_EQ(readUntil(*port, "Illegal argument\r\n! Illegal command\r\n! Illegal argument\r\n"),
-              "* 0\r\n* 0\r\n* 1000\r\n! Illegal argument\r\n! Illegal command\r\n! Illegal argument\r\n");
+              "* 0\r\n* 0\r\n* 1000\r\n! Illegal argument\r\n! Illegal command\r\n! Illegal "
+              "argument\r\n");
 }
 
 TEST(PtuSimulator, RefusesOutOfLimitTargetsAndSpeedsAndNothingMoves) {
@@ -62,7 +64,8 @@ TEST(PtuSimulator, RefusesOutOfLimitTargetsAndSpeedsAndNothingMoves) {
     port->write("PP99999 TP-99999 PS5000 PS5 ");
     const std::string got = readUntil(*port, "pos/sec\r\n");
     EXPECT_EQ(got, "! Maximum allowable Pan position is " + std::to_string(before.panMax) +
-                       "\r\n! Minimum allowable Tilt position is " + std::to_string(before.tiltMin) +
+                       "\r\n! Minimum allowable Tilt position is " +
+                       std::to_string(before.tiltMin) +
                        "\r\n! Pan speed cannot exceed 2902 positions/sec\r\n"
                        "! Motor speed cannot be less than 31 pos/sec\r\n");
     const auto after = sim.state();

@@ -17,7 +17,7 @@ using testing::waitFor;
 
 // A module that records what the daemon does to it.
 class RecordingModule final : public Module {
-public:
+  public:
     struct Log {
         std::mutex mutex;
         std::vector<std::string> payloads;
@@ -49,7 +49,7 @@ public:
         return {{major_, 0, hub::Service::Role::Accepts, "recording"}};
     }
 
-private:
+  private:
     std::string name_;
     std::uint16_t major_;
     std::shared_ptr<Log> log_;
@@ -121,10 +121,12 @@ TEST(RosadDaemon, TellsModulesWhenTheLinkIsLostAndWhenItIsBack) {
     EXPECT_EQ(daemon.stats().linkLosses, 1u);
 
     server = testing::startHub(port);  // and comes back on the same port
-    ASSERT_TRUE(waitFor([&] {
-        std::lock_guard lock(log->mutex);
-        return log->linkChanges.size() == 2;
-    }, 10s));
+    ASSERT_TRUE(waitFor(
+        [&] {
+            std::lock_guard lock(log->mutex);
+            return log->linkChanges.size() == 2;
+        },
+        10s));
     {
         std::lock_guard lock(log->mutex);
         EXPECT_FALSE(log->linkChanges[1]) << "back";
@@ -152,6 +154,25 @@ TEST(RosadDaemon, WaitsForAHubThatIsNotUpYetAndStopsWhileWaiting) {
     daemon.requestStop();
     loop.join();  // returns although the hub never came
     EXPECT_FALSE(daemon.running());
+}
+
+// Regression: a second connect() on the client whose first one failed never returned.
+TEST(RosadDaemon, ConnectsWhenTheHubComesUpLaterAndStillStops) {
+    auto probe = testing::startHub();
+    const std::uint16_t port = probe->port();
+    probe.reset();
+    auto log = std::make_shared<RecordingModule::Log>();
+    Daemon daemon(configFor(port), testing::kSecret);
+    daemon.addModule(std::make_unique<RecordingModule>("recorder", 900, log));
+    std::thread loop([&] { daemon.run(); });
+    ASSERT_TRUE(waitFor([&] { return daemon.linkState() == hub::LinkState::Disconnected; }));
+    std::this_thread::sleep_for(50ms);  // let the first attempt fail (not a wait for a result)
+    auto server = testing::startHub(port);
+    ASSERT_TRUE(waitFor([&] { return daemon.running(); }, 10s));
+    EXPECT_TRUE(log->started);
+    daemon.requestStop();
+    loop.join();
+    EXPECT_TRUE(log->stopped);
 }
 
 TEST(RosadDaemon, AWrongSecretIsAnErrorNotARetry) {

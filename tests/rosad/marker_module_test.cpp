@@ -20,7 +20,7 @@ using marker::LedState;
 using testing::waitFor;
 
 class MarkerModuleTest : public ::testing::Test {
-protected:
+  protected:
     void startDaemon(DaemonConfig config) {
         daemon_ = std::make_unique<Daemon>(config, testing::kSecret);
         daemon_->addModule(makeMarkerModule());
@@ -31,8 +31,8 @@ protected:
     DaemonConfig configFor(const std::string& port) {
         DaemonConfig config;
         config.hub = {"127.0.0.1", server_->port()};
-        config.modules = {{"marker",
-                           {{"port", port}, {"status_period_ms", 200}, {"publish_period_ms", 200}}}};
+        config.modules = {
+            {"marker", {{"port", port}, {"status_period_ms", 200}, {"publish_period_ms", 200}}}};
         return config;
     }
     void TearDown() override {
@@ -76,7 +76,8 @@ TEST_F(MarkerModuleTest, CommandsReachTheBoardAndItsStateComesBack) {
     // The board itself, not rosad's idea of it:
     EXPECT_EQ(board.state()[Led::Front], (LedState{true, 180}));
 
-    const marker::BoardEvent dim = request(marker::kSetLed, R"({"id": 42, "led": "rear", "brightness": 30})");
+    const marker::BoardEvent dim =
+        request(marker::kSetLed, R"({"id": 42, "led": "rear", "brightness": 30})");
     EXPECT_TRUE(dim.ok);
     EXPECT_EQ(board.state()[Led::Rear], (LedState{false, 30}));  // remembered, still off
 
@@ -90,8 +91,8 @@ TEST_F(MarkerModuleTest, CommandsReachTheBoardAndItsStateComesBack) {
     published.minor = marker::kBoardState;
     ASSERT_TRUE(waitFor([&] {
         const auto message = ground_->receive(published, 100ms);
-        return message &&
-               marker::parseBoardEvent(message->minor, message->payloadText()).leds == board.state();
+        return message && marker::parseBoardEvent(message->minor, message->payloadText()).leds ==
+                              board.state();
     }));
 }
 

@@ -21,7 +21,8 @@ using namespace std::chrono_literals;
 using testing::waitFor;
 
 int runQuiet(const std::string& arguments) {
-    const int status = std::system((std::string(ROSAD_PATH) + " " + arguments + " >/dev/null 2>&1").c_str());
+    const int status =
+        std::system((std::string(ROSAD_PATH) + " " + arguments + " >/dev/null 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -57,14 +58,16 @@ TEST_P(RosadRunning, SimServesTheBoardAndTheSignalStopsItCleanly) {
     hub::Filter results;
     results.major = msg::MarkerState;
     results.minor = marker::kCommandResult;
-    ASSERT_TRUE(waitFor([&] {
-        if (ground->send("rosad", msg::MarkerCommand, marker::kQueryBoard,
-                         hub::Message::bytes("{}")) != hub::SendStatus::Queued) {
-            return false;
-        }
-        const auto reply = ground->receive(results, 500ms);
-        return reply && marker::parseBoardEvent(reply->minor, reply->payloadText()).ok;
-    }, 10s));
+    ASSERT_TRUE(waitFor(
+        [&] {
+            if (ground->send("rosad", msg::MarkerCommand, marker::kQueryBoard,
+                             hub::Message::bytes("{}")) != hub::SendStatus::Queued) {
+                return false;
+            }
+            const auto reply = ground->receive(results, 500ms);
+            return reply && marker::parseBoardEvent(reply->minor, reply->payloadText()).ok;
+        },
+        10s));
     ASSERT_EQ(ground->send("rosad", msg::MarkerCommand, marker::kSetLed,
                            hub::Message::bytes(R"({"led": "front", "on": true})")),
               hub::SendStatus::Queued);

@@ -19,8 +19,8 @@ int main(int argc, char** argv) {
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral("PTU Control: drive a PTU-46 pan-tilt unit"));
     parser.addHelpOption();
-    QCommandLineOption portOption(QStringLiteral("port"), QStringLiteral("Connect to PATH at start"),
-                                  QStringLiteral("PATH"));
+    QCommandLineOption portOption(
+        QStringLiteral("port"), QStringLiteral("Connect to PATH at start"), QStringLiteral("PATH"));
     parser.addOption(portOption);
     parser.process(app);
 

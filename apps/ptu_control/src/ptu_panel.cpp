@@ -23,14 +23,16 @@ namespace rosa::ptu {
 
 using State = PtuController::State;
 
-PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent), controller_(controller) {
+PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
+    : QWidget(parent), controller_(controller) {
     // --- connection ---------------------------------------------------------------------
     auto* connectionGroup = new QGroupBox(tr("Connection"));
     portBox_ = new QComboBox;
     portBox_->setEditable(true);
     portBox_->setInsertPolicy(QComboBox::NoInsert);
     portBox_->setMinimumContentsLength(24);
-    portBox_->setToolTip(tr("A serial port of this machine, or a typed path such as a simulator's link"));
+    portBox_->setToolTip(
+        tr("A serial port of this machine, or a typed path such as a simulator's link"));
     portBox_->lineEdit()->setPlaceholderText(tr("/dev/ttyUSB0 or a simulator link"));
     refreshButton_ = new QPushButton(tr("Refresh"));
     refreshButton_->setToolTip(tr("List the serial ports again"));
@@ -71,9 +73,10 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
     commandLayout->addLayout(sendRow);
 
     // --- pan and tilt -------------------------------------------------------------------
-    panGroup_ = makeAxisGroup(tr("Pan"), panSpin_, panDial_, panReadback_, panMovingLabel_, panRangeLabel_);
-    tiltGroup_ = makeAxisGroup(tr("Tilt (negative looks down)"), tiltSpin_, tiltDial_, tiltReadback_,
-                               tiltMovingLabel_, tiltRangeLabel_);
+    panGroup_ =
+        makeAxisGroup(tr("Pan"), panSpin_, panDial_, panReadback_, panMovingLabel_, panRangeLabel_);
+    tiltGroup_ = makeAxisGroup(tr("Tilt (negative looks down)"), tiltSpin_, tiltDial_,
+                               tiltReadback_, tiltMovingLabel_, tiltRangeLabel_);
     auto* unitGroup = new QGroupBox(tr("Unit (read from the controller)"));
     resolutionLabel_ = new QLabel;
     speedLabel_ = new QLabel;
@@ -99,7 +102,8 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
     flushButton_ = new QPushButton(tr("Flush"));
     flushButton_->setToolTip(tr("Discard whatever waits in the serial input"));
     resetButton_ = new QPushButton(tr("Reset"));
-    resetButton_->setToolTip(tr("Calibrate: both axes run to their stops and back home (tens of seconds)"));
+    resetButton_->setToolTip(
+        tr("Calibrate: both axes run to their stops and back home (tens of seconds)"));
     haltButton_ = new QPushButton(tr("Halt"));
     haltButton_->setToolTip(tr("Stop both axes now"));
     buttonRow_ = new QHBoxLayout;
@@ -137,13 +141,14 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
 
     // Spin box (0.01°) and dial (whole degrees) show the same target; a committed value moves.
     auto wireAxis = [this](QDoubleSpinBox* spin, QDial* dial, bool pan) {
-        connect(spin, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this, spin, dial, pan](double v) {
-            const QSignalBlocker block(dial);
-            dial->setValue(static_cast<int>(std::lround(v)));
-            errorLabel_->hide();
-            command(pan, v);
-            (void)spin;
-        });
+        connect(spin, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this,
+                [this, spin, dial, pan](double v) {
+                    const QSignalBlocker block(dial);
+                    dial->setValue(static_cast<int>(std::lround(v)));
+                    errorLabel_->hide();
+                    command(pan, v);
+                    (void)spin;
+                });
         auto fromDial = [this, spin, dial] {
             const QSignalBlocker block(spin);
             spin->setValue(dial->value());
@@ -151,18 +156,19 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
         };
         connect(dial, &QDial::valueChanged, this, [this, dial, fromDial, pan](int v) {
             fromDial();
-            if (!dial->isSliderDown()) command(pan, v);
+            if (!dial->isSliderDown())
+                command(pan, v);
         });
-        connect(dial, &QDial::sliderReleased, this, [this, dial, pan] {
-            command(pan, dial->value());
-        });
+        connect(dial, &QDial::sliderReleased, this,
+                [this, dial, pan] { command(pan, dial->value()); });
     };
     wireAxis(panSpin_, panDial_, true);
     wireAxis(tiltSpin_, tiltDial_, false);
 
     connect(controller_, &PtuController::stateChanged, this, [this] {
         updateState();
-        if (controller_->state() == State::Connected) errorLabel_->hide();
+        if (controller_->state() == State::Connected)
+            errorLabel_->hide();
     });
     connect(controller_, &PtuController::infoChanged, this, &PtuPanel::updateInfo);
     connect(controller_, &PtuController::positionChanged, this, &PtuPanel::updatePosition);
@@ -179,7 +185,8 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
 
     refreshPorts();
     const QString last = controller_->lastPort();
-    if (!last.isEmpty()) portBox_->setCurrentText(last);
+    if (!last.isEmpty())
+        portBox_->setCurrentText(last);
     updateState();
     updateInfo();
     updatePosition();
@@ -187,8 +194,8 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent) : QWidget(parent)
     tiltReadback_->setText(tr("—"));
 }
 
-QGroupBox* PtuPanel::makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial, QLabel*& readback,
-                                   QLabel*& moving, QLabel*& range) {
+QGroupBox* PtuPanel::makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial,
+                                   QLabel*& readback, QLabel*& moving, QLabel*& range) {
     auto* group = new QGroupBox(title);
     spin = new QDoubleSpinBox;
     spin->setDecimals(2);
@@ -231,8 +238,9 @@ void PtuPanel::refreshPorts() {
     const QString typed = portBox_->currentText();
     portBox_->clear();
     for (const auto& port : PtuController::availablePorts()) {
-        portBox_->addItem(port.description.isEmpty() ? port.path : port.path + QStringLiteral("  (") +
-                                                                       port.description + QStringLiteral(")"),
+        portBox_->addItem(port.description.isEmpty() ? port.path
+                                                     : port.path + QStringLiteral("  (") +
+                                                           port.description + QStringLiteral(")"),
                           port.path);
     }
     portBox_->setCurrentText(typed);
@@ -243,22 +251,34 @@ void PtuPanel::updateState() {
     const bool connected = state == State::Connected;
     QString colour;
     switch (state) {
-        case State::Disconnected: colour = QStringLiteral("#9e9e9e"); break;
-        case State::Connecting: colour = QStringLiteral("#f0a000"); break;
-        case State::Connected: colour = QStringLiteral("#2e9d3a"); break;
-        case State::Lost: colour = QStringLiteral("#d32f2f"); break;
+        case State::Disconnected:
+            colour = QStringLiteral("#9e9e9e");
+            break;
+        case State::Connecting:
+            colour = QStringLiteral("#f0a000");
+            break;
+        case State::Connected:
+            colour = QStringLiteral("#2e9d3a");
+            break;
+        case State::Lost:
+            colour = QStringLiteral("#d32f2f");
+            break;
     }
-    stateLamp_->setStyleSheet(QStringLiteral("background: %1; border-radius: 7px; border: 1px solid #555;").arg(colour));
+    stateLamp_->setStyleSheet(
+        QStringLiteral("background: %1; border-radius: 7px; border: 1px solid #555;").arg(colour));
     QString text = PtuController::stateText(state);
-    if (state != State::Disconnected) text += QStringLiteral(" — ") + controller_->portPath();
-    if (connected && controller_->busy()) text += tr("  (busy)");
+    if (state != State::Disconnected)
+        text += QStringLiteral(" — ") + controller_->portPath();
+    if (connected && controller_->busy())
+        text += tr("  (busy)");
     stateText_->setText(text);
     connectButton_->setText(state == State::Disconnected ? tr("Connect") : tr("Disconnect"));
     connectButton_->setEnabled(state != State::Connecting);
     portBox_->setEnabled(state == State::Disconnected);
     refreshButton_->setEnabled(state == State::Disconnected);
-    for (QWidget* w : std::initializer_list<QWidget*>{commandEdit_, sendButton_, panGroup_, tiltGroup_, flushButton_,
-                                                      resetButton_, haltButton_}) {
+    for (QWidget* w :
+         std::initializer_list<QWidget*>{commandEdit_, sendButton_, panGroup_, tiltGroup_,
+                                         flushButton_, resetButton_, haltButton_}) {
         w->setEnabled(connected);
     }
 }
@@ -277,7 +297,8 @@ void PtuPanel::updateInfo() {
     if (info.pan.arcsecPerPosition <= 0) {
         panRangeLabel_->setText(tr("unknown until connected"));
         tiltRangeLabel_->setText(tr("unknown until connected"));
-        for (QLabel* l : {resolutionLabel_, speedLabel_, softLimitsLabel_, firmwareLabel_}) l->setText(tr("—"));
+        for (QLabel* l : {resolutionLabel_, speedLabel_, softLimitsLabel_, firmwareLabel_})
+            l->setText(tr("—"));
         return;
     }
     apply(panSpin_, panDial_, panRangeLabel_, pan);
@@ -285,11 +306,14 @@ void PtuPanel::updateInfo() {
     resolutionLabel_->setText(tr("pan %1″, tilt %2″ per position")
                                   .arg(info.pan.arcsecPerPosition, 0, 'f', 4)
                                   .arg(info.tilt.arcsecPerPosition, 0, 'f', 4));
-    speedLabel_->setText(tr("pan %1 °/s, tilt %2 °/s")
-                             .arg(static_cast<double>(info.pan.speed) * info.pan.degreesPerPosition(), 0, 'f', 1)
-                             .arg(static_cast<double>(info.tilt.speed) * info.tilt.degreesPerPosition(), 0, 'f', 1));
-    softLimitsLabel_->setText(info.softLimitsEnabled ? tr("enabled") : tr("DISABLED — hardware stops only"));
-    softLimitsLabel_->setStyleSheet(info.softLimitsEnabled ? QString() : QStringLiteral("color: #b00020; font-weight: bold;"));
+    speedLabel_->setText(
+        tr("pan %1 °/s, tilt %2 °/s")
+            .arg(static_cast<double>(info.pan.speed) * info.pan.degreesPerPosition(), 0, 'f', 1)
+            .arg(static_cast<double>(info.tilt.speed) * info.tilt.degreesPerPosition(), 0, 'f', 1));
+    softLimitsLabel_->setText(info.softLimitsEnabled ? tr("enabled")
+                                                     : tr("DISABLED — hardware stops only"));
+    softLimitsLabel_->setStyleSheet(
+        info.softLimitsEnabled ? QString() : QStringLiteral("color: #b00020; font-weight: bold;"));
     QString firmware = QString::fromStdString(info.firmware);
     firmwareLabel_->setText(firmware.section(QLatin1Char(','), 0, 0));
     firmwareLabel_->setToolTip(firmware);
@@ -301,11 +325,14 @@ void PtuPanel::updatePosition() {
     panMovingLabel_->setText(controller_->panMoving() ? tr("moving") : QString());
     tiltMovingLabel_->setText(controller_->tiltMoving() ? tr("moving") : QString());
     // The target boxes show the controller's targets, except while the operator edits them.
-    auto follow = [](QDoubleSpinBox* spin, QDial* dial, Commanded& commanded, double target, double step) {
-        if (spin->hasFocus() || dial->isSliderDown()) return;
+    auto follow = [](QDoubleSpinBox* spin, QDial* dial, Commanded& commanded, double target,
+                     double step) {
+        if (spin->hasFocus() || dial->isSliderDown())
+            return;
         if (commanded.deg) {
             const bool arrived = std::abs(*commanded.deg - target) <= step;
-            if (!arrived && commanded.since.elapsed() < 2000) return;
+            if (!arrived && commanded.since.elapsed() < 2000)
+                return;
             commanded.deg.reset();
         }
         const QSignalBlocker b1(spin), b2(dial);
@@ -313,8 +340,10 @@ void PtuPanel::updatePosition() {
         dial->setValue(static_cast<int>(std::lround(target)));
     };
     const PtuInfo info = controller_->info();
-    follow(panSpin_, panDial_, panCommanded_, controller_->panTargetDeg(), info.pan.degreesPerPosition());
-    follow(tiltSpin_, tiltDial_, tiltCommanded_, controller_->tiltTargetDeg(), info.tilt.degreesPerPosition());
+    follow(panSpin_, panDial_, panCommanded_, controller_->panTargetDeg(),
+           info.pan.degreesPerPosition());
+    follow(tiltSpin_, tiltDial_, tiltCommanded_, controller_->tiltTargetDeg(),
+           info.tilt.degreesPerPosition());
 }
 
 void PtuPanel::command(bool pan, double deg) {
@@ -326,7 +355,8 @@ void PtuPanel::command(bool pan, double deg) {
 
 void PtuPanel::sendTypedCommand() {
     const QString text = commandEdit_->text().trimmed();
-    if (text.isEmpty()) return;
+    if (text.isEmpty())
+        return;
     controller_->sendCommand(text);
     commandEdit_->clear();
 }

@@ -18,7 +18,8 @@ struct PtuOptions {
 };
 
 std::unique_ptr<ptu::Driver> openDriver(const PtuOptions& o) {
-    if (o.port.empty()) throw UsageError("--port PATH is required (a serial device or a simulator's link)");
+    if (o.port.empty())
+        throw UsageError("--port PATH is required (a serial device or a simulator's link)");
     ptu::DriverOptions options;
     options.replyTimeout = std::chrono::milliseconds(std::lround(o.timeoutSeconds * 1000));
     options.resetTimeout = std::chrono::milliseconds(std::lround(o.resetTimeoutSeconds * 1000));
@@ -39,12 +40,14 @@ nlohmann::json statusJson(ptu::Driver& d) {
             {"tilt_limits_deg", {tilt.min, tilt.max}},
             {"resolution_arcsec", {info.pan.arcsecPerPosition, info.tilt.arcsecPerPosition}},
             {"speed_deg_s", {info.pan.speed * panDegPerPos, info.tilt.speed * tiltDegPerPos}},
-            {"acceleration_deg_s2", {info.pan.acceleration * panDegPerPos, info.tilt.acceleration * tiltDegPerPos}},
+            {"acceleration_deg_s2",
+             {info.pan.acceleration * panDegPerPos, info.tilt.acceleration * tiltDegPerPos}},
             {"speed_bounds_deg_s",
              {{info.pan.lowerSpeed * panDegPerPos, info.pan.upperSpeed * panDegPerPos},
               {info.tilt.lowerSpeed * tiltDegPerPos, info.tilt.upperSpeed * tiltDegPerPos}}},
             {"controller_limits_positions",
-             {{info.pan.minPosition, info.pan.maxPosition}, {info.tilt.minPosition, info.tilt.maxPosition}}},
+             {{info.pan.minPosition, info.pan.maxPosition},
+              {info.tilt.minPosition, info.tilt.maxPosition}}},
             {"soft_limits", info.softLimitsEnabled},
             {"moving", d.isMoving()},
             {"firmware", info.firmware}};
@@ -52,18 +55,19 @@ nlohmann::json statusJson(ptu::Driver& d) {
 
 void printStatus(const nlohmann::json& s) {
     std::printf("PTU on %s\n", s["port"].get<std::string>().c_str());
-    std::printf("  position     pan %8.3f°   tilt %8.3f°%s\n", s["pan_deg"].get<double>(), s["tilt_deg"].get<double>(),
-                s["moving"].get<bool>() ? "   (moving)" : "");
+    std::printf("  position     pan %8.3f°   tilt %8.3f°%s\n", s["pan_deg"].get<double>(),
+                s["tilt_deg"].get<double>(), s["moving"].get<bool>() ? "   (moving)" : "");
     std::printf("  limits       pan %.2f…%.2f°   tilt %.2f…%.2f°   (soft limits %s)\n",
                 s["pan_limits_deg"][0].get<double>(), s["pan_limits_deg"][1].get<double>(),
                 s["tilt_limits_deg"][0].get<double>(), s["tilt_limits_deg"][1].get<double>(),
                 s["soft_limits"].get<bool>() ? "on" : "OFF");
     std::printf("  speed        pan %.2f°/s   tilt %.2f°/s\n", s["speed_deg_s"][0].get<double>(),
                 s["speed_deg_s"][1].get<double>());
-    std::printf("  acceleration pan %.2f°/s²   tilt %.2f°/s²\n", s["acceleration_deg_s2"][0].get<double>(),
+    std::printf("  acceleration pan %.2f°/s²   tilt %.2f°/s²\n",
+                s["acceleration_deg_s2"][0].get<double>(),
                 s["acceleration_deg_s2"][1].get<double>());
-    std::printf("  resolution   pan %.4f″   tilt %.4f″ per position\n", s["resolution_arcsec"][0].get<double>(),
-                s["resolution_arcsec"][1].get<double>());
+    std::printf("  resolution   pan %.4f″   tilt %.4f″ per position\n",
+                s["resolution_arcsec"][0].get<double>(), s["resolution_arcsec"][1].get<double>());
     std::printf("  firmware     %s\n", s["firmware"].get<std::string>().c_str());
 }
 
@@ -71,11 +75,14 @@ void printStatus(const nlohmann::json& s) {
 
 void registerPtuDriverCommands(CLI::App& app) {
     auto o = std::make_shared<PtuOptions>();
-    CLI::App* ptu = app.add_subcommand("ptu", "Drive a PTU-46 pan-tilt unit through the real driver");
-    ptu->add_option("--port", o->port, "Serial device or simulator link, e.g. /dev/ttyUSB0")->required();
+    CLI::App* ptu =
+        app.add_subcommand("ptu", "Drive a PTU-46 pan-tilt unit through the real driver");
+    ptu->add_option("--port", o->port, "Serial device or simulator link, e.g. /dev/ttyUSB0")
+        ->required();
     ptu->add_option("--timeout", o->timeoutSeconds, "Reply time-out for ordinary commands, seconds")
         ->capture_default_str();
-    ptu->add_option("--reset-timeout", o->resetTimeoutSeconds, "Time-out of the reset sequence, seconds")
+    ptu->add_option("--reset-timeout", o->resetTimeoutSeconds,
+                    "Time-out of the reset sequence, seconds")
         ->capture_default_str();
     ptu->require_subcommand(1);
 
@@ -97,14 +104,16 @@ void registerPtuDriverCommands(CLI::App& app) {
         bool relative = false, wait = false;
     };
     auto m = std::make_shared<MoveArgs>();
-    CLI::App* move = ptu->add_subcommand("move", "Move to angles in degrees (checked against the limits first)");
+    CLI::App* move =
+        ptu->add_subcommand("move", "Move to angles in degrees (checked against the limits first)");
     move->add_option("--pan", m->pan, "Pan angle, degrees");
     move->add_option("--tilt", m->tilt, "Tilt angle, degrees (negative looks down)");
     move->add_flag("--relative", m->relative, "Angles are offsets from the current position");
     move->add_flag("--wait", m->wait, "Wait until the motion has ended");
     bool* moveJson = addJsonFlag(move);
     setAction(move, [o, m, moveJson] {
-        if (!m->pan && !m->tilt) throw UsageError("give --pan and/or --tilt");
+        if (!m->pan && !m->tilt)
+            throw UsageError("give --pan and/or --tilt");
         auto d = openDriver(*o);
         const auto before = d->position();
         try {
@@ -116,13 +125,17 @@ void registerPtuDriverCommands(CLI::App& app) {
         } catch (const ptu::LimitError& e) {
             const auto now = d->position();
             if (*moveJson) {
-                printJson({{"refused", true}, {"reason", e.what()}, {"pan_deg", now.panDeg}, {"tilt_deg", now.tiltDeg}});
+                printJson({{"refused", true},
+                           {"reason", e.what()},
+                           {"pan_deg", now.panDeg},
+                           {"tilt_deg", now.tiltDeg}});
             }
-            std::cerr << "rosa: move refused: " << e.what() << " (PTU stays at pan " << now.panDeg << "°, tilt "
-                      << now.tiltDeg << "°)\n";
+            std::cerr << "rosa: move refused: " << e.what() << " (PTU stays at pan " << now.panDeg
+                      << "°, tilt " << now.tiltDeg << "°)\n";
             return 1;
         }
-        if (m->wait) d->awaitMotion();
+        if (m->wait)
+            d->awaitMotion();
         const auto after = d->position();
         const auto target = d->target();
         if (*moveJson) {
@@ -133,13 +146,14 @@ void registerPtuDriverCommands(CLI::App& app) {
                        {"pan_deg", after.panDeg},
                        {"tilt_deg", after.tiltDeg}});
         } else {
-            std::printf("target pan %.3f° tilt %.3f°; %s at pan %.3f° tilt %.3f°\n", target.panDeg, target.tiltDeg,
-                        m->wait ? "arrived" : "now", after.panDeg, after.tiltDeg);
+            std::printf("target pan %.3f° tilt %.3f°; %s at pan %.3f° tilt %.3f°\n", target.panDeg,
+                        target.tiltDeg, m->wait ? "arrived" : "now", after.panDeg, after.tiltDeg);
         }
         return 0;
     });
 
-    CLI::App* reset = ptu->add_subcommand("reset", "Reset: calibrate both axes at their stops (tens of seconds)");
+    CLI::App* reset =
+        ptu->add_subcommand("reset", "Reset: calibrate both axes at their stops (tens of seconds)");
     bool* resetJson = addJsonFlag(reset);
     setAction(reset, [o, resetJson] {
         auto d = openDriver(*o);
@@ -163,13 +177,15 @@ void registerPtuDriverCommands(CLI::App& app) {
         if (*haltJson) {
             printJson({{"halted", true}, {"pan_deg", pos.panDeg}, {"tilt_deg", pos.tiltDeg}});
         } else {
-            std::printf("halted at pan %.3f° tilt %.3f° (the axes decelerate to a stop)\n", pos.panDeg, pos.tiltDeg);
+            std::printf("halted at pan %.3f° tilt %.3f° (the axes decelerate to a stop)\n",
+                        pos.panDeg, pos.tiltDeg);
         }
         return 0;
     });
 
     auto rawCommand = std::make_shared<std::string>();
-    CLI::App* raw = ptu->add_subcommand("raw", "Send one controller command as typed, print the reply");
+    CLI::App* raw =
+        ptu->add_subcommand("raw", "Send one controller command as typed, print the reply");
     raw->add_option("COMMAND", *rawCommand, "e.g. PP, TP-300, PS1500, V")->required();
     bool* rawJson = addJsonFlag(raw);
     setAction(raw, [o, rawCommand, rawJson] {
@@ -181,7 +197,8 @@ void registerPtuDriverCommands(CLI::App& app) {
         } else {
             std::printf("%s\n", reply.c_str());
         }
-        if (!ok) std::cerr << "rosa: the PTU refused '" << *rawCommand << "': " << reply << "\n";
+        if (!ok)
+            std::cerr << "rosa: the PTU refused '" << *rawCommand << "': " << reply << "\n";
         return ok ? 0 : 1;
     });
 }

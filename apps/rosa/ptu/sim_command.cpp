@@ -26,21 +26,32 @@ struct SimOptions {
 };
 
 nlohmann::json stateJson(const ptu::SimulatorState& s) {
-    return {{"pan_position", s.panPosition},  {"tilt_position", s.tiltPosition}, {"pan_target", s.panTarget},
-            {"tilt_target", s.tiltTarget},    {"moving", s.moving},             {"resetting", s.resetting},
-            {"echo", s.echo},                 {"verbose", s.verbose},           {"soft_limits", s.limitsEnabled},
-            {"slaved", s.slaved},             {"commands_served", s.commandsServed},
-            {"pan_limits", {s.panMin, s.panMax}}, {"tilt_limits", {s.tiltMin, s.tiltMax}}};
+    return {{"pan_position", s.panPosition},
+            {"tilt_position", s.tiltPosition},
+            {"pan_target", s.panTarget},
+            {"tilt_target", s.tiltTarget},
+            {"moving", s.moving},
+            {"resetting", s.resetting},
+            {"echo", s.echo},
+            {"verbose", s.verbose},
+            {"soft_limits", s.limitsEnabled},
+            {"slaved", s.slaved},
+            {"commands_served", s.commandsServed},
+            {"pan_limits", {s.panMin, s.panMax}},
+            {"tilt_limits", {s.tiltMin, s.tiltMax}}};
 }
 
 int runSimulator(const SimOptions& o, bool json) {
-    if (o.timeScale <= 0) throw UsageError("--time-scale must be positive");
-    if (o.resetSeconds < 0) throw UsageError("--reset-seconds must not be negative");
+    if (o.timeScale <= 0)
+        throw UsageError("--time-scale must be positive");
+    if (o.resetSeconds < 0)
+        throw UsageError("--reset-seconds must not be negative");
     ptu::SimulatorConfig config;
     try {
         config.model = ptu::parseModel(o.model);
         std::string spec;
-        for (const auto& f : o.faults) spec += f + ",";
+        for (const auto& f : o.faults)
+            spec += f + ",";
         config.faults = serial::parseFaults(spec);
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
@@ -80,10 +91,11 @@ int runSimulator(const SimOptions& o, bool json) {
                              .dump()
                       << std::endl;
         } else {
-            std::cout << "ptu-sim: PTU-" << ptu::modelName(config.model) << " simulator serving " << sim.devicePath()
-                      << " (time scale " << o.timeScale << ", reset " << o.resetSeconds
-                      << " s; limits pan " << s.panMin << ".." << s.panMax << ", tilt " << s.tiltMin << ".."
-                      << s.tiltMax << " positions); stop with Ctrl-C" << std::endl;
+            std::cout << "ptu-sim: PTU-" << ptu::modelName(config.model) << " simulator serving "
+                      << sim.devicePath() << " (time scale " << o.timeScale << ", reset "
+                      << o.resetSeconds << " s; limits pan " << s.panMin << ".." << s.panMax
+                      << ", tilt " << s.tiltMin << ".." << s.tiltMax
+                      << " positions); stop with Ctrl-C" << std::endl;
         }
     }
     const timespec tick{1, 0};
@@ -93,7 +105,9 @@ int runSimulator(const SimOptions& o, bool json) {
         const int sig = sigtimedwait(&signals, nullptr, &tick);
         if (sig > 0) {
             std::lock_guard lock(outputMutex);
-            if (!json) std::cout << "ptu-sim: stopping (signal " << sig << "), removing " << o.link << std::endl;
+            if (!json)
+                std::cout << "ptu-sim: stopping (signal " << sig << "), removing " << o.link
+                          << std::endl;
             break;
         }
         if (o.printState) {
@@ -103,11 +117,15 @@ int runSimulator(const SimOptions& o, bool json) {
                 if (json) {
                     std::cout << nlohmann::json{{"state", stateJson(s)}}.dump() << std::endl;
                 } else {
-                    std::cout << "ptu-sim: pan " << s.panPosition << " -> " << s.panTarget << ", tilt "
-                              << s.tiltPosition << " -> " << s.tiltTarget << " positions"
-                              << (s.resetting ? ", resetting" : s.moving ? ", moving" : ", idle") << ", echo "
-                              << (s.echo ? "on" : "off") << ", " << (s.verbose ? "verbose" : "terse") << ", "
-                              << s.commandsServed << " commands" << std::endl;
+                    std::cout << "ptu-sim: pan " << s.panPosition << " -> " << s.panTarget
+                              << ", tilt " << s.tiltPosition << " -> " << s.tiltTarget
+                              << " positions"
+                              << (s.resetting ? ", resetting"
+                                  : s.moving  ? ", moving"
+                                              : ", idle")
+                              << ", echo " << (s.echo ? "on" : "off") << ", "
+                              << (s.verbose ? "verbose" : "terse") << ", " << s.commandsServed
+                              << " commands" << std::endl;
                 }
             }
             lastServed = s.commandsServed;
@@ -121,17 +139,25 @@ int runSimulator(const SimOptions& o, bool json) {
 
 void registerPtuSimCommand(CLI::App& app) {
     auto options = std::make_shared<SimOptions>();
-    CLI::App* cmd = app.add_subcommand("ptu-sim", "Simulate a PTU-46 controller on a pseudo-terminal");
-    cmd->add_option("--link", options->link, "Make PATH a symlink to the simulator's pty")->required();
-    cmd->add_option("--model", options->model, "PTU model: 46-70 or 46-17.5")->capture_default_str();
-    cmd->add_option("--time-scale", options->timeScale, "Run the controller's clock this many times faster")
+    CLI::App* cmd =
+        app.add_subcommand("ptu-sim", "Simulate a PTU-46 controller on a pseudo-terminal");
+    cmd->add_option("--link", options->link, "Make PATH a symlink to the simulator's pty")
+        ->required();
+    cmd->add_option("--model", options->model, "PTU model: 46-70 or 46-17.5")
         ->capture_default_str();
-    cmd->add_option("--reset-seconds", options->resetSeconds, "Duration of the reset sequence (controller time)")
+    cmd->add_option("--time-scale", options->timeScale,
+                    "Run the controller's clock this many times faster")
         ->capture_default_str();
-    cmd->add_option("--fault", options->faults, "Inject faults: junk, slow=MS, split, drop=N (comma-separated or repeated)");
-    cmd->add_option("--seed", options->seed, "Seed of the unit-to-unit spread of the measured limits")
+    cmd->add_option("--reset-seconds", options->resetSeconds,
+                    "Duration of the reset sequence (controller time)")
         ->capture_default_str();
-    cmd->add_flag("--print-state", options->printState, "Print each command served and the state every second");
+    cmd->add_option("--fault", options->faults,
+                    "Inject faults: junk, slow=MS, split, drop=N (comma-separated or repeated)");
+    cmd->add_option("--seed", options->seed,
+                    "Seed of the unit-to-unit spread of the measured limits")
+        ->capture_default_str();
+    cmd->add_flag("--print-state", options->printState,
+                  "Print each command served and the state every second");
     bool* json = addJsonFlag(cmd);
     setAction(cmd, [options, json] { return runSimulator(*options, *json); });
 }

@@ -614,6 +614,11 @@ void Client::connect() {
         throw HubError(HubError::Kind::Protocol, "connect() called twice");
     }
     impl_->stopping_ = false;
+    {
+        std::lock_guard<std::mutex> lock(impl_->mutex_);
+        impl_->firstDone_ = false;
+        impl_->firstError_.reset();
+    }
     impl_->thread_ = std::thread([this] { impl_->run(); });
     std::unique_lock<std::mutex> lock(impl_->mutex_);
     impl_->changed_.wait(lock, [&] { return impl_->firstDone_; });

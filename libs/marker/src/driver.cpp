@@ -87,7 +87,8 @@ Reply MarkerBoard::transact(const Command& command) {
         LineAssembler lines('\n', '\r', 256);
         const auto deadline = steady_clock::now() + wireTime + options_.replyTimeout;
         while (true) {
-            const auto left = std::chrono::duration_cast<milliseconds>(deadline - steady_clock::now());
+            const auto left =
+                std::chrono::duration_cast<milliseconds>(deadline - steady_clock::now());
             if (left.count() <= 0) {
                 break;
             }
@@ -112,9 +113,9 @@ Reply MarkerBoard::transact(const Command& command) {
         spdlog::debug("marker: no reply to \"{}\" (attempt {} of {})", quoteBytes(bytes), attempt,
                       options_.attempts);
     }
-    std::string message = "no reply from the marker board on " + stream_.description() +
-                          " to \"" + quoteBytes(bytes) + "\" after " +
-                          std::to_string(options_.attempts) + " attempts";
+    std::string message = "no reply from the marker board on " + stream_.description() + " to \"" +
+                          quoteBytes(bytes) + "\" after " + std::to_string(options_.attempts) +
+                          " attempts";
     if (!lastNoise.empty()) {
         message += " (last line received: \"" + quoteBytes(lastNoise) + "\")";
     }
@@ -125,14 +126,20 @@ std::string MarkerBoard::identify() {
     return std::get<IdentityReply>(transact(QueryIdentity{})).identity;
 }
 
-BoardState MarkerBoard::status() { return std::get<StatusReply>(transact(QueryStatus{})).state; }
+BoardState MarkerBoard::status() {
+    return std::get<StatusReply>(transact(QueryStatus{})).state;
+}
 
 LedState MarkerBoard::ledCommand(const Command& command) {
     return std::get<LedReply>(transact(command)).state;
 }
 
-LedState MarkerBoard::turnOn(Led led) { return ledCommand(TurnOn{led}); }
-LedState MarkerBoard::turnOff(Led led) { return ledCommand(TurnOff{led}); }
+LedState MarkerBoard::turnOn(Led led) {
+    return ledCommand(TurnOn{led});
+}
+LedState MarkerBoard::turnOff(Led led) {
+    return ledCommand(TurnOff{led});
+}
 LedState MarkerBoard::setBrightness(Led led, int level) {
     if (level < kMinBrightness || level > kMaxBrightness) {
         throw std::invalid_argument("brightness " + std::to_string(level) + " for the " +

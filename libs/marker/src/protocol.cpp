@@ -21,7 +21,9 @@ struct Overloaded : Ts... {
 template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
-bool isDigit(char c) { return c >= '0' && c <= '9'; }
+bool isDigit(char c) {
+    return c >= '0' && c <= '9';
+}
 
 std::string threeDigits(int level) {
     char text[4];
@@ -111,22 +113,30 @@ std::optional<Led> ledFromLetter(char letter) {
 }
 
 std::string encodeCommand(const Command& command) {
-    return std::visit(
-        Overloaded{
-            [](const TurnOn& c) { return std::string{kCommandOn, ledLetter(c.led), '\r'}; },
-            [](const TurnOff& c) { return std::string{kCommandOff, ledLetter(c.led), '\r'}; },
-            [](const SetBrightness& c) {
-                if (c.level < kMinBrightness || c.level > kMaxBrightness) {
-                    throw std::invalid_argument("brightness " + std::to_string(c.level) +
-                                                " is out of range 0..255");
-                }
-                return std::string{kCommandBrightness, ledLetter(c.led)} + threeDigits(c.level) +
-                       '\r';
-            },
-            [](const QueryStatus&) { return std::string{kCommandStatus, '\r'}; },
-            [](const QueryIdentity&) { return std::string{kCommandIdentity, '\r'}; },
-        },
-        command);
+    return std::visit(Overloaded{
+                          [](const TurnOn& c) {
+                              return std::string{kCommandOn, ledLetter(c.led), '\r'};
+                          },
+                          [](const TurnOff& c) {
+                              return std::string{kCommandOff, ledLetter(c.led), '\r'};
+                          },
+                          [](const SetBrightness& c) {
+                              if (c.level < kMinBrightness || c.level > kMaxBrightness) {
+                                  throw std::invalid_argument("brightness " +
+                                                              std::to_string(c.level) +
+                                                              " is out of range 0..255");
+                              }
+                              return std::string{kCommandBrightness, ledLetter(c.led)} +
+                                     threeDigits(c.level) + '\r';
+                          },
+                          [](const QueryStatus&) {
+                              return std::string{kCommandStatus, '\r'};
+                          },
+                          [](const QueryIdentity&) {
+                              return std::string{kCommandIdentity, '\r'};
+                          },
+                      },
+                      command);
 }
 
 std::string_view errorCodeText(ErrorCode code) {
@@ -216,22 +226,24 @@ DecodedCommand decodeCommand(std::string_view line) {
 }
 
 std::string encodeReply(const Reply& reply) {
-    const std::string body = std::visit(
-        Overloaded{
-            [](const LedReply& r) { return kReplyOk + encodeLedState(r.led, r.state); },
-            [](const StatusReply& r) {
-                std::string text{kReplyOk, kCommandStatus};
-                for (Led led : kAllLeds) {
-                    text += encodeLedState(led, r.state[led]);
-                }
-                return text;
-            },
-            [](const IdentityReply& r) {
-                return std::string{kReplyOk, kCommandIdentity} + r.identity;
-            },
-            [](const ErrorReply& r) { return std::string{kReplyError, static_cast<char>(r.code)}; },
-        },
-        reply);
+    const std::string body =
+        std::visit(Overloaded{
+                       [](const LedReply& r) { return kReplyOk + encodeLedState(r.led, r.state); },
+                       [](const StatusReply& r) {
+                           std::string text{kReplyOk, kCommandStatus};
+                           for (Led led : kAllLeds) {
+                               text += encodeLedState(led, r.state[led]);
+                           }
+                           return text;
+                       },
+                       [](const IdentityReply& r) {
+                           return std::string{kReplyOk, kCommandIdentity} + r.identity;
+                       },
+                       [](const ErrorReply& r) {
+                           return std::string{kReplyError, static_cast<char>(r.code)};
+                       },
+                   },
+                   reply);
     return body + "\r\n";
 }
 
@@ -261,9 +273,8 @@ Reply decodeReply(std::string_view line) {
         }
         StatusReply reply;
         for (std::size_t i = 0; i < kLedCount; ++i) {
-            reply.state[kAllLeds[i]] =
-                decodeLedState(line.substr(2 + i * kLedStateLength, kLedStateLength), kAllLeds[i],
-                               line);
+            reply.state[kAllLeds[i]] = decodeLedState(
+                line.substr(2 + i * kLedStateLength, kLedStateLength), kAllLeds[i], line);
         }
         return reply;
     }

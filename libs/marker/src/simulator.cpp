@@ -24,8 +24,8 @@ int BoardSimulator::poll(std::chrono::milliseconds timeout) {
         if (options_.paceLine) {
             // The pty moved the bytes at once; a 2400 baud line would still be carrying
             // the command in and the reply out.
-            clock_.sleepFor(kByteTime * static_cast<long>(received.text.size() + 1 +
-                                                          replyBytes.size()));
+            clock_.sleepFor(kByteTime *
+                            static_cast<long>(received.text.size() + 1 + replyBytes.size()));
         }
         spdlog::debug("marker-sim: \"{}\" -> \"{}\"", quoteBytes(received.text),
                       quoteBytes(replyBytes));

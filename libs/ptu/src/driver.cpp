@@ -38,9 +38,11 @@ std::string printable(std::string_view bytes) {
 }
 
 std::string trim(std::string s) {
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\r' || s.back() == '\n')) s.pop_back();
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r' || s.back() == '\n'))
+        s.pop_back();
     std::size_t i = 0;
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\r' || s[i] == '\n')) ++i;
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\r' || s[i] == '\n'))
+        ++i;
     return s.substr(i);
 }
 
@@ -91,7 +93,8 @@ std::string Driver::description() const {
 void Driver::drain(Ms quiet, Ms atMost) {
     const auto end = SteadyTime::now() + atMost;
     while (SteadyTime::now() < end) {
-        if (stream_->read(256, quiet).empty()) break;
+        if (stream_->read(256, quiet).empty())
+            break;
     }
     pending_.clear();
 }
@@ -114,24 +117,27 @@ void Driver::startUp() {
             const std::string line = pending_.substr(0, eol);
             pending_.erase(0, eol + 2);
             const auto reply = parseReply(line, "ED");
-            if (reply && reply->ok) answered = true;
+            if (reply && reply->ok)
+                answered = true;
         }
     }
     if (heard.empty()) {
-        throw TimeoutError("no answer at all from the PTU on " + description_ +
-                           " within " + std::to_string(options_.replyTimeout.count()) +
+        throw TimeoutError("no answer at all from the PTU on " + description_ + " within " +
+                           std::to_string(options_.replyTimeout.count()) +
                            " ms: is it powered, connected, and set to 9600 8N1?");
     }
     if (!answered) {
         throw ProtocolError("garbage from " + description_ + " instead of a PTU reply to ED: \"" +
-                            printable(heard.substr(0, 60)) + "\" (wrong baud rate, or not a PTU-46?)");
+                            printable(heard.substr(0, 60)) +
+                            "\" (wrong baud rate, or not a PTU-46?)");
     }
     drain(100ms, 1000ms);
     // 3. Terse replies: exactly "*".
-    const Reply terse = transact(formatCommand(CommandId::Terse, std::nullopt), options_.replyTimeout);
+    const Reply terse =
+        transact(formatCommand(CommandId::Terse, std::nullopt), options_.replyTimeout);
     if (!terse.ok || !terse.text.empty()) {
-        throw ProtocolError("the PTU on " + description_ + " answered FT with \"" + printable(terse.line) +
-                            "\" instead of \"*\"");
+        throw ProtocolError("the PTU on " + description_ + " answered FT with \"" +
+                            printable(terse.line) + "\" instead of \"*\"");
     }
     readInfo();
 }
@@ -147,7 +153,8 @@ void Driver::readInfo() {
         info.upperSpeed = queryNumber(formatCommand(CommandId::UpperSpeed, a));
         info.lowerSpeed = queryNumber(formatCommand(CommandId::LowerSpeed, a));
         if (info.arcsecPerPosition <= 0) {
-            throw ProtocolError("the PTU reported a resolution of " + std::to_string(info.arcsecPerPosition) +
+            throw ProtocolError("the PTU reported a resolution of " +
+                                std::to_string(info.arcsecPerPosition) +
                                 " arc-seconds per position");
         }
     };
@@ -155,9 +162,10 @@ void Driver::readInfo() {
     readAxis(Axis::Pan, info.pan);
     readAxis(Axis::Tilt, info.tilt);
     info.softLimitsEnabled =
-        transactOk(formatCommand(CommandId::Limits, std::nullopt), options_.replyTimeout).text.find("ENABLED") !=
-        std::string::npos;
-    info.firmware = transactOk(formatCommand(CommandId::Version, std::nullopt), options_.replyTimeout).text;
+        transactOk(formatCommand(CommandId::Limits, std::nullopt), options_.replyTimeout)
+            .text.find("ENABLED") != std::string::npos;
+    info.firmware =
+        transactOk(formatCommand(CommandId::Version, std::nullopt), options_.replyTimeout).text;
     info_ = info;
 }
 
@@ -169,7 +177,8 @@ void Driver::linkLost(const std::string& what) {
 }
 
 void Driver::ensureConnected() {
-    if (stream_) return;
+    if (stream_)
+        return;
     try {
         connect();
     } catch (const serial::OpenError& e) {
@@ -190,9 +199,10 @@ std::string Driver::readLine(Ms timeout, const std::string& command) {
         if (left <= 0ms) {
             const std::string partial = pending_;
             pending_.clear();
-            throw TimeoutError("no reply from the PTU to '" + trim(command) + "' within " +
-                               std::to_string(timeout.count()) + " ms" +
-                               (partial.empty() ? std::string() : " (partial: \"" + printable(partial) + "\")"));
+            throw TimeoutError(
+                "no reply from the PTU to '" + trim(command) + "' within " +
+                std::to_string(timeout.count()) + " ms" +
+                (partial.empty() ? std::string() : " (partial: \"" + printable(partial) + "\")"));
         }
         pending_ += stream_->read(256, std::min<Ms>(left, 100ms));
     }
@@ -206,15 +216,18 @@ Reply Driver::transact(const std::string& command, Ms timeout) {
         stream_->discardInput();
         pending_.clear();
         std::string wire = command;
-        if (wire.empty() || (wire.back() != ' ' && wire.back() != '\r')) wire.push_back(' ');
+        if (wire.empty() || (wire.back() != ' ' && wire.back() != '\r'))
+            wire.push_back(' ');
         stream_->write(wire);
         const std::string sent = trim(command);
         for (;;) {
             const std::string line = readLine(timeout, command);
-            if (trim(stripAsyncTokens(line)).empty() || trim(stripAsyncTokens(line)) == sent) continue;
+            if (trim(stripAsyncTokens(line)).empty() || trim(stripAsyncTokens(line)) == sent)
+                continue;
             auto reply = parseReply(line, sent);
             if (!reply) {
-                throw ProtocolError("garbage from the PTU in reply to '" + sent + "': \"" + printable(line) + "\"");
+                throw ProtocolError("garbage from the PTU in reply to '" + sent + "': \"" +
+                                    printable(line) + "\"");
             }
             return *reply;
         }
@@ -225,18 +238,21 @@ Reply Driver::transact(const std::string& command, Ms timeout) {
 
 Reply Driver::transactOk(const std::string& command, Ms timeout) {
     Reply reply = transact(command, timeout);
-    if (!reply.ok) throw ControllerError(trim(command), reply.text);
+    if (!reply.ok)
+        throw ControllerError(trim(command), reply.text);
     return reply;
 }
 
-long Driver::queryNumber(const std::string& command) { return std::lround(queryReal(command)); }
+long Driver::queryNumber(const std::string& command) {
+    return std::lround(queryReal(command));
+}
 
 double Driver::queryReal(const std::string& command) {
     const Reply reply = transactOk(command, options_.replyTimeout);
     const auto value = replyNumber(reply.text);
     if (!value) {
-        throw ProtocolError("the PTU answered '" + trim(command) + "' without a number: \"" + printable(reply.line) +
-                            "\"");
+        throw ProtocolError("the PTU answered '" + trim(command) + "' without a number: \"" +
+                            printable(reply.line) + "\"");
     }
     return *value;
 }
@@ -264,8 +280,10 @@ AngleRange Driver::panRange() const {
     std::lock_guard lock(mutex_);
     double lo = toDegrees(Axis::Pan, info_.pan.minPosition);
     double hi = toDegrees(Axis::Pan, info_.pan.maxPosition);
-    if (lo > hi) std::swap(lo, hi);
-    if (!info_.softLimitsEnabled) return options_.limits.pan;
+    if (lo > hi)
+        std::swap(lo, hi);
+    if (!info_.softLimitsEnabled)
+        return options_.limits.pan;
     return {std::max(lo, options_.limits.pan.min), std::min(hi, options_.limits.pan.max)};
 }
 
@@ -273,25 +291,28 @@ AngleRange Driver::tiltRange() const {
     std::lock_guard lock(mutex_);
     const double lo = toDegrees(Axis::Tilt, info_.tilt.minPosition);
     const double hi = toDegrees(Axis::Tilt, info_.tilt.maxPosition);
-    if (!info_.softLimitsEnabled) return options_.limits.tilt;
+    if (!info_.softLimitsEnabled)
+        return options_.limits.tilt;
     return {std::max(lo, options_.limits.tilt.min), std::min(hi, options_.limits.tilt.max)};
 }
 
 void Driver::checkTarget(Axis axis, double degrees) const {
     const std::string name = axis == Axis::Pan ? "pan" : "tilt";
-    if (!std::isfinite(degrees)) throw LimitError(name + " target is not a number; nothing was sent");
+    if (!std::isfinite(degrees))
+        throw LimitError(name + " target is not a number; nothing was sent");
     const AngleRange suite = axis == Axis::Pan ? options_.limits.pan : options_.limits.tilt;
     if (!suite.contains(degrees)) {
-        throw LimitError(name + " " + degText(degrees) + "° is outside the suite's limits " + degText(suite.min) +
-                         "…" + degText(suite.max) + "°; nothing was sent");
+        throw LimitError(name + " " + degText(degrees) + "° is outside the suite's limits " +
+                         degText(suite.min) + "…" + degText(suite.max) + "°; nothing was sent");
     }
     const AxisInfo& a = axis == Axis::Pan ? info_.pan : info_.tilt;
     const long positions = toPositions(axis, degrees);
     if (info_.softLimitsEnabled && (positions < a.minPosition || positions > a.maxPosition)) {
         const AngleRange range = axis == Axis::Pan ? panRange() : tiltRange();
-        throw LimitError(name + " " + degText(degrees) + "° is outside the PTU's limits " + degText(range.min) + "…" +
-                         degText(range.max) + "° (positions " + std::to_string(a.minPosition) + "…" +
-                         std::to_string(a.maxPosition) + "); nothing was sent");
+        throw LimitError(name + " " + degText(degrees) + "° is outside the PTU's limits " +
+                         degText(range.min) + "…" + degText(range.max) + "° (positions " +
+                         std::to_string(a.minPosition) + "…" + std::to_string(a.maxPosition) +
+                         "); nothing was sent");
     }
 }
 
@@ -312,7 +333,8 @@ Angles Driver::target() {
 bool Driver::isMoving() {
     std::lock_guard lock(mutex_);
     for (Axis a : {Axis::Pan, Axis::Tilt}) {
-        if (queryNumber(formatCommand(CommandId::Position, a)) != queryNumber(formatCommand(CommandId::Offset, a))) {
+        if (queryNumber(formatCommand(CommandId::Position, a)) !=
+            queryNumber(formatCommand(CommandId::Offset, a))) {
             return true;
         }
     }
@@ -322,12 +344,17 @@ bool Driver::isMoving() {
 void Driver::moveTo(std::optional<double> panDeg, std::optional<double> tiltDeg) {
     std::lock_guard lock(mutex_);
     ensureConnected();
-    if (panDeg) checkTarget(Axis::Pan, *panDeg);
-    if (tiltDeg) checkTarget(Axis::Tilt, *tiltDeg);
-    if (panDeg) transactOk(formatCommand(CommandId::Position, Axis::Pan, toPositions(Axis::Pan, *panDeg)), options_.replyTimeout);
-    if (tiltDeg) {
-        transactOk(formatCommand(CommandId::Position, Axis::Tilt, toPositions(Axis::Tilt, *tiltDeg)),
+    if (panDeg)
+        checkTarget(Axis::Pan, *panDeg);
+    if (tiltDeg)
+        checkTarget(Axis::Tilt, *tiltDeg);
+    if (panDeg)
+        transactOk(formatCommand(CommandId::Position, Axis::Pan, toPositions(Axis::Pan, *panDeg)),
                    options_.replyTimeout);
+    if (tiltDeg) {
+        transactOk(
+            formatCommand(CommandId::Position, Axis::Tilt, toPositions(Axis::Tilt, *tiltDeg)),
+            options_.replyTimeout);
     }
 }
 
@@ -339,12 +366,16 @@ void Driver::moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg)
 }
 
 Ms Driver::defaultAwaitTimeout() const {
-    if (options_.awaitTimeout > 0ms) return options_.awaitTimeout;
+    if (options_.awaitTimeout > 0ms)
+        return options_.awaitTimeout;
     double worst = 0;
     for (const AxisInfo* a : {&info_.pan, &info_.tilt}) {
         const double range = static_cast<double>(a->maxPosition - a->minPosition);
-        const double speed = static_cast<double>(std::max<long>(1, std::min(a->speed, std::max(a->baseSpeed, a->speed))));
-        worst = std::max(worst, range / speed + speed / std::max<double>(1, static_cast<double>(a->acceleration)));
+        const double speed = static_cast<double>(
+            std::max<long>(1, std::min(a->speed, std::max(a->baseSpeed, a->speed))));
+        worst =
+            std::max(worst, range / speed +
+                                speed / std::max<double>(1, static_cast<double>(a->acceleration)));
     }
     return Ms(static_cast<long long>(worst * 1500.0)) + 3s;
 }
@@ -352,12 +383,15 @@ Ms Driver::defaultAwaitTimeout() const {
 void Driver::awaitMotion(std::optional<Ms> timeout) {
     std::lock_guard lock(mutex_);
     ensureConnected();
-    transactOk(formatCommand(CommandId::Await, std::nullopt), timeout.value_or(defaultAwaitTimeout()));
+    transactOk(formatCommand(CommandId::Await, std::nullopt),
+               timeout.value_or(defaultAwaitTimeout()));
 }
 
 void Driver::setMode(ExecutionMode mode) {
-    transactOk(formatCommand(mode == ExecutionMode::Slaved ? CommandId::Slaved : CommandId::Immediate, std::nullopt),
-               options_.replyTimeout);
+    transactOk(
+        formatCommand(mode == ExecutionMode::Slaved ? CommandId::Slaved : CommandId::Immediate,
+                      std::nullopt),
+        options_.replyTimeout);
 }
 
 void Driver::setSpeed(std::optional<double> panDegPerSec, std::optional<double> tiltDegPerSec) {
@@ -366,35 +400,41 @@ void Driver::setSpeed(std::optional<double> panDegPerSec, std::optional<double> 
     std::optional<long> values[2];
     const std::optional<double> wanted[2] = {panDegPerSec, tiltDegPerSec};
     for (int i = 0; i < 2; ++i) {
-        if (!wanted[i]) continue;
+        if (!wanted[i])
+            continue;
         const Axis axis = i == 0 ? Axis::Pan : Axis::Tilt;
         AxisInfo& a = i == 0 ? info_.pan : info_.tilt;
         const long v = std::lround(std::fabs(*wanted[i]) / a.degreesPerPosition());
         if (v < a.lowerSpeed || v > a.upperSpeed) {
-            throw LimitError(std::string(axisName(axis)) + " speed " + degText(*wanted[i]) + "°/s (" +
-                             std::to_string(v) + " positions/s) is outside the PTU's bounds " +
+            throw LimitError(std::string(axisName(axis)) + " speed " + degText(*wanted[i]) +
+                             "°/s (" + std::to_string(v) +
+                             " positions/s) is outside the PTU's bounds " +
                              std::to_string(a.lowerSpeed) + "…" + std::to_string(a.upperSpeed) +
                              " positions/s; nothing was sent");
         }
         values[i] = v;
     }
     for (int i = 0; i < 2; ++i) {
-        if (!values[i]) continue;
+        if (!values[i])
+            continue;
         const Axis axis = i == 0 ? Axis::Pan : Axis::Tilt;
         transactOk(formatCommand(CommandId::Speed, axis, *values[i]), options_.replyTimeout);
         (i == 0 ? info_.pan : info_.tilt).speed = *values[i];
     }
 }
 
-void Driver::setAcceleration(std::optional<double> panDegPerSec2, std::optional<double> tiltDegPerSec2) {
+void Driver::setAcceleration(std::optional<double> panDegPerSec2,
+                             std::optional<double> tiltDegPerSec2) {
     std::lock_guard lock(mutex_);
     ensureConnected();
     const std::optional<double> wanted[2] = {panDegPerSec2, tiltDegPerSec2};
     for (const auto& w : wanted) {
-        if (w && (!std::isfinite(*w) || *w <= 0)) throw LimitError("acceleration must be positive; nothing was sent");
+        if (w && (!std::isfinite(*w) || *w <= 0))
+            throw LimitError("acceleration must be positive; nothing was sent");
     }
     for (int i = 0; i < 2; ++i) {
-        if (!wanted[i]) continue;
+        if (!wanted[i])
+            continue;
         const Axis axis = i == 0 ? Axis::Pan : Axis::Tilt;
         AxisInfo& a = i == 0 ? info_.pan : info_.tilt;
         const long v = std::max<long>(1, std::lround(*wanted[i] / a.degreesPerPosition()));
@@ -415,8 +455,9 @@ void Driver::reset() {
 
 void Driver::setSoftLimits(bool enabled) {
     std::lock_guard lock(mutex_);
-    transactOk(formatCommand(enabled ? CommandId::LimitsEnable : CommandId::LimitsDisable, std::nullopt),
-               options_.replyTimeout);
+    transactOk(
+        formatCommand(enabled ? CommandId::LimitsEnable : CommandId::LimitsDisable, std::nullopt),
+        options_.replyTimeout);
     info_.softLimitsEnabled = enabled;
 }
 
@@ -434,22 +475,32 @@ void Driver::flushInput() {
 std::string Driver::raw(const std::string& command, std::optional<Ms> timeout) {
     std::lock_guard lock(mutex_);
     const std::string text = trim(command);
-    if (text.empty()) throw PtuError("empty command");
+    if (text.empty())
+        throw PtuError("empty command");
     if (text.find_first_of(" \r\n") != std::string::npos) {
         throw PtuError("one command at a time, without spaces: '" + text + "'");
     }
     Ms wait = options_.replyTimeout;
     const ParsedCommand parsed = parseCommand(text);
-    if (parsed.spec != nullptr && parsed.spec->id == CommandId::Reset) wait = options_.resetTimeout;
-    if (parsed.spec != nullptr && parsed.spec->id == CommandId::Await) wait = defaultAwaitTimeout();
+    if (parsed.spec != nullptr && parsed.spec->id == CommandId::Reset)
+        wait = options_.resetTimeout;
+    if (parsed.spec != nullptr && parsed.spec->id == CommandId::Await)
+        wait = defaultAwaitTimeout();
     const Reply reply = transact(text, timeout.value_or(wait));
     // Keep what the driver knows in step with what the operator changed.
     if (reply.ok && parsed.spec != nullptr && !parsed.illegalArgument) {
         switch (parsed.spec->id) {
-            case CommandId::LimitsEnable: info_.softLimitsEnabled = true; break;
-            case CommandId::LimitsDisable: info_.softLimitsEnabled = false; break;
-            case CommandId::Reset: readInfo(); break;
-            default: break;
+            case CommandId::LimitsEnable:
+                info_.softLimitsEnabled = true;
+                break;
+            case CommandId::LimitsDisable:
+                info_.softLimitsEnabled = false;
+                break;
+            case CommandId::Reset:
+                readInfo();
+                break;
+            default:
+                break;
         }
     }
     const std::string mark = reply.ok ? "*" : "!";

@@ -15,12 +15,16 @@
 namespace rosa::ptu {
 
 Model parseModel(const std::string& text) {
-    if (text == "46-70") return Model::Ptu46_70;
-    if (text == "46-17.5") return Model::Ptu46_17_5;
+    if (text == "46-70")
+        return Model::Ptu46_70;
+    if (text == "46-17.5")
+        return Model::Ptu46_17_5;
     throw std::invalid_argument("unknown PTU model '" + text + "' (known: 46-70, 46-17.5)");
 }
 
-std::string modelName(Model model) { return model == Model::Ptu46_70 ? "46-70" : "46-17.5"; }
+std::string modelName(Model model) {
+    return model == Model::Ptu46_70 ? "46-70" : "46-17.5";
+}
 
 UnitGeometry geometryFor(Model model) {
     if (model == Model::Ptu46_70) {
@@ -72,10 +76,12 @@ struct Axis1 {
             v = start;
         } else {
             v = std::min(cruise, v + a * dt);
-            if (v > cruise) v = cruise;
+            if (v > cruise)
+                v = cruise;
         }
         double next = position + dir * v * dt;
-        if ((dir > 0 && next >= static_cast<double>(target)) || (dir < 0 && next <= static_cast<double>(target))) {
+        if ((dir > 0 && next >= static_cast<double>(target)) ||
+            (dir < 0 && next <= static_cast<double>(target))) {
             next = static_cast<double>(target);
             v = 0;
         }
@@ -83,7 +89,7 @@ struct Axis1 {
         velocity = dir * v;
         if (position > static_cast<double>(stopMax) || position < static_cast<double>(stopMin)) {
             position = position > static_cast<double>(stopMax) ? static_cast<double>(stopMax)
-                                                                : static_cast<double>(stopMin);
+                                                               : static_cast<double>(stopMin);
             velocity = 0;
             target = rounded();
             return true;
@@ -94,8 +100,10 @@ struct Axis1 {
     // Where the axis comes to rest if it decelerates now.
     long stoppingPoint() const {
         const double v = std::fabs(velocity);
-        const double start = std::min<double>(static_cast<double>(base), static_cast<double>(speed));
-        const double d = v > start ? (v * v - start * start) / (2 * static_cast<double>(acceleration)) : 0.0;
+        const double start =
+            std::min<double>(static_cast<double>(base), static_cast<double>(speed));
+        const double d =
+            v > start ? (v * v - start * start) / (2 * static_cast<double>(acceleration)) : 0.0;
         return std::lround(position + (velocity >= 0 ? d : -d));
     }
 };
@@ -144,7 +152,8 @@ struct Simulator::Impl {
     }
 
     void emitEvent(const std::string& line) {
-        if (sink) sink(line);
+        if (sink)
+            sink(line);
     }
 
     // Moves the model on to the clock's now; caller holds the mutex.
@@ -152,13 +161,16 @@ struct Simulator::Impl {
         const TimePoint now = clock.now();
         double elapsed = toSeconds(now - lastUpdate);
         lastUpdate = now;
-        if (resetting) return;  // the reset sequence moves the axes itself
+        if (resetting)
+            return;  // the reset sequence moves the axes itself
         const bool wasMoving = pan.moving() || tilt.moving();
         while (elapsed > 0 && (pan.moving() || tilt.moving())) {
             const double dt = std::min(kStep, elapsed);
             elapsed -= dt;
-            if (pan.moving() && pan.step(dt)) wire.writeImmediate("!P");
-            if (tilt.moving() && tilt.step(dt)) wire.writeImmediate("!T");
+            if (pan.moving() && pan.step(dt))
+                wire.writeImmediate("!P");
+            if (tilt.moving() && tilt.step(dt))
+                wire.writeImmediate("!T");
         }
         if (wasMoving && !pan.moving() && !tilt.moving()) {
             emitEvent("motion ended at pan " + std::to_string(pan.rounded()) + " tilt " +
@@ -170,8 +182,10 @@ struct Simulator::Impl {
 
     std::string setTarget(Axis1& axis, ptu::Axis which, long target) {
         if (limitsEnabled) {
-            if (target > axis.maxLimit) return maxPositionError(which, axis.maxLimit);
-            if (target < axis.minLimit) return minPositionError(which, axis.minLimit);
+            if (target > axis.maxLimit)
+                return maxPositionError(which, axis.maxLimit);
+            if (target < axis.minLimit)
+                return minPositionError(which, axis.minLimit);
         }
         if (slaved) {
             axis.pending = target;
@@ -182,9 +196,12 @@ struct Simulator::Impl {
     }
 
     std::string setSpeedValue(Axis1& axis, ptu::Axis which, long& field, long value, bool bounded) {
-        if (bounded && value > axis.upper) return maxSpeedError(which, axis.upper);
-        if (bounded && value < axis.lower) return minSpeedError(axis.lower);
-        if (value < 0) return std::string(kIllegalArgument);
+        if (bounded && value > axis.upper)
+            return maxSpeedError(which, axis.upper);
+        if (bounded && value < axis.lower)
+            return minSpeedError(axis.lower);
+        if (value < 0)
+            return std::string(kIllegalArgument);
         field = value;
         return "*";
     }
@@ -194,8 +211,10 @@ struct Simulator::Impl {
     std::string serve(const std::string& token, std::unique_lock<std::mutex>& lock) {
         ++commandsServed;
         const ParsedCommand cmd = parseCommand(token);
-        if (cmd.spec == nullptr) return std::string(kIllegalCommand);
-        if (cmd.illegalArgument) return std::string(kIllegalArgument);
+        if (cmd.spec == nullptr)
+            return std::string(kIllegalCommand);
+        if (cmd.illegalArgument)
+            return std::string(kIllegalArgument);
         const auto which = cmd.spec->axis.value_or(ptu::Axis::Pan);
         Axis1& axis = which == ptu::Axis::Pan ? pan : tilt;
         const bool query = !cmd.value.has_value();
@@ -206,50 +225,85 @@ struct Simulator::Impl {
             case CommandId::Offset:
                 return query ? numeric(axis.pending.value_or(axis.target))
                              : setTarget(axis, which, axis.rounded() + *cmd.value);
-            case CommandId::Resolution: return resolutionReply(geometry.arcsecPerPosition, verbose);
-            case CommandId::MinPosition: return numeric(axis.minLimit);
-            case CommandId::MaxPosition: return numeric(axis.maxLimit);
+            case CommandId::Resolution:
+                return resolutionReply(geometry.arcsecPerPosition, verbose);
+            case CommandId::MinPosition:
+                return numeric(axis.minLimit);
+            case CommandId::MaxPosition:
+                return numeric(axis.maxLimit);
             case CommandId::Speed:
-                return query ? numeric(axis.speed) : setSpeedValue(axis, which, axis.speed, *cmd.value, true);
+                return query ? numeric(axis.speed)
+                             : setSpeedValue(axis, which, axis.speed, *cmd.value, true);
             case CommandId::Acceleration:
-                if (!query && *cmd.value <= 0) return std::string(kIllegalArgument);
+                if (!query && *cmd.value <= 0)
+                    return std::string(kIllegalArgument);
                 return query ? numeric(axis.acceleration)
                              : setSpeedValue(axis, which, axis.acceleration, *cmd.value, false);
             case CommandId::BaseSpeed:
-                return query ? numeric(axis.base) : setSpeedValue(axis, which, axis.base, *cmd.value, true);
+                return query ? numeric(axis.base)
+                             : setSpeedValue(axis, which, axis.base, *cmd.value, true);
             case CommandId::UpperSpeed:
-                return query ? numeric(axis.upper) : setSpeedValue(axis, which, axis.upper, *cmd.value, false);
+                return query ? numeric(axis.upper)
+                             : setSpeedValue(axis, which, axis.upper, *cmd.value, false);
             case CommandId::LowerSpeed:
-                return query ? numeric(axis.lower) : setSpeedValue(axis, which, axis.lower, *cmd.value, false);
+                return query ? numeric(axis.lower)
+                             : setSpeedValue(axis, which, axis.lower, *cmd.value, false);
             case CommandId::Halt:
                 for (Axis1* a : {&pan, &tilt}) {
-                    if (cmd.spec->axis && a != &axis) continue;
+                    if (cmd.spec->axis && a != &axis)
+                        continue;
                     a->target = a->stoppingPoint();
                     a->pending.reset();
                 }
                 return "*";
-            case CommandId::Limits: return limitsReply(limitsEnabled);
-            case CommandId::LimitsEnable: limitsEnabled = true; return "*";
-            case CommandId::LimitsDisable: limitsEnabled = false; return "*";
-            case CommandId::Immediate: slaved = false; return "*";
-            case CommandId::Slaved: slaved = true; return "*";
-            case CommandId::Await: await(lock); return "";
-            case CommandId::Reset: reset(lock); return "";
-            case CommandId::Echo: return echoReply(echo);
-            case CommandId::EchoEnable: echo = true; return "*";
-            case CommandId::EchoDisable: echo = false; return "*";
-            case CommandId::Feedback: return feedbackReply(verbose);
-            case CommandId::Verbose: verbose = true; return "*";
-            case CommandId::Terse: verbose = false; return "*";
-            case CommandId::Version: return std::string(kVersionText);
+            case CommandId::Limits:
+                return limitsReply(limitsEnabled);
+            case CommandId::LimitsEnable:
+                limitsEnabled = true;
+                return "*";
+            case CommandId::LimitsDisable:
+                limitsEnabled = false;
+                return "*";
+            case CommandId::Immediate:
+                slaved = false;
+                return "*";
+            case CommandId::Slaved:
+                slaved = true;
+                return "*";
+            case CommandId::Await:
+                await(lock);
+                return "";
+            case CommandId::Reset:
+                reset(lock);
+                return "";
+            case CommandId::Echo:
+                return echoReply(echo);
+            case CommandId::EchoEnable:
+                echo = true;
+                return "*";
+            case CommandId::EchoDisable:
+                echo = false;
+                return "*";
+            case CommandId::Feedback:
+                return feedbackReply(verbose);
+            case CommandId::Verbose:
+                verbose = true;
+                return "*";
+            case CommandId::Terse:
+                verbose = false;
+                return "*";
+            case CommandId::Version:
+                return std::string(kVersionText);
             case CommandId::SaveSettings:
-                for (Axis1* a : {&pan, &tilt}) a->saved = {a->speed, a->acceleration, a->base, a->upper, a->lower};
+                for (Axis1* a : {&pan, &tilt})
+                    a->saved = {a->speed, a->acceleration, a->base, a->upper, a->lower};
                 return "*";
             case CommandId::RestoreSaved:
             case CommandId::RestoreFactory:
                 for (Axis1* a : {&pan, &tilt}) {
-                    const Axis1::Saved s =
-                        cmd.spec->id == CommandId::RestoreSaved ? a->saved : Axis1::Saved{1000, 2000, 1000, 2902, 31};
+                    const Axis1::Saved s = cmd.spec->id == CommandId::RestoreSaved
+                                               ? a->saved
+                                               : Axis1::Saved{1000, 2000, 1000, 2902, 31};
                     a->speed = s.speed;
                     a->acceleration = s.acceleration;
                     a->base = s.base;
@@ -274,7 +328,8 @@ struct Simulator::Impl {
 
     void await(std::unique_lock<std::mutex>& lock) {
         for (Axis1* a : {&pan, &tilt}) {
-            if (a->pending) a->target = *std::exchange(a->pending, std::nullopt);
+            if (a->pending)
+                a->target = *std::exchange(a->pending, std::nullopt);
         }
         advance();
         waitWhile(lock, [&] { return pan.moving() || tilt.moving(); });
@@ -294,27 +349,34 @@ struct Simulator::Impl {
             long to;
             const char* token;
         };
-        const Leg legs[] = {{&tilt, tilt.stopMax, "!T"}, {&tilt, tilt.stopMin, "!T"}, {&pan, pan.stopMax, "!P"},
-                            {&pan, pan.stopMin, "!P"}, {nullptr, 0, "*\r\n"}};
+        const Leg legs[] = {{&tilt, tilt.stopMax, "!T"},
+                            {&tilt, tilt.stopMin, "!T"},
+                            {&pan, pan.stopMax, "!P"},
+                            {&pan, pan.stopMin, "!P"},
+                            {nullptr, 0, "*\r\n"}};
         const Duration legTime = fromSeconds(config.resetSeconds / 5.0);
         for (const Leg& leg : legs) {
             const TimePoint legStart = clock.now();
             const double panFrom = pan.position, tiltFrom = tilt.position;
             for (;;) {
-                const double f = std::min(1.0, toSeconds(clock.now() - legStart) / toSeconds(legTime));
+                const double f =
+                    std::min(1.0, toSeconds(clock.now() - legStart) / toSeconds(legTime));
                 if (leg.axis != nullptr) {
-                    leg.axis->position = (leg.axis == &pan ? panFrom : tiltFrom) +
-                                         f * (static_cast<double>(leg.to) - (leg.axis == &pan ? panFrom : tiltFrom));
+                    leg.axis->position =
+                        (leg.axis == &pan ? panFrom : tiltFrom) +
+                        f * (static_cast<double>(leg.to) - (leg.axis == &pan ? panFrom : tiltFrom));
                 } else {
                     pan.position = panFrom * (1 - f);
                     tilt.position = tiltFrom * (1 - f);
                 }
-                if (f >= 1.0 || stopping) break;
+                if (f >= 1.0 || stopping)
+                    break;
                 lock.unlock();
                 clock.sleepFor(std::chrono::milliseconds(5));
                 lock.lock();
             }
-            if (stopping) break;
+            if (stopping)
+                break;
             if (leg.axis == nullptr) {
                 measureLimits();
                 for (Axis1* a : {&pan, &tilt}) {
@@ -354,7 +416,8 @@ struct Simulator::Impl {
                     lock.lock();
                 }
                 if (c == ' ' || c == '\r' || c == '\n') {
-                    if (token.empty()) continue;
+                    if (token.empty())
+                        continue;
                     advance();
                     const std::string answer = serve(token, lock);
                     emitEvent(token + " -> " + (answer.empty() ? std::string("*") : answer));
@@ -372,7 +435,8 @@ struct Simulator::Impl {
     }
 };
 
-Simulator::Simulator(SimulatorConfig config, Clock& clock, std::optional<std::filesystem::path> link)
+Simulator::Simulator(SimulatorConfig config, Clock& clock,
+                     std::optional<std::filesystem::path> link)
     : impl_(std::make_unique<Impl>(std::move(config), clock, std::move(link))) {
     impl_->thread = std::thread([this] { impl_->run(); });
 }
@@ -382,9 +446,13 @@ Simulator::~Simulator() {
     impl_->thread.join();
 }
 
-std::string Simulator::devicePath() const { return impl_->pty.devicePath(); }
+std::string Simulator::devicePath() const {
+    return impl_->pty.devicePath();
+}
 
-const SimulatorConfig& Simulator::config() const { return impl_->config; }
+const SimulatorConfig& Simulator::config() const {
+    return impl_->config;
+}
 
 SimulatorState Simulator::state() const {
     std::lock_guard lock(impl_->mutex);
@@ -411,7 +479,9 @@ SimulatorState Simulator::state() const {
     return s;
 }
 
-void Simulator::injectAsync(const std::string& tokens) { impl_->wire.writeImmediate(tokens); }
+void Simulator::injectAsync(const std::string& tokens) {
+    impl_->wire.writeImmediate(tokens);
+}
 
 void Simulator::setEventSink(std::function<void(const std::string&)> sink) {
     std::lock_guard lock(impl_->mutex);

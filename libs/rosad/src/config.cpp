@@ -36,8 +36,8 @@ DaemonConfig configFromJson(const json& doc) {
     if (!doc.is_object()) {
         throw std::invalid_argument("the configuration must be a JSON object");
     }
-    static const std::set<std::string> known = {"hub",       "secret_file", "name",   "log_level",
-                                                "simulate",  "tick_ms",     "modules"};
+    static const std::set<std::string> known = {"hub",      "secret_file", "name",   "log_level",
+                                                "simulate", "tick_ms",     "modules"};
     for (const auto& item : doc.items()) {
         if (!known.count(item.key())) {
             throw std::invalid_argument("unknown key \"" + item.key() +
@@ -113,8 +113,8 @@ json configToJson(const DaemonConfig& config) {
             {"name", config.name},
             {"log_level", config.logLevel},
             {"simulate", config.simulate},
-            {"tick_ms", std::chrono::duration_cast<std::chrono::milliseconds>(config.tickPeriod)
-                            .count()},
+            {"tick_ms",
+             std::chrono::duration_cast<std::chrono::milliseconds>(config.tickPeriod).count()},
             {"modules", config.modules}};
 }
 

@@ -18,11 +18,10 @@ constexpr auto kConnectRetry = 1s;
 
 Daemon::Daemon(DaemonConfig config, std::string secret, Clock& clock)
     : config_(std::move(config)), clock_(clock) {
-    hub::ClientOptions options;
-    options.hub = config_.hub;
-    options.secret = std::move(secret);
-    options.moduleName = config_.name;
-    client_ = std::make_unique<hub::Client>(options);
+    clientOptions_.hub = config_.hub;
+    clientOptions_.secret = std::move(secret);
+    clientOptions_.moduleName = config_.name;
+    client_ = std::make_unique<hub::Client>(clientOptions_);
     stopFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
     if (stopFd_ < 0) {
         throw std::runtime_error("rosad: cannot create an eventfd");
@@ -58,7 +57,9 @@ bool Daemon::waitForStop(Duration timeout) {
     return ::poll(&fd, 1, static_cast<int>(ms)) > 0;
 }
 
-hub::LinkState Daemon::linkState() const { return client_->linkState(); }
+hub::LinkState Daemon::linkState() const {
+    return client_->linkState();
+}
 
 DaemonStats Daemon::stats() const {
     std::lock_guard lock(statsMutex_);
@@ -85,6 +86,9 @@ bool Daemon::connectUntilStopped() {
                 lastReason = error.what();
             }
         }
+        // A fresh client for the next attempt: one that failed its first connect is not
+        // reused (hub::Client was seen to hang in a second connect()).
+        client_ = std::make_unique<hub::Client>(clientOptions_);
         if (waitForStop(kConnectRetry)) {
             return false;
         }
@@ -95,8 +99,7 @@ void Daemon::startModules() {
     contexts_.reserve(modules_.size());  // contexts must not move: modules keep a reference
     std::vector<hub::Service> services;
     for (auto& module : modules_) {
-        contexts_.push_back(ModuleContext{*client_, clock_,
-                                          config_.moduleSection(module->name()),
+        contexts_.push_back(ModuleContext{*client_, clock_, config_.moduleSection(module->name()),
                                           config_.simulate});
         spdlog::info("starting module \"{}\"{}", module->name(),
                      config_.simulate ? " (simulated hardware)" : "");
@@ -136,9 +139,8 @@ void Daemon::dispatch(const hub::Message& message) {
     try {
         it->second->handle(message);
     } catch (const std::exception& error) {
-        spdlog::error("module \"{}\" failed on a message {}/{} from \"{}\": {}",
-                      it->second->name(), message.major, message.minor, message.senderName,
-                      error.what());
+        spdlog::error("module \"{}\" failed on a message {}/{} from \"{}\": {}", it->second->name(),
+                      message.major, message.minor, message.senderName, error.what());
     }
     std::lock_guard lock(statsMutex_);
     ++stats_.dispatched;
@@ -151,8 +153,8 @@ void Daemon::loop() {
     while (true) {
         // Rounded up: a time-out rounded down would wake just before the tick and spin.
         const Duration untilTick = nextTick - clock_.now();
-        const auto timeoutMs = std::max<long long>(
-            0, std::chrono::ceil<std::chrono::milliseconds>(untilTick).count());
+        const auto timeoutMs =
+            std::max<long long>(0, std::chrono::ceil<std::chrono::milliseconds>(untilTick).count());
         fds[0].revents = fds[1].revents = 0;
         ::poll(fds, 2, static_cast<int>(timeoutMs));
         if (fds[0].revents & POLLIN) {

@@ -39,7 +39,7 @@ std::string stringSetting(const json& section, const char* key, const std::strin
 }
 
 class MarkerModule final : public Module {
-public:
+  public:
     std::string name() const override { return "marker"; }
 
     std::vector<std::uint16_t> handledMajors() const override { return {msg::MarkerCommand}; }
@@ -56,8 +56,8 @@ public:
     void start(ModuleContext& context) override {
         const json& section = context.config;
         static const std::set<std::string> known = {
-            "enabled",          "port",          "baud",         "status_period_ms",
-            "publish_period_ms", "reply_timeout_ms", "sim_faults"};
+            "enabled",          "port",      "baud", "status_period_ms", "publish_period_ms",
+            "reply_timeout_ms", "sim_faults"};
         for (const auto& item : section.items()) {
             if (!known.count(item.key())) {
                 throw std::invalid_argument("marker: unknown key \"" + item.key() + "\"");
@@ -139,7 +139,7 @@ public:
         }
     }
 
-private:
+  private:
     void answer(const marker::BoardEvent& event) {
         if (event.requester.empty()) {
             return;
@@ -169,6 +169,8 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Module> makeMarkerModule() { return std::make_unique<MarkerModule>(); }
+std::unique_ptr<Module> makeMarkerModule() {
+    return std::make_unique<MarkerModule>();
+}
 
 }  // namespace rosa::rosad

@@ -12,12 +12,16 @@
 namespace rosa::marker_control {
 
 namespace {
-std::size_t index(Led led) { return static_cast<std::size_t>(led); }
+std::size_t index(Led led) {
+    return static_cast<std::size_t>(led);
+}
 }  // namespace
 
 MarkerController::MarkerController(QObject* parent) : QObject(parent) {}
 
-MarkerController::~MarkerController() { disconnectBoard(); }
+MarkerController::~MarkerController() {
+    disconnectBoard();
+}
 
 QString MarkerController::location() const {
     if (!connected_) {
@@ -47,6 +51,9 @@ bool MarkerController::connectBoard() {
         return false;
     }
     connected_ = true;
+    if (mode_ == Mode::Hub) {
+        refresh();  // rosad answers with the board's state
+    }
     emit connectionChanged(true);
     emit stateChanged();
     return true;
@@ -72,14 +79,16 @@ bool MarkerController::connectSerial() {
     options.baud = baud_;
     auto first = std::make_shared<std::unique_ptr<marker::MarkerBoard>>(std::move(board));
     worker_ = std::make_unique<marker::BoardWorker>(
-        options, SteadyClock::instance(), [first, options]() -> std::unique_ptr<marker::MarkerBoard> {
+        options, SteadyClock::instance(),
+        [first, options]() -> std::unique_ptr<marker::MarkerBoard> {
             if (*first) {
                 return std::move(*first);
             }
             return marker::MarkerBoard::open(options.port, options.baud, options.driver);
         });
     worker_->setNotify([this] {
-        QMetaObject::invokeMethod(this, [this] { drainWorker(); }, Qt::QueuedConnection);
+        QMetaObject::invokeMethod(
+            this, [this] { drainWorker(); }, Qt::QueuedConnection);
     });
     return true;
 }
@@ -126,7 +135,6 @@ bool MarkerController::connectHub() {
     hubNotifier_ = std::make_unique<QSocketNotifier>(hub_->eventFd(), QSocketNotifier::Read);
     connect(hubNotifier_.get(), &QSocketNotifier::activated, this, [this] { drainHub(); });
     boardReachable_ = false;  // until rosad says so
-    refresh();
     return true;
 }
 
@@ -168,11 +176,10 @@ void MarkerController::submit(marker::BoardRequest request) {
         worker_->submit(request);
         return;
     }
-    const hub::SendStatus status =
-        hub_->send(activeTarget_.toStdString(), msg::MarkerCommand,
-                   request.kind == marker::BoardRequest::Kind::Set ? marker::kSetLed
-                                                                   : marker::kQueryBoard,
-                   hub::Message::bytes(marker::encodeBoardRequest(request)));
+    const hub::SendStatus status = hub_->send(
+        activeTarget_.toStdString(), msg::MarkerCommand,
+        request.kind == marker::BoardRequest::Kind::Set ? marker::kSetLed : marker::kQueryBoard,
+        hub::Message::bytes(marker::encodeBoardRequest(request)));
     if (status != hub::SendStatus::Queued) {
         --pending_;
         ledRequests_.erase(request.id);

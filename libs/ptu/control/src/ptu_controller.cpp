@@ -12,14 +12,16 @@ constexpr const char* kLastPortKey = "ptu/lastPort";
 PtuController::PtuController(QObject* parent, QSettings* settings, DriverOptions options)
     : QObject(parent), settings_(settings), options_(options) {
     if (settings_ == nullptr) {
-        ownSettings_ = std::make_unique<QSettings>(QStringLiteral("ROSA"), QStringLiteral("PTU Control"));
+        ownSettings_ =
+            std::make_unique<QSettings>(QStringLiteral("ROSA"), QStringLiteral("PTU Control"));
         settings_ = ownSettings_.get();
     }
     pollTimer_.setInterval(250);
     connect(&pollTimer_, &QTimer::timeout, this, &PtuController::poll);
     retryTimer_.setInterval(1000);
     connect(&retryTimer_, &QTimer::timeout, this, [this] {
-        if (state_ != State::Lost || busyJobs_ > 0) return;
+        if (state_ != State::Lost || busyJobs_ > 0)
+            return;
         post([this] {
             try {
                 driver_->position();  // opens the port again and runs the start-up
@@ -60,19 +62,27 @@ std::vector<PtuController::PortEntry> PtuController::availablePorts() {
     return out;
 }
 
-QString PtuController::lastPort() const { return settings_->value(kLastPortKey).toString(); }
+QString PtuController::lastPort() const {
+    return settings_->value(kLastPortKey).toString();
+}
 
 QString PtuController::stateText(State state) {
     switch (state) {
-        case State::Disconnected: return QStringLiteral("Disconnected");
-        case State::Connecting: return QStringLiteral("Connecting…");
-        case State::Connected: return QStringLiteral("Connected");
-        case State::Lost: return QStringLiteral("Link lost – retrying");
+        case State::Disconnected:
+            return QStringLiteral("Disconnected");
+        case State::Connecting:
+            return QStringLiteral("Connecting…");
+        case State::Connected:
+            return QStringLiteral("Connected");
+        case State::Lost:
+            return QStringLiteral("Link lost – retrying");
     }
     return {};
 }
 
-void PtuController::setPollInterval(int ms) { pollTimer_.setInterval(ms); }
+void PtuController::setPollInterval(int ms) {
+    pollTimer_.setInterval(ms);
+}
 
 void PtuController::workerLoop() {
     for (;;) {
@@ -80,7 +90,8 @@ void PtuController::workerLoop() {
         {
             std::unique_lock lock(mutex_);
             wake_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
-            if (stopping_) return;
+            if (stopping_)
+                return;
             job = std::move(jobs_.front());
             jobs_.pop_front();
         }
@@ -90,7 +101,8 @@ void PtuController::workerLoop() {
 
 void PtuController::post(Job job, bool counted) {
     if (counted) {
-        if (busyJobs_++ == 0) emit busyChanged(true);
+        if (busyJobs_++ == 0)
+            emit busyChanged(true);
     }
     {
         std::lock_guard lock(mutex_);
@@ -98,7 +110,8 @@ void PtuController::post(Job job, bool counted) {
             job();
             if (counted) {
                 onUi([this] {
-                    if (--busyJobs_ == 0) emit busyChanged(false);
+                    if (--busyJobs_ == 0)
+                        emit busyChanged(false);
                 });
             }
         });
@@ -111,7 +124,8 @@ void PtuController::onUi(std::function<void()> fn) {
 }
 
 void PtuController::setState(State state) {
-    if (state == state_) return;
+    if (state == state_)
+        return;
     state_ = state;
     if (state == State::Connected) {
         pollTimer_.start();
@@ -133,7 +147,8 @@ void PtuController::handleFailure(const std::exception& e) {
     onUi([this, message, lost] {
         emit logLine(QStringLiteral("!! ") + message);
         emit errorOccurred(message);
-        if (lost && state_ == State::Connected) setState(State::Lost);
+        if (lost && state_ == State::Connected)
+            setState(State::Lost);
     });
 }
 
@@ -171,7 +186,8 @@ void PtuController::connectTo(const QString& path) {
             onUi([this, description, firmware] {
                 settings_->setValue(kLastPortKey, port_);
                 emit logLine(QStringLiteral("-- connected: %1; %2")
-                                 .arg(QString::fromStdString(description), QString::fromStdString(firmware)));
+                                 .arg(QString::fromStdString(description),
+                                      QString::fromStdString(firmware)));
                 setState(State::Connected);
                 poll();
             });
@@ -197,18 +213,20 @@ void PtuController::disconnectPtu() {
 }
 
 void PtuController::poll() {
-    if (state_ != State::Connected || pollPending_ || busyJobs_ > 0) return;
+    if (state_ != State::Connected || pollPending_ || busyJobs_ > 0)
+        return;
     pollPending_ = true;
     post(
         [this] {
             try {
-                if (!driver_) throw PtuError("not connected");
+                if (!driver_)
+                    throw PtuError("not connected");
                 const Angles at = driver_->position();
                 const Angles target = driver_->target();
-                const bool panMoving =
-                    driver_->toPositions(Axis::Pan, at.panDeg) != driver_->toPositions(Axis::Pan, target.panDeg);
-                const bool tiltMoving =
-                    driver_->toPositions(Axis::Tilt, at.tiltDeg) != driver_->toPositions(Axis::Tilt, target.tiltDeg);
+                const bool panMoving = driver_->toPositions(Axis::Pan, at.panDeg) !=
+                                       driver_->toPositions(Axis::Pan, target.panDeg);
+                const bool tiltMoving = driver_->toPositions(Axis::Tilt, at.tiltDeg) !=
+                                        driver_->toPositions(Axis::Tilt, target.tiltDeg);
                 onUi([this, at, target, panMoving, tiltMoving] {
                     pollPending_ = false;
                     panDeg_ = at.panDeg;
@@ -229,9 +247,11 @@ void PtuController::poll() {
 
 void PtuController::sendCommand(const QString& command) {
     const QString text = command.trimmed();
-    if (text.isEmpty()) return;
+    if (text.isEmpty())
+        return;
     if (state_ != State::Connected) {
-        emit errorOccurred(QStringLiteral("Not connected: connect to the PTU before sending commands."));
+        emit errorOccurred(
+            QStringLiteral("Not connected: connect to the PTU before sending commands."));
         return;
     }
     emit logLine(QStringLiteral("> ") + text);
@@ -240,7 +260,9 @@ void PtuController::sendCommand(const QString& command) {
         try {
             const std::string reply = driver_->raw(c);
             publishInfo();
-            onUi([this, reply] { emit logLine(QStringLiteral("< ") + QString::fromStdString(reply)); });
+            onUi([this, reply] {
+                emit logLine(QStringLiteral("< ") + QString::fromStdString(reply));
+            });
         } catch (const std::exception& e) {
             handleFailure(e);
         }
@@ -253,8 +275,10 @@ void PtuController::moveTo(std::optional<double> panDeg, std::optional<double> t
         return;
     }
     QStringList what;
-    if (panDeg) what << QStringLiteral("pan %1°").arg(*panDeg, 0, 'f', 2);
-    if (tiltDeg) what << QStringLiteral("tilt %1°").arg(*tiltDeg, 0, 'f', 2);
+    if (panDeg)
+        what << QStringLiteral("pan %1°").arg(*panDeg, 0, 'f', 2);
+    if (tiltDeg)
+        what << QStringLiteral("tilt %1°").arg(*tiltDeg, 0, 'f', 2);
     emit logLine(QStringLiteral("-- move to ") + what.join(QStringLiteral(", ")));
     post([this, panDeg, tiltDeg] {
         try {
@@ -266,7 +290,8 @@ void PtuController::moveTo(std::optional<double> panDeg, std::optional<double> t
 }
 
 void PtuController::flush() {
-    if (state_ != State::Connected) return;
+    if (state_ != State::Connected)
+        return;
     emit logLine(QStringLiteral("-- flush: input discarded"));
     post([this] {
         try {
@@ -279,10 +304,12 @@ void PtuController::flush() {
 
 void PtuController::reset() {
     if (state_ != State::Connected) {
-        emit errorOccurred(QStringLiteral("Not connected: connect to the PTU before resetting it."));
+        emit errorOccurred(
+            QStringLiteral("Not connected: connect to the PTU before resetting it."));
         return;
     }
-    emit logLine(QStringLiteral("> R  (reset: the axes run to their stops; this takes tens of seconds)"));
+    emit logLine(
+        QStringLiteral("> R  (reset: the axes run to their stops; this takes tens of seconds)"));
     post([this] {
         try {
             driver_->reset();
@@ -295,7 +322,8 @@ void PtuController::reset() {
 }
 
 void PtuController::halt() {
-    if (state_ != State::Connected) return;
+    if (state_ != State::Connected)
+        return;
     emit logLine(QStringLiteral("> H  (halt)"));
     post([this] {
         try {

@@ -23,7 +23,7 @@ class PtuController;
 
 class PtuPanel : public QWidget {
     Q_OBJECT
-public:
+  public:
     // `controller` must outlive the panel.
     explicit PtuPanel(PtuController* controller, QWidget* parent = nullptr);
 
@@ -50,9 +50,9 @@ public:
     QPushButton* resetButton() const { return resetButton_; }
     QPushButton* haltButton() const { return haltButton_; }
 
-private:
-    QGroupBox* makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial, QLabel*& readback,
-                             QLabel*& moving, QLabel*& range);
+  private:
+    QGroupBox* makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial,
+                             QLabel*& readback, QLabel*& moving, QLabel*& range);
     void updateState();
     void updateInfo();
     void updatePosition();

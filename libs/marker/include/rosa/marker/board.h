@@ -9,7 +9,7 @@
 namespace rosa::marker {
 
 class BoardModel {
-public:
+  public:
     // Power-up: every LED off, brightness 0.
     BoardModel() = default;
 
@@ -21,7 +21,7 @@ public:
 
     const BoardState& state() const { return state_; }
 
-private:
+  private:
     BoardState state_;
 };
 

@@ -17,18 +17,18 @@ namespace rosa::marker {
 
 // The board answered with an error reply ("!L").
 class BoardRefused : public std::runtime_error {
-public:
+  public:
     BoardRefused(ErrorCode code, const std::string& command);
     ErrorCode code() const { return code_; }
 
-private:
+  private:
     ErrorCode code_;
 };
 
 // No valid reply after every attempt: the board is off, not a marker board, or the line
 // is too noisy.
 class NoReply : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -39,7 +39,7 @@ struct DriverOptions {
 };
 
 class MarkerBoard {
-public:
+  public:
     // Drives the board on `stream`, which it owns.
     explicit MarkerBoard(std::unique_ptr<serial::ByteStream> stream, DriverOptions options = {});
     // Drives the board on a stream owned by the caller (tests).
@@ -59,7 +59,7 @@ public:
 
     std::string description() const { return stream_.description(); }
 
-private:
+  private:
     Reply transact(const Command& command);
     LedState ledCommand(const Command& command);
 

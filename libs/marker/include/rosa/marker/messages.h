@@ -15,8 +15,8 @@ namespace rosa::marker {
 
 // Minor types of rosa::msg::MarkerCommand (ground -> rosad).
 enum CommandMinor : std::uint16_t {
-    kSetLed = 1,       // {"id": 7, "led": "rear", "on": true, "brightness": 128}
-    kQueryBoard = 2,   // {"id": 8} or empty: answered with a kCommandResult carrying the state
+    kSetLed = 1,      // {"id": 7, "led": "rear", "on": true, "brightness": 128}
+    kQueryBoard = 2,  // {"id": 8} or empty: answered with a kCommandResult carrying the state
 };
 // Minor types of rosa::msg::MarkerState (rosad -> ground).
 enum StateMinor : std::uint16_t {
@@ -33,11 +33,11 @@ BoardState ledsFromJson(const nlohmann::json& leds);
 struct BoardRequest {
     enum class Kind { Set, Query };
     Kind kind = Kind::Query;
-    std::uint64_t id = 0;       // chosen by the requester, echoed in the result
-    Led led = Led::Rear;        // Set only
+    std::uint64_t id = 0;           // chosen by the requester, echoed in the result
+    Led led = Led::Rear;            // Set only
     std::optional<int> brightness;  // applied first, so "on" lights at the new level
     std::optional<bool> on;
-    std::string requester;      // the hub module to answer (rosad), empty otherwise
+    std::string requester;  // the hub module to answer (rosad), empty otherwise
 };
 
 // A kSetLed or kQueryBoard payload. std::invalid_argument naming what is wrong.

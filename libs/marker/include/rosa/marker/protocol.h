@@ -115,7 +115,7 @@ std::string encodeReply(const Reply& reply);
 
 // A reply line that does not follow the protocol (line noise, a dropped byte).
 class MalformedReply : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 // Decodes one reply line, CR LF already removed. Throws MalformedReply quoting the line.
@@ -126,7 +126,7 @@ Reply decodeReply(std::string_view line);
 // input, CR on the host's). A line longer than `maxLength` is cut off and reported as
 // overflowed so the caller can answer !F and resynchronise at the next terminator.
 class LineAssembler {
-public:
+  public:
     struct Line {
         std::string text;
         bool overflowed = false;
@@ -136,7 +136,7 @@ public:
     std::vector<Line> feed(std::string_view bytes);
     void clear();
 
-private:
+  private:
     char terminator_;
     char ignored_;
     std::size_t maxLength_;

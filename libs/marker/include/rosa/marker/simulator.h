@@ -28,7 +28,7 @@ struct SimulatorOptions {
 };
 
 class BoardSimulator {
-public:
+  public:
     // `line` and `clock` must outlive the simulator.
     BoardSimulator(serial::ByteStream& line, Clock& clock, SimulatorOptions options = {});
 
@@ -40,7 +40,7 @@ public:
     BoardState state() const;
     std::uint64_t commandsAnswered() const { return answered_.load(); }
 
-private:
+  private:
     serial::FaultStream line_;  // every reply goes out through the fault plan
     Clock& clock_;
     SimulatorOptions options_;
@@ -53,7 +53,7 @@ private:
 // A simulated board on its own pty, served by a thread: what `rosa marker-sim`, `rosad
 // --sim` and the tests run. The driver opens devicePath().
 class PtyBoardSimulator {
-public:
+  public:
     explicit PtyBoardSimulator(std::optional<std::filesystem::path> link = std::nullopt,
                                SimulatorOptions options = {}, Clock* clock = nullptr);
     ~PtyBoardSimulator();  // stops the thread, closes the pty, removes the link
@@ -65,7 +65,7 @@ public:
     BoardState state() const { return simulator_.state(); }
     std::uint64_t commandsAnswered() const { return simulator_.commandsAnswered(); }
 
-private:
+  private:
     serial::PtyPair pty_;
     BoardSimulator simulator_;
     std::atomic<bool> stop_{false};

@@ -28,7 +28,7 @@ struct WorkerOptions {
 };
 
 class BoardWorker {
-public:
+  public:
     // Opens the board; throws (serial::OpenError, ...) when it cannot. The default opens
     // options.port at options.baud.
     using Opener = std::function<std::unique_ptr<MarkerBoard>()>;
@@ -46,7 +46,7 @@ public:
     // Called on the worker thread whenever an event was queued (e.g. to wake a loop).
     void setNotify(std::function<void()> notify);
 
-private:
+  private:
     void run();
     void tryOpen();
     void execute(const BoardRequest& request);

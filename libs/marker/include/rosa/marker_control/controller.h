@@ -31,7 +31,7 @@ using marker::LedState;
 
 class MarkerController : public QObject {
     Q_OBJECT
-public:
+  public:
     enum class Mode { Serial, Hub };
 
     explicit MarkerController(QObject* parent = nullptr);
@@ -76,19 +76,19 @@ public:
     // view keeps the operator's input until the result comes.
     bool ledPending(Led led) const;
 
-public slots:
+  public slots:
     void setLedOn(rosa::marker::Led led, bool on);
     // While an earlier level for this LED is on its way only the newest waits: a slider
     // dragged across the range never queues hundreds of 60 ms commands.
     void setBrightness(rosa::marker::Led led, int level);
     void refresh();
 
-signals:
+  signals:
     void connectionChanged(bool connected);
     void stateChanged();  // LEDs, reachability or location
     void errorOccurred(const QString& message);
 
-private:
+  private:
     void submit(marker::BoardRequest request);
     void handleEvent(const marker::BoardEvent& event);
     void drainWorker();

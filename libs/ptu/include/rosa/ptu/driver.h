@@ -17,37 +17,37 @@ namespace rosa::ptu {
 
 // --- typed errors --------------------------------------------------------------------------
 class PtuError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 // No (complete) reply within the time-out.
 class TimeoutError : public PtuError {
-public:
+  public:
     using PtuError::PtuError;
 };
 // Refused before anything was sent: outside the suite's or the controller's limits.
 class LimitError : public PtuError {
-public:
+  public:
     using PtuError::PtuError;
 };
 // The controller answered "! <text>".
 class ControllerError : public PtuError {
-public:
+  public:
     ControllerError(const std::string& command, std::string text)
         : PtuError("PTU refused '" + command + "': " + text), text_(std::move(text)) {}
     const std::string& text() const { return text_; }
 
-private:
+  private:
     std::string text_;
 };
 // Bytes came back that are not a reply (wrong baud rate, another device, line noise).
 class ProtocolError : public PtuError {
-public:
+  public:
     using PtuError::PtuError;
 };
 // The device went away; the next call tries to open it again.
 class LinkLostError : public PtuError {
-public:
+  public:
     using PtuError::PtuError;
 };
 
@@ -92,7 +92,7 @@ struct Angles {
 enum class ExecutionMode { Immediate, Slaved };
 
 class Driver {
-public:
+  public:
     using Opener = std::function<std::unique_ptr<serial::ByteStream>()>;
 
     // `open` makes the stream (again, after the device came back). Does not talk yet.
@@ -137,13 +137,14 @@ public:
     // Sends one command as typed and returns the reply line with echo and `!P`/`!T`
     // removed ("* 22", "! Illegal argument"); never throws ControllerError. No limit check:
     // the controller's own soft limits still apply.
-    std::string raw(const std::string& command, std::optional<std::chrono::milliseconds> timeout = std::nullopt);
+    std::string raw(const std::string& command,
+                    std::optional<std::chrono::milliseconds> timeout = std::nullopt);
 
     // Degrees <-> positions, rounded to the nearest step.
     long toPositions(Axis axis, double degrees) const;
     double toDegrees(Axis axis, long positions) const;
 
-private:
+  private:
     Reply transact(const std::string& command, std::chrono::milliseconds timeout);
     Reply transactOk(const std::string& command, std::chrono::milliseconds timeout);
     long queryNumber(const std::string& command);

@@ -14,34 +14,34 @@ enum class Axis { Pan, Tilt };
 std::string_view axisName(Axis axis);  // "Pan", "Tilt"
 
 enum class CommandId {
-    Position,      // PP TP: query / set absolute target
-    Offset,        // PO TO: set target as offset / query target
-    Resolution,    // PR TR
-    MinPosition,   // PN TN
-    MaxPosition,   // PX TX
-    Speed,         // PS TS
-    Acceleration,  // PA TA
-    BaseSpeed,     // PB TB
-    UpperSpeed,    // PU TU
-    LowerSpeed,    // PL TL
-    Halt,          // H (both), HP HT
-    Limits,        // L
-    LimitsEnable,  // LE
-    LimitsDisable, // LD
-    Immediate,     // I
-    Slaved,        // S
-    Await,         // A
-    Reset,         // R
-    Echo,          // E
-    EchoEnable,    // EE
-    EchoDisable,   // ED
-    Feedback,      // F
-    Verbose,       // FV
-    Terse,         // FT
-    Version,       // V
-    SaveSettings,  // DS
-    RestoreSaved,  // DR
-    RestoreFactory // DF
+    Position,       // PP TP: query / set absolute target
+    Offset,         // PO TO: set target as offset / query target
+    Resolution,     // PR TR
+    MinPosition,    // PN TN
+    MaxPosition,    // PX TX
+    Speed,          // PS TS
+    Acceleration,   // PA TA
+    BaseSpeed,      // PB TB
+    UpperSpeed,     // PU TU
+    LowerSpeed,     // PL TL
+    Halt,           // H (both), HP HT
+    Limits,         // L
+    LimitsEnable,   // LE
+    LimitsDisable,  // LD
+    Immediate,      // I
+    Slaved,         // S
+    Await,          // A
+    Reset,          // R
+    Echo,           // E
+    EchoEnable,     // EE
+    EchoDisable,    // ED
+    Feedback,       // F
+    Verbose,        // FV
+    Terse,          // FT
+    Version,        // V
+    SaveSettings,   // DS
+    RestoreSaved,   // DR
+    RestoreFactory  // DF
 };
 
 enum class Argument {
@@ -53,9 +53,9 @@ enum class Argument {
 struct CommandSpec {
     std::string_view mnemonic;  // upper case, e.g. "PP"
     CommandId id;
-    std::optional<Axis> axis;   // the axis it concerns, if one
+    std::optional<Axis> axis;  // the axis it concerns, if one
     Argument argument;
-    std::string_view meaning;   // for help texts and docs
+    std::string_view meaning;  // for help texts and docs
 };
 
 // Every command the controller knows, in the order of the manual's table.
@@ -88,15 +88,15 @@ inline constexpr std::string_view kVersionText =
 std::string numericReply(CommandId id, Axis axis, long value, bool verbose);
 // "* 46.2857 seconds arc per position" or "* 46.2857".
 std::string resolutionReply(double arcsecPerPosition, bool verbose);
-std::string limitsReply(bool enabled);   // "* Limit bounds are ENABLED (soft limits enabled)"
-std::string echoReply(bool on);          // "* Echoing ON"
-std::string feedbackReply(bool verbose); // "* ASCII verbose mode"
+std::string limitsReply(bool enabled);    // "* Limit bounds are ENABLED (soft limits enabled)"
+std::string echoReply(bool on);           // "* Echoing ON"
+std::string feedbackReply(bool verbose);  // "* ASCII verbose mode"
 
 // Refusals (without line end).
 std::string maxPositionError(Axis axis, long max);  // "! Maximum allowable Pan position is 3090"
 std::string minPositionError(Axis axis, long min);  // "! Minimum allowable Tilt position is -903"
-std::string maxSpeedError(Axis axis, long max);     // "! Pan speed cannot exceed 1985 positions/sec"
-std::string minSpeedError(long min);                // "! Motor speed cannot be less than 31 pos/sec"
+std::string maxSpeedError(Axis axis, long max);  // "! Pan speed cannot exceed 1985 positions/sec"
+std::string minSpeedError(long min);             // "! Motor speed cannot be less than 31 pos/sec"
 
 // --- reading replies (the driver's side) --------------------------------------------------
 // Drops asynchronous "!P"/"!T" tokens (not "! P...", which is an error text) anywhere in
@@ -105,9 +105,9 @@ std::string stripAsyncTokens(std::string_view line, int* dropped = nullptr);
 
 // A reply line, with echo and asynchronous tokens removed.
 struct Reply {
-    bool ok = false;      // '*' (true) or '!' (false)
-    std::string text;     // after "* " or "! ", e.g. "22" or "Illegal argument"
-    std::string line;     // the reply as received, for messages
+    bool ok = false;   // '*' (true) or '!' (false)
+    std::string text;  // after "* " or "! ", e.g. "22" or "Illegal argument"
+    std::string line;  // the reply as received, for messages
 };
 // Parses a line (without CR LF) that answered `command` (e.g. "PP" or "PP-500"); with echo
 // on the line starts with the echoed command. nullopt if it is not a reply (garbage).

@@ -32,7 +32,7 @@ struct SimulatorConfig {
     Model model = Model::Ptu46_70;
     double resetSeconds = 20.0;  // the whole `R` sequence, in the clock's time
     serial::FaultPlan faults;
-    unsigned seed = 46;          // the small unit-to-unit spread of the limits measured at reset
+    unsigned seed = 46;  // the small unit-to-unit spread of the limits measured at reset
 };
 
 // What the simulated controller is doing, for tests and `rosa ptu-sim`.
@@ -52,10 +52,11 @@ struct SimulatorState {
 };
 
 class Simulator {
-public:
+  public:
     // Creates the pty (and `link`, a symlink to it) and serves it on a thread of its own.
     // `clock` must outlive this. Throws serial::OpenError if the pty or link cannot be made.
-    Simulator(SimulatorConfig config, Clock& clock, std::optional<std::filesystem::path> link = std::nullopt);
+    Simulator(SimulatorConfig config, Clock& clock,
+              std::optional<std::filesystem::path> link = std::nullopt);
     ~Simulator();  // stops serving, closes the pty, removes the link
     Simulator(const Simulator&) = delete;
     Simulator& operator=(const Simulator&) = delete;
@@ -72,7 +73,7 @@ public:
     // that ended, for `rosa ptu-sim --print-state`.
     void setEventSink(std::function<void(const std::string&)> sink);
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

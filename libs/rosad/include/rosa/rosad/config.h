@@ -17,7 +17,7 @@ struct DaemonConfig {
     std::string secretFile = "/etc/rosa/hub.secret";
     std::string name = "rosad";  // the daemon's hub module name
     std::string logLevel = "info";
-    bool simulate = false;       // run the modules against their simulated hardware
+    bool simulate = false;  // run the modules against their simulated hardware
     Duration tickPeriod = std::chrono::milliseconds(20);
     // {"marker": {"enabled": true, "port": "/dev/rosa-marker", ...}, "mobility": {...}}
     nlohmann::json modules = nlohmann::json::object();

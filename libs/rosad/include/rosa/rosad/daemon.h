@@ -26,7 +26,7 @@ struct DaemonStats {
 };
 
 class Daemon {
-public:
+  public:
     // `secret` is the deployment's hub secret (the secret file's content).
     Daemon(DaemonConfig config, std::string secret, Clock& clock = SteadyClock::instance());
     ~Daemon();
@@ -50,7 +50,7 @@ public:
     DaemonStats stats() const;
     const DaemonConfig& config() const { return config_; }
 
-private:
+  private:
     bool connectUntilStopped();
     void startModules();
     void stopModules();
@@ -60,6 +60,7 @@ private:
 
     DaemonConfig config_;
     Clock& clock_;
+    hub::ClientOptions clientOptions_;
     std::unique_ptr<hub::Client> client_;
     std::vector<std::unique_ptr<Module>> modules_;
     std::vector<Module*> started_;

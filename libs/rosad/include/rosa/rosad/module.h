@@ -22,7 +22,7 @@ struct ModuleContext {
 };
 
 class Module {
-public:
+  public:
     virtual ~Module() = default;
     // "marker", "mobility", "camera": the config section and the log prefix.
     virtual std::string name() const = 0;

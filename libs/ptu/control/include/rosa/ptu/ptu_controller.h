@@ -23,7 +23,7 @@ namespace rosa::ptu {
 
 class PtuController : public QObject {
     Q_OBJECT
-public:
+  public:
     enum class State {
         Disconnected,  // no port open
         Connecting,    // start-up sequence running
@@ -63,7 +63,7 @@ public:
     // How often the position is read back while connected (default 250 ms).
     void setPollInterval(int ms);
 
-public slots:
+  public slots:
     void connectTo(const QString& path);
     void disconnectPtu();
     void sendCommand(const QString& command);  // a raw command from the command window
@@ -74,7 +74,7 @@ public slots:
     void reset();
     void halt();
 
-signals:
+  signals:
     void stateChanged(rosa::ptu::PtuController::State state);
     // The position read back and the controller's current targets, in degrees.
     void positionChanged(double panDeg, double tiltDeg, double panTargetDeg, double tiltTargetDeg);
@@ -86,7 +86,7 @@ signals:
     void errorOccurred(const QString& message);
     void busyChanged(bool busy);
 
-private:
+  private:
     using Job = std::function<void()>;
     void post(Job job, bool counted = true);
     void workerLoop();
