@@ -73,16 +73,6 @@ void MapWidget::paintEvent(QPaintEvent*) {
     p.drawRect(QRectF(c - QPointF(6, 6), QSizeF(12, 12)));
     p.drawText(c + QPointF(9, -8), "lander");
 
-    // Track.
-    const auto& track = controller_.track();
-    if (track.size() > 1) {
-        QPainterPath path(toScreen(track.front()));
-        for (const QPointF& q : track) path.lineTo(toScreen(q));
-        p.setPen(QPen(QColor(40, 90, 200), 2));
-        p.setBrush(Qt::NoBrush);
-        p.drawPath(path);
-    }
-
     // Target of modes 6 and 7.
     const auto& status = controller_.status();
     if (auto t = controller_.target()) {
@@ -113,6 +103,17 @@ void MapWidget::paintEvent(QPaintEvent*) {
         p.drawLine(QPointF(len, 0), QPointF(len - 6, 5));
         p.restore();
     }
+
+    // Track, over the rover so that it never hides under the footprint.
+    const auto& track = controller_.track();
+    if (track.size() > 1) {
+        QPainterPath path(toScreen(track.front()));
+        for (const QPointF& q : track) path.lineTo(toScreen(q));
+        p.setPen(QPen(QColor(40, 90, 200), 2));
+        p.setBrush(Qt::NoBrush);
+        p.drawPath(path);
+    }
+
 
     // Scale bar and legend.
     p.setPen(QPen(Qt::black, 2));

@@ -156,13 +156,13 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
 
     // Mode 2 from the inputs, then Esc while the parameter dialog has the focus.
     w.findChild<QComboBox*>("modeCombo")->setCurrentIndex(1);
-    w.findChild<QDoubleSpinBox*>("straightSpeed")->setValue(120);
+    w.findChild<QDoubleSpinBox*>("straightSpeed")->setValue(250);
     QTest::mouseClick(go, Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
     EXPECT_EQ(w.findChild<QLabel*>("stateLabel")->text(), "moving (straight)");
     const auto from = c.status()->pose;
     ASSERT_TRUE(QTest::qWaitFor([&] {
-        return std::hypot(c.status()->pose.x_mm - from.x_mm, c.status()->pose.y_mm - from.y_mm) > 150;
+        return std::hypot(c.status()->pose.x_mm - from.x_mm, c.status()->pose.y_mm - from.y_mm) > 500;
     }, 5000));
     QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
     ParameterDialog* dialog = w.parameterDialog();
@@ -213,7 +213,6 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
 
     // The map shows the track (blue) and the rover (orange).
     const QImage image = w.map()->grab().toImage();
-    image.save("/tmp/rosa-gs-map.png");
     int blue = 0, orange = 0;
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {

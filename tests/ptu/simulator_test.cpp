@@ -127,19 +127,23 @@ TEST(PtuSimulator, SlavedModeStoresMovesUntilAwait) {
 }
 
 TEST(PtuSimulator, ResetSendsItsTokensOneByOneAndMeasuresTheLimits) {
-    ScaledClock clock(40.0);
+    ScaledClock clock(20.0);
     SimulatorConfig config;
-    config.resetSeconds = 20.0;  // 0.5 s of real time
+    config.resetSeconds = 20.0;  // 1 s of real time, five legs of 0.2 s
     Simulator sim(config, clock);
     auto port = openSim(sim);
     port->write("ED FT PP1000 ");
     readUntil(*port, "*\r\n*\r\n*\r\n");
     const auto before = sim.state();
+    const TimePoint start = clock.now();
     port->write("R ");
     const std::string first = readUntil(*port, "!T", 2000ms);
-    EXPECT_EQ(first, "!T");  // the rest is still to come: the stops are hit one by one
-    const std::string rest = readUntil(*port, "*\r\n", 3000ms);
+    EXPECT_THAT(first, ::testing::StartsWith("!T"));
+    EXPECT_THAT(first, ::testing::Not(HasSubstr("*")));  // the stops are hit one by one
+    EXPECT_TRUE(sim.state().resetting);
+    const std::string rest = readUntil(*port, "*\r\n", 4000ms);
     EXPECT_EQ(first + rest, "!T!T!P!P*\r\n");
+    EXPECT_GE(toSeconds(clock.now() - start), 20.0);  // the whole configured time, in model time
     const auto after = sim.state();
     EXPECT_EQ(after.resets, 1);
     EXPECT_EQ(after.panPosition, 0);

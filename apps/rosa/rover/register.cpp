@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "rosa/cli/command.h"
+#include "rosa/core/log.h"
 #include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
@@ -39,6 +40,8 @@ class RoverLink {
 public:
     explicit RoverLink(const RoverOptions& o) : options_(o) {
         if (o.secretFile.empty()) throw UsageError("--secret-file is required");
+        // Log lines go to stderr, warnings up: stdout carries the answer (and --json).
+        initLogging("rosa rover", "warn");
         hub::ClientOptions c;
         try {
             c.hub = parseEndpoint(o.hub);

@@ -378,20 +378,22 @@ struct Simulator::Impl {
             if (stopping)
                 break;
             if (leg.axis == nullptr) {
+                // Done before the final "*" leaves, so whoever reads it sees the new state.
                 measureLimits();
                 for (Axis1* a : {&pan, &tilt}) {
                     a->position = 0;
                     a->velocity = 0;
                     a->target = 0;
                 }
+                resetting = false;
+                ++resets;
+                lastUpdate = clock.now();
             }
             lock.unlock();
             wire.writeImmediate(leg.token);
             lock.lock();
         }
         resetting = false;
-        ++resets;
-        lastUpdate = clock.now();
         emitEvent("reset done; limits measured: pan " + std::to_string(pan.minLimit) + ".." +
                   std::to_string(pan.maxLimit) + ", tilt " + std::to_string(tilt.minLimit) + ".." +
                   std::to_string(tilt.maxLimit) + " positions");

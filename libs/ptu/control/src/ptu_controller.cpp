@@ -24,6 +24,8 @@ PtuController::PtuController(QObject* parent, QSettings* settings, DriverOptions
             return;
         post([this] {
             try {
+                if (!driver_)
+                    return;           // disconnected meanwhile
                 driver_->position();  // opens the port again and runs the start-up
                 const PtuInfo info = driver_->info();
                 const AngleRange pan = driver_->panRange(), tilt = driver_->tiltRange();
@@ -258,6 +260,8 @@ void PtuController::sendCommand(const QString& command) {
     const std::string c = text.toStdString();
     post([this, c] {
         try {
+            if (!driver_)
+                throw PtuError("not connected");
             const std::string reply = driver_->raw(c);
             publishInfo();
             onUi([this, reply] {
@@ -282,6 +286,8 @@ void PtuController::moveTo(std::optional<double> panDeg, std::optional<double> t
     emit logLine(QStringLiteral("-- move to ") + what.join(QStringLiteral(", ")));
     post([this, panDeg, tiltDeg] {
         try {
+            if (!driver_)
+                throw PtuError("not connected");
             driver_->moveTo(panDeg, tiltDeg);
         } catch (const std::exception& e) {
             handleFailure(e);
@@ -295,6 +301,8 @@ void PtuController::flush() {
     emit logLine(QStringLiteral("-- flush: input discarded"));
     post([this] {
         try {
+            if (!driver_)
+                throw PtuError("not connected");
             driver_->flushInput();
         } catch (const std::exception& e) {
             handleFailure(e);
@@ -312,6 +320,8 @@ void PtuController::reset() {
         QStringLiteral("> R  (reset: the axes run to their stops; this takes tens of seconds)"));
     post([this] {
         try {
+            if (!driver_)
+                throw PtuError("not connected");
             driver_->reset();
             publishInfo();
             onUi([this] { emit logLine(QStringLiteral("< * reset done, limits measured again")); });
@@ -327,6 +337,8 @@ void PtuController::halt() {
     emit logLine(QStringLiteral("> H  (halt)"));
     post([this] {
         try {
+            if (!driver_)
+                throw PtuError("not connected");
             driver_->halt();
         } catch (const std::exception& e) {
             handleFailure(e);
