@@ -57,7 +57,8 @@ ConnectDialog::ConnectDialog(const ConnectionSettings& s, QWidget* parent) : QDi
     auto* browse = new QPushButton("Browse…");
     connect(browse, &QPushButton::clicked, this, [this] {
         const QString f = QFileDialog::getOpenFileName(this, "Hub secret file");
-        if (!f.isEmpty()) secret_->setText(f);
+        if (!f.isEmpty())
+            secret_->setText(f);
     });
     auto* secretRow = new QHBoxLayout;
     secretRow->addWidget(secret_);
@@ -159,7 +160,9 @@ mobility::MobilityParameters ParameterDialog::parameters() const {
     return p;
 }
 
-void ParameterDialog::restoreDefaults() { setParameters({}); }
+void ParameterDialog::restoreDefaults() {
+    setParameters({});
+}
 
 void ParameterDialog::tryAccept() {
     const auto p = parameters();
@@ -218,6 +221,8 @@ mobility::AccelerationSettings AccelerationDialog::accelerations() const {
     return a;
 }
 
-void AccelerationDialog::restoreDefaults() { setAccelerations({}); }
+void AccelerationDialog::restoreDefaults() {
+    setAccelerations({});
+}
 
 }  // namespace rosa::ground_station

@@ -15,11 +15,11 @@ namespace rosa::ground_station {
 
 class ConnectDialog : public QDialog {
     Q_OBJECT
-public:
+  public:
     explicit ConnectDialog(const ConnectionSettings& settings, QWidget* parent = nullptr);
     ConnectionSettings settings() const;
 
-private:
+  private:
     QLineEdit* host_;
     QSpinBox* port_;
     QLineEdit* name_;
@@ -29,16 +29,16 @@ private:
 
 class ParameterDialog : public QDialog {
     Q_OBJECT
-public:
+  public:
     explicit ParameterDialog(QWidget* parent = nullptr);
     void setParameters(const mobility::MobilityParameters& p);
     mobility::MobilityParameters parameters() const;
     void restoreDefaults();
 
-signals:
+  signals:
     void parametersChosen(const mobility::MobilityParameters& p);
 
-private:
+  private:
     void tryAccept();
     QDoubleSpinBox *baseline_, *cmLeft_, *cmRight_, *slipLeft_, *slipRight_, *zeroAngle_,
         *infiniteRadius_, *minRadius_;
@@ -48,16 +48,16 @@ private:
 
 class AccelerationDialog : public QDialog {
     Q_OBJECT
-public:
+  public:
     explicit AccelerationDialog(QWidget* parent = nullptr);
     void setAccelerations(const mobility::AccelerationSettings& a);
     mobility::AccelerationSettings accelerations() const;
     void restoreDefaults();
 
-signals:
+  signals:
     void accelerationsChosen(const mobility::AccelerationSettings& a);
 
-private:
+  private:
     QDoubleSpinBox *leftAccel_, *leftDecel_, *rightAccel_, *rightDecel_;
 };
 

@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
     if (parser.isSet("connect")) {
         controller.setSettings(settings);
         QTimer::singleShot(0, [&] {
-            if (controller.connectToHub(settings)) controller.linkRover();
+            if (controller.connectToHub(settings))
+                controller.linkRover();
         });
     } else {
         controller.setSettings(settings);  // pre-fills the connection dialog

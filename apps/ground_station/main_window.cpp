@@ -2,13 +2,13 @@
 
 #include <QApplication>
 #include <QCheckBox>
-#include <QKeyEvent>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QListWidget>
 #include <QPushButton>
@@ -67,9 +67,8 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     modeCombo_ = new QComboBox;
     modeCombo_->setObjectName("modeCombo");
     modeCombo_->addItems({"1  Basic drive (track speeds)", "2  Drive straight",
-                          "3  Drive straight a distance", "4  Turn around",
-                          "5  Turn a given angle", "6  Go to a point along an arc",
-                          "7  Face point and go"});
+                          "3  Drive straight a distance", "4  Turn around", "5  Turn a given angle",
+                          "6  Go to a point along an arc", "7  Face point and go"});
     pages_ = static_cast<QStackedWidget*>(buildModePages());
     connect(modeCombo_, qOverload<int>(&QComboBox::currentIndexChanged), pages_,
             &QStackedWidget::setCurrentIndex);
@@ -182,7 +181,8 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     connect(&controller_, &Controller::logMessage, this, [this](const QString& text) {
         log_->addItem(QTime::currentTime().toString("HH:mm:ss  ") + text);
         log_->scrollToBottom();
-        while (log_->count() > 500) delete log_->takeItem(0);
+        while (log_->count() > 500)
+            delete log_->takeItem(0);
     });
     connect(&controller_, &Controller::replyReceived, this,
             [this](const QString& kind, const QString&, const QString& reason) {
@@ -212,7 +212,8 @@ QWidget* MainWindow::buildModePages() {
         auto* w = new QWidget;
         auto* form = new QFormLayout(w);
         form->setContentsMargins(0, 0, 0, 0);
-        for (const auto& [text, widget] : rows) form->addRow(text, widget);
+        for (const auto& [text, widget] : rows)
+            form->addRow(text, widget);
         pages->addWidget(w);
     };
     const QString mms = " mm/s", mm = " mm", degs = " deg/s", deg = " deg";
@@ -301,7 +302,8 @@ DriveCommand MainWindow::commandFromInputs() const {
             c.mode = DriveMode::FacePoint;
             c.x_mm = faceX_->value();
             c.y_mm = faceY_->value();
-            if (!faceMinRadius_->isChecked()) c.face_radius_mm = faceRadius_->value();
+            if (!faceMinRadius_->isChecked())
+                c.face_radius_mm = faceRadius_->value();
             c.tail_first = faceTail_->isChecked();
             c.speed_mm_s = faceSpeed_->value();
             c.omega_deg_s = faceOmega_->value();
@@ -332,7 +334,8 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
     if (event->type() == QEvent::ShortcutOverride || event->type() == QEvent::KeyPress) {
         auto* key = static_cast<QKeyEvent*>(event);
         if (key->key() == Qt::Key_Escape && key->modifiers() == Qt::NoModifier) {
-            if (event->type() == QEvent::KeyPress && !key->isAutoRepeat()) stopNow();
+            if (event->type() == QEvent::KeyPress && !key->isAutoRepeat())
+                stopNow();
             event->accept();
             return true;  // Esc means STOP here, never "close the dialog"
         }
@@ -341,7 +344,8 @@ bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
 }
 
 void MainWindow::stopNow() {
-    if (!controller_.stop()) statusBar()->showMessage("STOP not sent: " + controller_.lastError(), 8000);
+    if (!controller_.stop())
+        statusBar()->showMessage("STOP not sent: " + controller_.lastError(), 8000);
 }
 
 void MainWindow::refreshButtons() {
@@ -353,17 +357,19 @@ void MainWindow::refreshButtons() {
     parametersButton_->setEnabled(linked);
     accelerationsButton_->setEnabled(linked);
     const auto& s = controller_.settings();
-    connectionLabel_->setText(!connected ? "not connected"
-                              : linked   ? QString("linked to %1 via %2:%3").arg(s.rover, s.host).arg(s.port)
-                                         : QString("connected to %1:%2; rover not linked yet").arg(s.host).arg(s.port));
+    connectionLabel_->setText(
+        !connected ? "not connected"
+        : linked   ? QString("linked to %1 via %2:%3").arg(s.rover, s.host).arg(s.port)
+                   : QString("connected to %1:%2; rover not linked yet").arg(s.host).arg(s.port));
 }
 
 void MainWindow::refreshStatus() {
     const auto& st = controller_.status();
     if (st) {
         auto n = [](double v, const char* unit) { return QString::number(v, 'f', 1) + unit; };
-        stateLabel_->setText(QString::fromStdString(st->state) +
-                             (st->mode.empty() ? "" : " (" + QString::fromStdString(st->mode) + ")"));
+        stateLabel_->setText(
+            QString::fromStdString(st->state) +
+            (st->mode.empty() ? "" : " (" + QString::fromStdString(st->mode) + ")"));
         xLabel_->setText(n(st->pose.x_mm, " mm"));
         yLabel_->setText(n(st->pose.y_mm, " mm"));
         headingLabel_->setText(n(mobility::radToDeg(st->pose.heading_rad), " deg"));

@@ -21,7 +21,7 @@ namespace rosa::ground_station {
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
-public:
+  public:
     explicit MainWindow(Controller& controller, QWidget* parent = nullptr);
 
     // The drive command the mode inputs describe (what Go sends).
@@ -30,19 +30,20 @@ public:
     AccelerationDialog* accelerationDialog() { return accelerationDialog_; }
     MapWidget* map() { return map_; }
 
-public slots:
+  public slots:
     void showConnectDialog();
     void go();
     void stopNow();
 
-protected:
+  protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
 
-private:
+  private:
     QWidget* buildModePages();
     void refreshStatus();
     void refreshButtons();
-    QDoubleSpinBox* input(const char* name, double lo, double hi, double value, const QString& suffix);
+    QDoubleSpinBox* input(const char* name, double lo, double hi, double value,
+                          const QString& suffix);
 
     Controller& controller_;
     ParameterDialog* parameterDialog_;

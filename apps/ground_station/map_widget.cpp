@@ -36,16 +36,22 @@ void MapWidget::paintEvent(QPaintEvent*) {
         include(lander + QPointF(fence.reach_mm, fence.reach_mm));
     } else {
         include(lander);
-        for (const QPointF& q : controller_.track()) include(q);
-        if (const auto& s = controller_.status()) include({s->pose.x_mm, s->pose.y_mm});
-        if (auto t = controller_.target()) include(*t);
+        for (const QPointF& q : controller_.track())
+            include(q);
+        if (const auto& s = controller_.status())
+            include({s->pose.x_mm, s->pose.y_mm});
+        if (auto t = controller_.target())
+            include(*t);
         const double margin = 800;
         region.adjust(-margin, -margin, margin, margin);
         const double minSide = 3000;
-        if (region.width() < minSide) region.adjust(-(minSide - region.width()) / 2, 0, (minSide - region.width()) / 2, 0);
-        if (region.height() < minSide) region.adjust(0, -(minSide - region.height()) / 2, 0, (minSide - region.height()) / 2);
+        if (region.width() < minSide)
+            region.adjust(-(minSide - region.width()) / 2, 0, (minSide - region.width()) / 2, 0);
+        if (region.height() < minSide)
+            region.adjust(0, -(minSide - region.height()) / 2, 0, (minSide - region.height()) / 2);
     }
-    const double scale = std::min((width() - 20) / region.width(), (height() - 20) / region.height());
+    const double scale =
+        std::min((width() - 20) / region.width(), (height() - 20) / region.height());
     const QPointF centre = region.center();
     auto toScreen = [&](QPointF w) {
         return QPointF(width() / 2.0 + (w.x() - centre.x()) * scale,
@@ -108,12 +114,12 @@ void MapWidget::paintEvent(QPaintEvent*) {
     const auto& track = controller_.track();
     if (track.size() > 1) {
         QPainterPath path(toScreen(track.front()));
-        for (const QPointF& q : track) path.lineTo(toScreen(q));
+        for (const QPointF& q : track)
+            path.lineTo(toScreen(q));
         p.setPen(QPen(QColor(40, 90, 200), 2));
         p.setBrush(Qt::NoBrush);
         p.drawPath(path);
     }
-
 
     // Scale bar and legend.
     p.setPen(QPen(Qt::black, 2));
@@ -121,7 +127,8 @@ void MapWidget::paintEvent(QPaintEvent*) {
     p.drawLine(QPointF(12, height() - 14), QPointF(12 + bar, height() - 14));
     p.drawText(QPointF(16 + bar, height() - 10), step >= 5000 ? "5 m" : "1 m");
     p.setPen(Qt::darkGray);
-    p.drawText(QPointF(12, 18), QString("tether reach %1 m  (X right, Y up)").arg(fence.reach_mm / 1000.0));
+    p.drawText(QPointF(12, 18),
+               QString("tether reach %1 m  (X right, Y up)").arg(fence.reach_mm / 1000.0));
 }
 
 }  // namespace rosa::ground_station

@@ -10,17 +10,17 @@ namespace rosa::ground_station {
 
 class MapWidget : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit MapWidget(const Controller& controller, QWidget* parent = nullptr);
     // Fit the whole tether circle (true) or the track, rover and target (false).
     void setWholeTether(bool whole);
     bool wholeTether() const { return wholeTether_; }
     QSize sizeHint() const override { return {560, 560}; }
 
-protected:
+  protected:
     void paintEvent(QPaintEvent* event) override;
 
-private:
+  private:
     const Controller& controller_;
     bool wholeTether_ = false;
 };

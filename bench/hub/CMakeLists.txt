@@ -1,4 +1,7 @@
 # bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (docs/hub-benchmark.md).
+if(NOT ROSA_BUILD_BENCH)
+  return()
+endif()
 add_executable(bench_hub bench_hub.cpp)
 target_link_libraries(bench_hub PRIVATE rosa::hub PkgConfig::LIBZMQ opencv_core opencv_imgproc
                       opencv_imgcodecs CLI11::CLI11 spdlog::spdlog rosa::project_options)

@@ -32,7 +32,7 @@ namespace {
 const std::string kSecret = "ground-station-test-secret-42";
 
 class GroundStationTest : public ::testing::Test {
-protected:
+  protected:
     static void SetUpTestSuite() {
         dir = new rosa::testing::TempDir("rosa-gs");
         secretPath = (dir->path() / "secret").string();
@@ -58,7 +58,8 @@ protected:
 
     static void TearDownTestSuite() {
         daemon->terminate();
-        if (!daemon->waitForFinished(5000)) daemon->kill();
+        if (!daemon->waitForFinished(5000))
+            daemon->kill();
         delete daemon;
         server->stop();
         delete server;
@@ -92,19 +93,22 @@ protected:
 
 struct Replies {
     explicit Replies(Controller& c) {
-        QObject::connect(&c, &Controller::replyReceived,
-                         [this](const QString& kind, const QString& command, const QString& reason) {
-                             seen.push_back({kind, command, reason});
-                         });
+        QObject::connect(
+            &c, &Controller::replyReceived,
+            [this](const QString& kind, const QString& command, const QString& reason) {
+                seen.push_back({kind, command, reason});
+            });
     }
     bool has(const QString& kind, const QString& command) const {
         for (const auto& r : seen)
-            if (r[0] == kind && r[1] == command) return true;
+            if (r[0] == kind && r[1] == command)
+                return true;
         return false;
     }
     QString reason(const QString& kind) const {
         for (const auto& r : seen)
-            if (r[0] == kind) return r[2];
+            if (r[0] == kind)
+                return r[2];
         return {};
     }
     std::vector<std::array<QString, 3>> seen;
@@ -161,9 +165,12 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
     EXPECT_EQ(w.findChild<QLabel*>("stateLabel")->text(), "moving (straight)");
     const auto from = c.status()->pose;
-    ASSERT_TRUE(QTest::qWaitFor([&] {
-        return std::hypot(c.status()->pose.x_mm - from.x_mm, c.status()->pose.y_mm - from.y_mm) > 500;
-    }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] {
+            return std::hypot(c.status()->pose.x_mm - from.x_mm,
+                              c.status()->pose.y_mm - from.y_mm) > 500;
+        },
+        5000));
     QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
     ParameterDialog* dialog = w.parameterDialog();
     ASSERT_TRUE(QTest::qWaitFor([&] { return dialog->isVisible(); }, 2000));
@@ -176,18 +183,21 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "idle"; }, 3000));
 
     // Parameter dialog: a wrong value keeps it open with the reason; Restore; OK sends.
-    if (!dialog->isVisible()) QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
+    if (!dialog->isVisible())
+        QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return dialog->isVisible(); }, 2000));
     dialog->findChild<QDoubleSpinBox*>("cmLeft")->setValue(200);
     QTest::mouseClick(dialog->findChild<QPushButton*>("okButton"), Qt::LeftButton);
     EXPECT_TRUE(dialog->isVisible());
-    EXPECT_TRUE(dialog->findChild<QLabel*>("errorLabel")->text().contains("must equal the track baseline"));
+    EXPECT_TRUE(
+        dialog->findChild<QLabel*>("errorLabel")->text().contains("must equal the track baseline"));
     QTest::mouseClick(dialog->findChild<QPushButton*>("restoreButton"), Qt::LeftButton);
     EXPECT_EQ(dialog->findChild<QDoubleSpinBox*>("cmLeft")->value(), 175.0);
     dialog->findChild<QDoubleSpinBox*>("minRadius")->setValue(250);
     QTest::mouseClick(dialog->findChild<QPushButton*>("okButton"), Qt::LeftButton);
     EXPECT_FALSE(dialog->isVisible());
-    ASSERT_TRUE(QTest::qWaitFor([&] { return c.parameters().minimum_turn_radius_mm == 250.0; }, 3000));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return c.parameters().minimum_turn_radius_mm == 250.0; }, 3000));
 
     // Cancel changes nothing on the rover.
     QTest::mouseClick(w.findChild<QPushButton*>("parametersButton"), Qt::LeftButton);
@@ -204,8 +214,10 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     w.findChild<QDoubleSpinBox*>("faceRadius")->setValue(2000);
     const auto& s = *c.status();
     // 500 mm to the rover's right: inside the right-hand circle of radius 2000.
-    w.findChild<QDoubleSpinBox*>("faceX")->setValue(s.pose.x_mm + 500 * std::sin(s.pose.heading_rad));
-    w.findChild<QDoubleSpinBox*>("faceY")->setValue(s.pose.y_mm - 500 * std::cos(s.pose.heading_rad));
+    w.findChild<QDoubleSpinBox*>("faceX")->setValue(s.pose.x_mm +
+                                                    500 * std::sin(s.pose.heading_rad));
+    w.findChild<QDoubleSpinBox*>("faceY")->setValue(s.pose.y_mm -
+                                                    500 * std::cos(s.pose.heading_rad));
     QTest::mouseClick(go, Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return replies.has("refused", "drive"); }, 3000));
     EXPECT_TRUE(w.findChild<QLabel*>("reasonLabel")->text().contains("inside its circle"))
@@ -217,8 +229,10 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     for (int y = 0; y < image.height(); ++y)
         for (int x = 0; x < image.width(); ++x) {
             const QColor px = image.pixelColor(x, y);
-            if (px.blue() > 150 && px.red() < 120 && px.green() < 140) ++blue;
-            if (px.red() > 200 && px.green() > 130 && px.green() < 190 && px.blue() < 80) ++orange;
+            if (px.blue() > 150 && px.red() < 120 && px.green() < 140)
+                ++blue;
+            if (px.red() > 200 && px.green() > 130 && px.green() < 190 && px.blue() < 80)
+                ++orange;
         }
     EXPECT_GT(blue, 20);
     EXPECT_GT(orange, 20);
@@ -234,7 +248,8 @@ TEST_F(GroundStationTest, ClosingTheGroundStationStopsTheRoverByWatchdog) {
     d.mode = mobility::DriveMode::Straight;
     d.speed_mm_s = -60;
     ASSERT_TRUE(driver.drive(d));
-    ASSERT_TRUE(QTest::qWaitFor([&] { return watcher.status() && watcher.status()->state == "moving"; }, 3000));
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return watcher.status() && watcher.status()->state == "moving"; }, 3000));
     // Both ground stations go away: their keep-alives stop, and the daemon's watchdog
     // (600 ms here) stops the tracks. A plain observer, which sends no keep-alives, sees it.
     hub::ClientOptions o;
@@ -249,7 +264,8 @@ TEST_F(GroundStationTest, ClosingTheGroundStationStopsTheRoverByWatchdog) {
     std::optional<mobility::protocol::Status> last;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     while (std::chrono::steady_clock::now() < deadline && !(last && last->state == "idle")) {
-        if (auto m = observer.receive({msg::MobilityStatus, std::nullopt, ""}, std::chrono::milliseconds(200)))
+        if (auto m = observer.receive({msg::MobilityStatus, std::nullopt, ""},
+                                      std::chrono::milliseconds(200)))
             last = mobility::protocol::statusFromJson(nlohmann::json::parse(m->payloadText()));
     }
     ASSERT_TRUE(last);

@@ -87,8 +87,7 @@ struct Shell {
 };
 
 Shell run(const std::string& args) {
-    const fs::path rosa = rosa::testing::binaryDir() / "apps/rosa/rosa";
-    const std::string command = rosa.string() + " " + args + " 2>&1";
+    const std::string command = std::string(ROSA_CLI_PATH) + " " + args + " 2>&1";
     Shell r{0, ""};
     FILE* pipe = popen(command.c_str(), "r");
     std::array<char, 4096> buf{};

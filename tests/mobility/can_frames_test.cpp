@@ -70,9 +70,11 @@ TEST(CanFrames, EveryByteOfRandomFramesDecodesOrFailsCleanly) {
     for (int i = 0; i < 20000; ++i) {
         Frame f;
         f.id = next() % 0x800;
-        if (i % 3 == 0) f.id = 0x100 + next() % 0x100;
+        if (i % 3 == 0)
+            f.id = 0x100 + next() % 0x100;
         f.dlc = static_cast<std::uint8_t>(next() % 10);
-        for (auto& b : f.data) b = static_cast<std::uint8_t>(next() >> 16);
+        for (auto& b : f.data)
+            b = static_cast<std::uint8_t>(next() >> 16);
         try {
             decode(f);
         } catch (const FrameError&) {

@@ -13,7 +13,7 @@ const MobilityParameters kRover{};
 struct TurnCase {
     double radius_mm;
     double omega_deg_s;
-    double left_mm_s;   // expected ground track speeds
+    double left_mm_s;  // expected ground track speeds
     double right_mm_s;
     double forward_mm_s;
     const char* meaning;
@@ -81,10 +81,10 @@ TEST(Kinematics, SlipNeedsFasterBelts) {
 
 TEST(Kinematics, ToleranceRules) {
     const Kinematics k(kRover);
-    EXPECT_TRUE(k.isStraight(2e6));     // curvature 5e-7 < 1e-6
-    EXPECT_FALSE(k.isStraight(5e5));    // 2e-6
+    EXPECT_TRUE(k.isStraight(2e6));   // curvature 5e-7 < 1e-6
+    EXPECT_FALSE(k.isStraight(5e5));  // 2e-6
     EXPECT_TRUE(k.isStraight(-2e6));
-    EXPECT_FALSE(k.isStraight(0.0));    // a spin, not a straight line
+    EXPECT_FALSE(k.isStraight(0.0));  // a spin, not a straight line
     EXPECT_TRUE(k.isZeroAngle(degToRad(0.04)));
     EXPECT_FALSE(k.isZeroAngle(degToRad(0.06)));
 }
@@ -92,7 +92,8 @@ TEST(Kinematics, ToleranceRules) {
 TEST(Kinematics, IntegrateArcMatchesTheCircle) {
     // Quarter circle of radius 1000 to the right, starting at the origin heading +Y.
     Pose p;
-    for (int i = 0; i < 100; ++i) p = integrateArc(p, 1000 * kPi / 2 / 100, -kPi / 2 / 100);
+    for (int i = 0; i < 100; ++i)
+        p = integrateArc(p, 1000 * kPi / 2 / 100, -kPi / 2 / 100);
     EXPECT_NEAR(p.x_mm, 1000, 1e-6);
     EXPECT_NEAR(p.y_mm, 1000, 1e-6);
     EXPECT_NEAR(p.heading_rad, 0, 1e-9);
@@ -125,7 +126,8 @@ TEST(Parameters, ClearErrors) {
     expectInvalid({{"left_slip", 1.2}}, "left_slip is 1.2");
     expectInvalid({{"right_slip", -0.1}}, "right_slip is -0.1");
     expectInvalid({{"left_slip", 1.0}}, "no grip");
-    expectInvalid({{"track_baseline_mm", -340}, {"cm_to_left_track_mm", -175},
+    expectInvalid({{"track_baseline_mm", -340},
+                   {"cm_to_left_track_mm", -175},
                    {"cm_to_right_track_mm", -165}},
                   "track baseline must be positive");
     expectInvalid({{"cm_to_left_track_mm", 170}}, "must equal the track baseline");
@@ -157,7 +159,8 @@ TEST(SpeedRamp, LimitsAndSynchronisesTheTracks) {
     // The left track needs 0.5 s at 200 mm/s^2; the right one is stretched to match.
     EXPECT_NEAR(s.left_mm_s, 20, 1e-9);
     EXPECT_NEAR(s.right_mm_s, 10, 1e-9);
-    for (int i = 0; i < 10; ++i) s = ramp.step({100, 50}, 0.1);
+    for (int i = 0; i < 10; ++i)
+        s = ramp.step({100, 50}, 0.1);
     EXPECT_NEAR(s.left_mm_s, 100, 1e-9);
     s = ramp.step({0, 0}, 0.1);  // decelerating at 400 mm/s^2
     EXPECT_NEAR(s.left_mm_s, 60, 1e-9);
@@ -167,7 +170,8 @@ TEST(SpeedRamp, LimitsAndSynchronisesTheTracks) {
 
 TEST(SpeedAverage, OverTheConfiguredSamples) {
     SpeedAverage avg(3);
-    for (double v : {10.0, 20.0, 30.0, 40.0}) avg.add(v);
+    for (double v : {10.0, 20.0, 30.0, 40.0})
+        avg.add(v);
     EXPECT_DOUBLE_EQ(avg.value(), 30.0);
     avg.setSamples(1);
     EXPECT_DOUBLE_EQ(avg.value(), 40.0);

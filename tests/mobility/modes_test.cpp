@@ -10,7 +10,9 @@ using rosa::mobility::testing::Rig;
 
 namespace {
 
-double distance(const Pose& a, double x, double y) { return std::hypot(a.x_mm - x, a.y_mm - y); }
+double distance(const Pose& a, double x, double y) {
+    return std::hypot(a.x_mm - x, a.y_mm - y);
+}
 
 DriveCommand basic(double l, double r) {
     DriveCommand c;
@@ -70,8 +72,8 @@ TEST(Turn, FollowsTheCircleOfTheGivenRadius) {
     Rig rig;
     DriveCommand c;
     c.mode = DriveMode::Turn;
-    c.radius_mm = 800;   // centre on the right: (800, 0)
-    c.omega_deg_s = -15; // clockwise: forward
+    c.radius_mm = 800;    // centre on the right: (800, 0)
+    c.omega_deg_s = -15;  // clockwise: forward
     ASSERT_TRUE(rig.engine.drive(c, 1).ok);
     double worst = 0;
     rig.run(30, true, [&] {
@@ -180,9 +182,8 @@ TEST_P(ArcTo, ReachesTheTargetAlongAnArc) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, ArcTo,
-                         ::testing::Values(Target{1000, 2000}, Target{-1500, 1000},
-                                           Target{0, 1500}, Target{800, -300},
-                                           Target{-2000, -500}));
+                         ::testing::Values(Target{1000, 2000}, Target{-1500, 1000}, Target{0, 1500},
+                                           Target{800, -300}, Target{-2000, -500}));
 
 TEST(ArcTo, RefusedBelowTheMinimumRadius) {
     Rig rig;

@@ -30,8 +30,10 @@ struct Rig {
         std::vector<MotionEvent> seen;
         for (double t = 0; t < seconds; t += 0.02) {
             clock.advance(std::chrono::milliseconds(20));
-            if (keepAlive) engine.keepAlive();
-            if (eachTick) eachTick();
+            if (keepAlive)
+                engine.keepAlive();
+            if (eachTick)
+                eachTick();
             auto events = engine.tick();
             seen.insert(seen.end(), events.begin(), events.end());
         }
@@ -44,8 +46,10 @@ struct Rig {
         std::optional<MotionEvent> end;
         for (double t = 0; t < maxSeconds; t += 0.02) {
             for (const auto& e : run(0.02, true, eachTick))
-                if (e.command_id == id) end = e;
-            if (end && engine.status().state == "idle") break;
+                if (e.command_id == id)
+                    end = e;
+            if (end && engine.status().state == "idle")
+                break;
         }
         return end;
     }

@@ -27,13 +27,13 @@ std::string rosaProgram() {
     return (rosa::testing::binaryDir() / "apps/rosa/rosa").string();
 }
 
-struct Run {
+struct Outcome {
     int status = -1;
     std::string out;
 };
 
-Run run(const std::string& args) {
-    Run r;
+Outcome run(const std::string& args) {
+    Outcome r;
     const std::string command = rosaProgram() + " " + args + " 2>/dev/null";
     FILE* pipe = popen(command.c_str(), "r");
     if (pipe == nullptr)
@@ -91,7 +91,7 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
     ASSERT_TRUE(sim.ready());
     const std::string port = "--port " + link.string();
 
-    Run status = run("ptu " + port + " status --json");
+    Outcome status = run("ptu " + port + " status --json");
     ASSERT_EQ(status.status, 0);
     const auto s = nlohmann::json::parse(status.out);
     for (const char* key :
@@ -102,19 +102,19 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
     EXPECT_GE(s["pan_limits_deg"][0].get<double>(), -160.0);
     EXPECT_LE(s["tilt_limits_deg"][1].get<double>(), 30.0);
 
-    Run move = run("ptu " + port + " move --pan 20 --tilt -5 --wait --json");
+    Outcome move = run("ptu " + port + " move --pan 20 --tilt -5 --wait --json");
     ASSERT_EQ(move.status, 0);
     const auto m = nlohmann::json::parse(move.out);
     EXPECT_NEAR(m["pan_deg"].get<double>(), 20.0, 0.0065);
     EXPECT_NEAR(m["tilt_deg"].get<double>(), -5.0, 0.0065);
 
-    Run refused = run("ptu " + port + " move --pan 200 --json");
+    Outcome refused = run("ptu " + port + " move --pan 200 --json");
     EXPECT_EQ(refused.status, 1);
     const auto r = nlohmann::json::parse(refused.out);
     EXPECT_TRUE(r["refused"].get<bool>());
     EXPECT_NEAR(r["pan_deg"].get<double>(), 20.0, 0.0065);  // it stayed where it was
 
-    Run raw = run("ptu " + port + " raw PR --json");
+    Outcome raw = run("ptu " + port + " raw PR --json");
     ASSERT_EQ(raw.status, 0);
     EXPECT_EQ(nlohmann::json::parse(raw.out)["reply"], "* 46.2857");
     EXPECT_EQ(run("ptu " + port + " raw POS").status, 1);
@@ -133,7 +133,7 @@ TEST(PtuCli, SimulatorRefusesToReplaceAFile) {
     std::FILE* f = std::fopen(file.c_str(), "w");
     std::fputs("keep", f);
     std::fclose(f);
-    Run r = run("ptu-sim --link " + file.string());
+    Outcome r = run("ptu-sim --link " + file.string());
     EXPECT_EQ(r.status, 1);
     EXPECT_EQ(fs::file_size(file), 4u);
     EXPECT_EQ(run("ptu-sim --link " + (dir.path() / "x").string() + " --fault noise").status, 2);

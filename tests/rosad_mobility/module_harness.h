@@ -24,7 +24,7 @@ namespace rosa::testing {
 inline const std::string kTestSecret = "mobility-test-secret-0123456789";
 
 class MobilityDaemon {
-public:
+  public:
     MobilityDaemon(Clock& clock, const nlohmann::json& config, const std::string& name = "rosad")
         : clock_(clock), config_(config) {
         hub::ServerOptions so;
@@ -61,7 +61,8 @@ public:
         while (auto m = client_->receive({}, first ? wait : Duration::zero())) {
             first = false;
             for (auto major : module_->handledMajors())
-                if (m->major == major) module_->handle(*m);
+                if (m->major == major)
+                    module_->handle(*m);
         }
         module_->tick(clock_.now());
     }
@@ -70,18 +71,20 @@ public:
     void runThread() {
         running_ = true;
         thread_ = std::thread([this] {
-            while (running_) step(std::chrono::milliseconds(10));
+            while (running_)
+                step(std::chrono::milliseconds(10));
         });
     }
     void stopThread() {
         running_ = false;
-        if (thread_.joinable()) thread_.join();
+        if (thread_.joinable())
+            thread_.join();
     }
 
     rosad::Module& module() { return *module_; }
     hub::Server& server() { return *server_; }
 
-private:
+  private:
     Clock& clock_;
     nlohmann::json config_;
     std::unique_ptr<hub::Server> server_;

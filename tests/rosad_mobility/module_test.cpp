@@ -12,7 +12,7 @@ namespace proto = rosa::mobility::protocol;
 namespace {
 
 class MobilityModuleTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { start(json::object()); }
 
     void start(const json& config) {
@@ -27,9 +27,9 @@ protected:
 
     void command(std::uint16_t minor, json body, bool keepAlive = true) {
         body["command_id"] = ++lastId;
-        ASSERT_EQ(ground->send("rosad", msg::MobilityCommand, minor,
-                               hub::Message::bytes(body.dump())),
-                  hub::SendStatus::Queued);
+        ASSERT_EQ(
+            ground->send("rosad", msg::MobilityCommand, minor, hub::Message::bytes(body.dump())),
+            hub::SendStatus::Queued);
         (void)keepAlive;
     }
 
@@ -46,9 +46,11 @@ protected:
             while (auto m = ground->tryReceive({msg::MobilityReply, std::nullopt, ""})) {
                 const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
                 replies.push_back(r);
-                if (r.command_id != id) continue;
+                if (r.command_id != id)
+                    continue;
                 for (auto minor : minors)
-                    if (r.minor == minor) return r;
+                    if (r.minor == minor)
+                        return r;
             }
             clock.advance(20ms);
         }
@@ -61,7 +63,8 @@ protected:
             daemon->step(5ms);
             while (auto m = ground->tryReceive({msg::MobilityStatus, std::nullopt, ""}))
                 s = proto::statusFromJson(json::parse(m->payloadText()));
-            if (!s) clock.advance(100ms);
+            if (!s)
+                clock.advance(100ms);
         }
         EXPECT_TRUE(s);
         return s.value_or(proto::Status{});
@@ -81,7 +84,8 @@ protected:
 
 TEST_F(MobilityModuleTest, DrivesADistanceAndSaysWhenDone) {
     startRover();
-    command(proto::Drive, {{"mode", "straight_distance"}, {"speed_mm_s", 150}, {"distance_mm", 500}});
+    command(proto::Drive,
+            {{"mode", "straight_distance"}, {"speed_mm_s", 150}, {"distance_mm", 500}});
     const auto accepted = waitReply(lastId, {proto::Accepted, proto::Refused});
     ASSERT_TRUE(accepted);
     ASSERT_EQ(accepted->minor, proto::Accepted) << accepted->reason;
@@ -191,12 +195,14 @@ TEST_F(MobilityModuleTest, RefusalsSayWhy) {
     ASSERT_TRUE(r);
     EXPECT_NE(r->reason.find("not started"), std::string::npos);
     startRover();
-    command(proto::Drive, {{"mode", "straight_distance"}, {"speed_mm_s", 100}, {"distance_mm", 16000}});
+    command(proto::Drive,
+            {{"mode", "straight_distance"}, {"speed_mm_s", 100}, {"distance_mm", 16000}});
     r = waitReply(lastId, {proto::Refused});
     ASSERT_TRUE(r);
     EXPECT_NE(r->reason.find("tether reach of 15000 mm"), std::string::npos) << r->reason;
-    ASSERT_EQ(ground->send("rosad", msg::MobilityCommand, proto::Drive, hub::Message::bytes("{oops")),
-              hub::SendStatus::Queued);
+    ASSERT_EQ(
+        ground->send("rosad", msg::MobilityCommand, proto::Drive, hub::Message::bytes("{oops")),
+        hub::SendStatus::Queued);
     r = waitReply(0, {proto::Refused});
     ASSERT_TRUE(r);
     EXPECT_NE(r->reason.find("malformed"), std::string::npos);
@@ -212,7 +218,8 @@ TEST_F(MobilityModuleTest, LocalizationFixesBecomeThePose) {
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
     proto::Status s;
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i) s = latestStatus();
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
+        s = latestStatus();
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, 1200, 1e-6);
     EXPECT_NEAR(s.distance_from_lander_mm, std::hypot(1200, 300), 0.01);
@@ -232,7 +239,8 @@ TEST(MobilityModuleConfig, ClearErrors) {
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("unknown key watchdog"), std::string::npos);
     }
-    const auto c = rosad::parseMobilityConfig({{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
+    const auto c =
+        rosad::parseMobilityConfig({{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
     EXPECT_EQ(c.engine.geofence.reach_mm, 12000);
     EXPECT_EQ(c.engine.watchdog_timeout, std::chrono::milliseconds(300));
 }

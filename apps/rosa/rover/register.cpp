@@ -1,5 +1,6 @@
 // `rosa rover`: the rover's mobility from the shell, through the hub, to the rover daemon's
 // mobility module (docs/mobility.md). Each call connects afresh under its own module name.
+#include <unistd.h>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -8,7 +9,6 @@
 #include <optional>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 #include "rosa/cli/command.h"
 #include "rosa/core/log.h"
@@ -34,12 +34,15 @@ struct RoverOptions {
 };
 
 std::atomic<bool> interrupted{false};
-extern "C" void onInterrupt(int) { interrupted = true; }
+extern "C" void onInterrupt(int) {
+    interrupted = true;
+}
 
 class RoverLink {
-public:
+  public:
     explicit RoverLink(const RoverOptions& o) : options_(o) {
-        if (o.secretFile.empty()) throw UsageError("--secret-file is required");
+        if (o.secretFile.empty())
+            throw UsageError("--secret-file is required");
         // Log lines go to stderr, warnings up: stdout carries the answer (and --json).
         initLogging("rosa rover", "warn");
         hub::ClientOptions c;
@@ -68,9 +71,7 @@ public:
         return id;
     }
 
-    void keepAlive() {
-        client_->send(options_.rover, msg::KeepAlive, proto::Alive, {});
-    }
+    void keepAlive() { client_->send(options_.rover, msg::KeepAlive, proto::Alive, {}); }
 
     // The next reply to this program's command `id` with one of `minors`; nullopt on time-out
     // (or on Ctrl-C when `interruptible`).
@@ -79,18 +80,22 @@ public:
         const auto deadline = std::chrono::steady_clock::now() + timeout;
         auto nextAlive = std::chrono::steady_clock::now();
         while (std::chrono::steady_clock::now() < deadline) {
-            if (interrupted) return std::nullopt;
+            if (interrupted)
+                return std::nullopt;
             if (keepAlives && std::chrono::steady_clock::now() >= nextAlive) {
                 keepAlive();
                 nextAlive += 200ms;
             }
             auto m = client_->receive({msg::MobilityReply, std::nullopt, options_.rover}, 50ms);
-            if (!m) continue;
+            if (!m)
+                continue;
             try {
                 const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
-                if (r.to != client_->name() || r.command_id != id) continue;
+                if (r.to != client_->name() || r.command_id != id)
+                    continue;
                 for (auto minor : minors)
-                    if (minor == r.minor) return r;
+                    if (minor == r.minor)
+                        return r;
             } catch (const std::exception&) {
                 continue;  // not ours to judge
             }
@@ -100,14 +105,15 @@ public:
 
     std::optional<json> status(Duration timeout) {
         auto m = client_->receive({msg::MobilityStatus, std::nullopt, options_.rover}, timeout);
-        if (!m) return std::nullopt;
+        if (!m)
+            return std::nullopt;
         return json::parse(m->payloadText());
     }
 
     Duration timeout() const { return fromSeconds(options_.timeout_s); }
     const std::string& rover() const { return options_.rover; }
 
-private:
+  private:
     RoverOptions options_;
     std::unique_ptr<hub::Client> client_;
     std::uint64_t nextId_ = 1;
@@ -143,7 +149,8 @@ int runDrive(const RoverOptions& options, const json& drive, bool wait) {
     }
     std::signal(SIGINT, onInterrupt);
     std::signal(SIGTERM, onInterrupt);
-    const auto end = link.waitReply(id, {proto::Done, proto::Stopped}, std::chrono::hours(24), true);
+    const auto end =
+        link.waitReply(id, {proto::Done, proto::Stopped}, std::chrono::hours(24), true);
     if (!end) {
         link.send(proto::Stop, json::object());
         std::cerr << "rosa: interrupted: the rover was told to stop\n";
@@ -186,14 +193,16 @@ void printStatus(const json& s) {
 }  // namespace
 
 void registerRoverCommands(CLI::App& app) {
-    auto* rover = app.add_subcommand("rover", "Drive the rover through the hub (rosad's mobility module)");
+    auto* rover =
+        app.add_subcommand("rover", "Drive the rover through the hub (rosad's mobility module)");
     rover->fallthrough();
     auto options = std::make_shared<RoverOptions>();
     rover->add_option("--hub", options->hub, "The hub, HOST:PORT")->capture_default_str();
     rover->add_option("--secret-file", options->secretFile, "The deployment's hub secret file");
     rover->add_option("--rover", options->rover, "The rover daemon's hub module name")
         ->capture_default_str();
-    rover->add_option("--name", options->name, "This program's hub module name (default rosa-rover-PID)");
+    rover->add_option("--name", options->name,
+                      "This program's hub module name (default rosa-rover-PID)");
     rover->add_option("--timeout", options->timeout_s, "Seconds to wait for an answer")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
@@ -245,7 +254,8 @@ void registerRoverCommands(CLI::App& app) {
         c->add_option("--right", *r, "Right track speed, mm/s")->required();
         addWait(c, wait);
         setAction(c, [=] {
-            return runDrive(*options, {{"mode", "basic"}, {"left_mm_s", *l}, {"right_mm_s", *r}}, *wait);
+            return runDrive(*options, {{"mode", "basic"}, {"left_mm_s", *l}, {"right_mm_s", *r}},
+                            *wait);
         });
     }
     {
@@ -259,17 +269,20 @@ void registerRoverCommands(CLI::App& app) {
         addWait(c, wait);
         setAction(c, [=] {
             json j = {{"mode", "straight"}, {"speed_mm_s", *v}};
-            if (*d) j = {{"mode", "straight_distance"}, {"speed_mm_s", *v}, {"distance_mm", **d}};
+            if (*d)
+                j = {{"mode", "straight_distance"}, {"speed_mm_s", *v}, {"distance_mm", **d}};
             return runDrive(*options, j, *wait);
         });
     }
     {
         auto* c = drive->add_subcommand(
-            "turn", "Mode 4 (or 5 with --angle): a circle; radius > 0 turns right, omega > 0 is CCW");
+            "turn",
+            "Mode 4 (or 5 with --angle): a circle; radius > 0 turns right, omega > 0 is CCW");
         auto r = std::make_shared<double>(), w = std::make_shared<double>();
         auto a = std::make_shared<std::optional<double>>();
         auto wait = std::make_shared<bool>(false);
-        c->add_option("--radius", *r, "Turn radius, mm (+ right, - left, 0 on the spot)")->required();
+        c->add_option("--radius", *r, "Turn radius, mm (+ right, - left, 0 on the spot)")
+            ->required();
         c->add_option("--omega", *w, "Angular speed, deg/s (+ counter-clockwise)")->required();
         c->add_option("--angle", *a, "Stop after this angle, deg (its absolute value)");
         addWait(c, wait);
@@ -292,7 +305,8 @@ void registerRoverCommands(CLI::App& app) {
         c->add_option("--speed", *v, "Cruise speed, mm/s")->capture_default_str();
         addWait(c, wait);
         setAction(c, [=] {
-            return runDrive(*options, {{"mode", "arc_to"}, {"x_mm", *x}, {"y_mm", *y}, {"speed_mm_s", *v}},
+            return runDrive(*options,
+                            {{"mode", "arc_to"}, {"x_mm", *x}, {"y_mm", *y}, {"speed_mm_s", *v}},
                             *wait);
         });
     }
@@ -313,9 +327,10 @@ void registerRoverCommands(CLI::App& app) {
         c->add_flag("--tail-first", *tail, "Back up to the target (to rewind the tether)");
         addWait(c, wait);
         setAction(c, [=] {
-            json j = {{"mode", "face"}, {"x_mm", *x}, {"y_mm", *y}, {"speed_mm_s", *v},
-                      {"omega_deg_s", *w}, {"tail_first", *tail}};
-            if (*r) j["radius_mm"] = **r;
+            json j = {{"mode", "face"},   {"x_mm", *x},        {"y_mm", *y},
+                      {"speed_mm_s", *v}, {"omega_deg_s", *w}, {"tail_first", *tail}};
+            if (*r)
+                j["radius_mm"] = **r;
             return runDrive(*options, j, *wait);
         });
     }

@@ -31,8 +31,10 @@ std::int16_t get16(const Frame& f, int at) {
 
 Node nodeOf(std::uint32_t id, std::uint32_t base) {
     const std::uint32_t n = id - base;
-    if (n == 1) return Node::Left;
-    if (n == 2) return Node::Right;
+    if (n == 1)
+        return Node::Left;
+    if (n == 2)
+        return Node::Right;
     throw FrameError("CAN frame " + hexId(id) + " addresses unknown motor node " +
                      std::to_string(n) + " (1 = left, 2 = right)");
 }
@@ -60,7 +62,8 @@ Frame encode(const MotorStatus& status) {
     f.id = kStatusBase + static_cast<std::uint32_t>(status.node);
     f.dlc = 8;
     const auto counts = static_cast<std::uint32_t>(status.encoder_counts);
-    for (int i = 0; i < 4; ++i) f.data[i] = static_cast<std::uint8_t>(counts >> (24 - 8 * i));
+    for (int i = 0; i < 4; ++i)
+        f.data[i] = static_cast<std::uint8_t>(counts >> (24 - 8 * i));
     put16(f, 4, speedField(status.speed_mm_s));
     f.data[6] = status.flags;
     f.data[7] = status.sequence;
@@ -79,7 +82,8 @@ Decoded decode(const Frame& frame) {
     if (frame.id > 0x7FF)
         throw FrameError("CAN identifier " + hexId(frame.id) +
                          " is not a standard 11-bit data frame identifier");
-    if (frame.dlc > 8) throw FrameError("CAN frame " + hexId(frame.id) + " has DLC > 8");
+    if (frame.dlc > 8)
+        throw FrameError("CAN frame " + hexId(frame.id) + " has DLC > 8");
     if (frame.id == kEmergencyStopId) {
         requireDlc(frame, 1, "emergency stop");
         if (frame.data[0] < 1 || frame.data[0] > 4)
@@ -94,8 +98,7 @@ Decoded decode(const Frame& frame) {
         c.speed_mm_s = get16(frame, 0) * kSpeedUnit_mm_s;
         c.sequence = frame.data[2];
         if (frame.data[3] & ~kFlagEnable)
-            throw FrameError("speed command frame " + hexId(frame.id) +
-                             " sets reserved flag bits");
+            throw FrameError("speed command frame " + hexId(frame.id) + " sets reserved flag bits");
         c.enable = (frame.data[3] & kFlagEnable) != 0;
         return c;
     }
@@ -104,7 +107,8 @@ Decoded decode(const Frame& frame) {
         MotorStatus s;
         s.node = nodeOf(frame.id, kStatusBase);
         std::uint32_t counts = 0;
-        for (int i = 0; i < 4; ++i) counts = counts << 8 | frame.data[i];
+        for (int i = 0; i < 4; ++i)
+            counts = counts << 8 | frame.data[i];
         s.encoder_counts = static_cast<std::int32_t>(counts);
         s.speed_mm_s = get16(frame, 4) * kSpeedUnit_mm_s;
         s.flags = frame.data[6];

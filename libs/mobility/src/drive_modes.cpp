@@ -7,12 +7,12 @@
 namespace rosa::mobility {
 namespace {
 
-constexpr double kDt = 0.02;              // the path prediction's time step, s
+constexpr double kDt = 0.02;  // the path prediction's time step, s
 constexpr double kPredictionLimit_s = 900.0;
-constexpr double kCreep_mm_s = 15.0;      // the slowest a distance profile goes
+constexpr double kCreep_mm_s = 15.0;  // the slowest a distance profile goes
 constexpr double kCreep_rad_s = 1.0 * kPi / 180.0;
-constexpr double kBrakeMargin = 0.8;      // profiles brake at 80 % of the ramp's limit
-constexpr double kPassedMargin_mm = 50.0; // remaining path growing this much: target passed
+constexpr double kBrakeMargin = 0.8;       // profiles brake at 80 % of the ramp's limit
+constexpr double kPassedMargin_mm = 50.0;  // remaining path growing this much: target passed
 
 std::string mm(double v) {
     std::ostringstream s;
@@ -24,7 +24,8 @@ std::string mm(double v) {
 
 double number(const nlohmann::json& j, const char* field, bool required, double fallback) {
     if (!j.contains(field)) {
-        if (required) throw InvalidCommand(std::string("drive command needs the field ") + field);
+        if (required)
+            throw InvalidCommand(std::string("drive command needs the field ") + field);
         return fallback;
     }
     if (!j.at(field).is_number())
@@ -40,9 +41,12 @@ struct ModeName {
     const char* name;
 };
 constexpr ModeName kModeNames[] = {
-    {DriveMode::Basic, "basic"},          {DriveMode::Straight, "straight"},
-    {DriveMode::StraightDistance, "straight_distance"}, {DriveMode::Turn, "turn"},
-    {DriveMode::TurnAngle, "turn_angle"}, {DriveMode::ArcTo, "arc_to"},
+    {DriveMode::Basic, "basic"},
+    {DriveMode::Straight, "straight"},
+    {DriveMode::StraightDistance, "straight_distance"},
+    {DriveMode::Turn, "turn"},
+    {DriveMode::TurnAngle, "turn_angle"},
+    {DriveMode::ArcTo, "arc_to"},
     {DriveMode::FacePoint, "face"},
 };
 
@@ -63,12 +67,14 @@ Pose reversed(Pose pose) {
 
 const char* toString(DriveMode mode) {
     for (const auto& m : kModeNames)
-        if (m.mode == mode) return m.name;
+        if (m.mode == mode)
+            return m.name;
     return "unknown";
 }
 
 DriveCommand driveCommandFromJson(const nlohmann::json& j) {
-    if (!j.is_object()) throw InvalidCommand("drive command must be a JSON object");
+    if (!j.is_object())
+        throw InvalidCommand("drive command must be a JSON object");
     if (!j.contains("mode") || !j.at("mode").is_string())
         throw InvalidCommand(
             "drive command needs a \"mode\": basic, straight, straight_distance, turn, "
@@ -81,7 +87,8 @@ DriveCommand driveCommandFromJson(const nlohmann::json& j) {
             c.mode = m.mode;
             found = true;
         }
-    if (!found) throw InvalidCommand("unknown drive mode \"" + name + "\"");
+    if (!found)
+        throw InvalidCommand("unknown drive mode \"" + name + "\"");
     switch (c.mode) {
         case DriveMode::Basic:
             c.left_mm_s = number(j, "left_mm_s", true, 0);
@@ -142,7 +149,8 @@ nlohmann::json toJson(const DriveCommand& c) {
             j["omega_deg_s"] = c.omega_deg_s;
             break;
         case DriveMode::FacePoint:
-            if (c.face_radius_mm) j["radius_mm"] = *c.face_radius_mm;
+            if (c.face_radius_mm)
+                j["radius_mm"] = *c.face_radius_mm;
             j["tail_first"] = c.tail_first;
             j["omega_deg_s"] = c.omega_deg_s;
             [[fallthrough]];
@@ -161,8 +169,7 @@ MotionController::MotionController(const MobilityParameters& parameters,
     accel_.validate();
 }
 
-double MotionController::brake(double remaining, double decel, double cruise,
-                               double creep) const {
+double MotionController::brake(double remaining, double decel, double cruise, double creep) const {
     const double v = std::sqrt(2.0 * kBrakeMargin * decel * std::max(0.0, remaining));
     return std::max(std::min(cruise, creep), std::min(cruise, v));
 }
@@ -207,23 +214,28 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
 
     switch (c.mode) {
         case DriveMode::Basic: {
-            if (auto r = checkTracks({c.left_mm_s, c.right_mm_s}); !r.empty()) return refuse(r);
+            if (auto r = checkTracks({c.left_mm_s, c.right_mm_s}); !r.empty())
+                return refuse(r);
             p.openEnded = true;
             break;
         }
         case DriveMode::Straight:
-            if (auto r = checkTracks({c.speed_mm_s, c.speed_mm_s}); !r.empty()) return refuse(r);
+            if (auto r = checkTracks({c.speed_mm_s, c.speed_mm_s}); !r.empty())
+                return refuse(r);
             p.openEnded = true;
             break;
         case DriveMode::StraightDistance:
             if (c.speed_mm_s == 0.0)
                 return refuse("speed is 0 mm/s: the distance would never be covered");
-            if (auto r = checkTracks({c.speed_mm_s, c.speed_mm_s}); !r.empty()) return refuse(r);
+            if (auto r = checkTracks({c.speed_mm_s, c.speed_mm_s}); !r.empty())
+                return refuse(r);
             break;
         case DriveMode::Turn:
         case DriveMode::TurnAngle: {
-            if (auto r = checkRadius(c.radius_mm); !r.empty()) return refuse(r);
-            if (c.omega_deg_s == 0.0) return refuse("angular speed is 0 deg/s: nothing would turn");
+            if (auto r = checkRadius(c.radius_mm); !r.empty())
+                return refuse(r);
+            if (c.omega_deg_s == 0.0)
+                return refuse("angular speed is 0 deg/s: nothing would turn");
             const TrackSpeeds t = kinematics_.tracksForTurn(c.radius_mm, degToRad(c.omega_deg_s));
             if (auto r = checkTracks(t); !r.empty())
                 return refuse(r + "; lower the angular speed or the radius");
@@ -232,7 +244,8 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
         }
         case DriveMode::ArcTo:
         case DriveMode::FacePoint: {
-            if (!(c.speed_mm_s > 0.0)) return refuse("cruise speed must be positive");
+            if (!(c.speed_mm_s > 0.0))
+                return refuse("cruise speed must be positive");
             if (c.speed_mm_s > maxSpeed)
                 return refuse("cruise speed " + mm(c.speed_mm_s) + "/s is beyond the limit of " +
                               mm(maxSpeed) + "/s");
@@ -240,23 +253,25 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
             double tx = 0, ty = 0;
             targetInRoverFrame(from, c.x_mm, c.y_mm, tx, ty);
             const double dist = std::hypot(tx, ty);
-            if (dist <= limits_.arrival_tolerance_mm / 2) break;  // already there
+            if (dist <= limits_.arrival_tolerance_mm / 2)
+                break;                                                    // already there
             const double arcRadius = dist * dist / (2.0 * std::abs(tx));  // inf when tx == 0
             if (c.mode == DriveMode::ArcTo) {
                 if (ty < 0.0 && kinematics_.isStraight(arcRadius))
                     return refuse(
                         "the target is straight behind the rover: no arc tangent to the heading "
                         "reaches it; use face point (with --tail-first to back up to it)");
-                if (!kinematics_.isStraight(arcRadius) &&
-                    arcRadius < par.minimum_turn_radius_mm)
+                if (!kinematics_.isStraight(arcRadius) && arcRadius < par.minimum_turn_radius_mm)
                     return refuse("the arc to the target has radius " + mm(arcRadius) +
                                   ", below the minimum turn radius of " +
                                   mm(par.minimum_turn_radius_mm) +
                                   ": unreachable along an arc; use face point");
             } else {
-                if (!(c.omega_deg_s > 0.0)) return refuse("turn rate must be positive");
+                if (!(c.omega_deg_s > 0.0))
+                    return refuse("turn rate must be positive");
                 const double radius = c.face_radius_mm.value_or(par.minimum_turn_radius_mm);
-                if (radius < 0.0) return refuse("face point radius must not be negative");
+                if (radius < 0.0)
+                    return refuse("face point radius must not be negative");
                 if (radius < par.minimum_turn_radius_mm)
                     return refuse("radius " + mm(radius) + " is below the minimum turn radius of " +
                                   mm(par.minimum_turn_radius_mm));
@@ -287,14 +302,17 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
     sim.start(c, in);
     p.path.push_back(in.estimate);
     double horizon = kPredictionLimit_s;
-    if (c.mode == DriveMode::Basic || c.mode == DriveMode::Straight) horizon = 0;
-    if (c.mode == DriveMode::Turn) horizon = 2.0 * kPi / std::abs(degToRad(c.omega_deg_s)) + kDt;
+    if (c.mode == DriveMode::Basic || c.mode == DriveMode::Straight)
+        horizon = 0;
+    if (c.mode == DriveMode::Turn)
+        horizon = 2.0 * kPi / std::abs(degToRad(c.omega_deg_s)) + kDt;
     Pose last = in.estimate;
     bool finished = horizon == 0;
     for (double t = 0; t < horizon; t += kDt) {
         const Output out = sim.update(in);
         if (out.finished) {
-            if (!out.succeeded) return refuse("planning: " + out.result);
+            if (!out.succeeded)
+                return refuse("planning: " + out.result);
             finished = true;
             break;
         }
@@ -397,7 +415,8 @@ MotionController::Output MotionController::update(const MotionInputs& now) {
             break;
         }
         case DriveMode::Turn:
-            out.ground = kinematics_.tracksForTurn(command_.radius_mm, degToRad(command_.omega_deg_s));
+            out.ground =
+                kinematics_.tracksForTurn(command_.radius_mm, degToRad(command_.omega_deg_s));
             break;
         case DriveMode::TurnAngle: {
             const double turned =
@@ -408,13 +427,14 @@ MotionController::Output MotionController::update(const MotionInputs& now) {
                 std::ostringstream s;
                 s.setf(std::ios::fixed);
                 s.precision(2);
-                s << "turned " << radToDeg(turned) << " deg (asked "
-                  << std::abs(command_.angle_deg) << " deg)";
+                s << "turned " << radToDeg(turned) << " deg (asked " << std::abs(command_.angle_deg)
+                  << " deg)";
                 out.result = s.str();
                 break;
             }
             const double omega = std::abs(degToRad(command_.omega_deg_s));
-            const double w = brake(remaining, angularDecel(command_.radius_mm), omega, kCreep_rad_s);
+            const double w =
+                brake(remaining, angularDecel(command_.radius_mm), omega, kCreep_rad_s);
             out.ground =
                 kinematics_.tracksForTurn(command_.radius_mm, command_.omega_deg_s < 0 ? -w : w);
             break;
@@ -469,12 +489,12 @@ TrackSpeeds SpeedRamp::step(TrackSpeeds target, double dt_s) {
     };
     const double dl = target.left_mm_s - current_.left_mm_s;
     const double dr = target.right_mm_s - current_.right_mm_s;
-    const double tl = std::abs(dl) / limit(current_.left_mm_s, target.left_mm_s,
-                                           accel_.left_acceleration_mm_s2,
-                                           accel_.left_deceleration_mm_s2);
-    const double tr = std::abs(dr) / limit(current_.right_mm_s, target.right_mm_s,
-                                           accel_.right_acceleration_mm_s2,
-                                           accel_.right_deceleration_mm_s2);
+    const double tl =
+        std::abs(dl) / limit(current_.left_mm_s, target.left_mm_s, accel_.left_acceleration_mm_s2,
+                             accel_.left_deceleration_mm_s2);
+    const double tr =
+        std::abs(dr) / limit(current_.right_mm_s, target.right_mm_s,
+                             accel_.right_acceleration_mm_s2, accel_.right_deceleration_mm_s2);
     const double t = std::max(tl, tr);
     if (t <= dt_s) {
         current_ = target;

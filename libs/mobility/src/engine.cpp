@@ -7,7 +7,9 @@
 namespace rosa::mobility {
 namespace {
 
-std::string mm(double v) { return std::to_string(static_cast<long long>(std::lround(v))) + " mm"; }
+std::string mm(double v) {
+    return std::to_string(static_cast<long long>(std::lround(v))) + " mm";
+}
 
 long long millis(Duration d) {
     return std::chrono::duration_cast<std::chrono::milliseconds>(d).count();
@@ -16,7 +18,8 @@ long long millis(Duration d) {
 MotionLimits cappedLimits(const EngineConfig& c, const TrackDrive& drive) {
     MotionLimits l = c.limits;
     const double grip = 1.0 - std::max(c.parameters.left_slip, c.parameters.right_slip);
-    l.max_track_speed_mm_s = std::min(l.max_track_speed_mm_s, drive.info().max_belt_speed_mm_s * grip);
+    l.max_track_speed_mm_s =
+        std::min(l.max_track_speed_mm_s, drive.info().max_belt_speed_mm_s * grip);
     return l;
 }
 
@@ -30,12 +33,18 @@ double brakingMargin(const SpeedRamp& ramp, double v) {
 
 const char* toString(StopCause cause) {
     switch (cause) {
-        case StopCause::Operator: return "operator";
-        case StopCause::Watchdog: return "watchdog";
-        case StopCause::LinkLost: return "link lost";
-        case StopCause::Geofence: return "geofence";
-        case StopCause::Fault: return "fault";
-        case StopCause::Shutdown: return "shutdown";
+        case StopCause::Operator:
+            return "operator";
+        case StopCause::Watchdog:
+            return "watchdog";
+        case StopCause::LinkLost:
+            return "link lost";
+        case StopCause::Geofence:
+            return "geofence";
+        case StopCause::Fault:
+            return "fault";
+        case StopCause::Shutdown:
+            return "shutdown";
     }
     return "unknown";
 }
@@ -63,10 +72,12 @@ MobilityEngine::MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig con
 MobilityEngine::Result MobilityEngine::activate() {
     if (state_ == State::Fault) {
         const std::string f = drive_.fault();
-        if (!f.empty()) return {false, "the track drives still report a fault: " + f};
+        if (!f.empty())
+            return {false, "the track drives still report a fault: " + f};
         fault_.clear();
     }
-    if (state_ == State::Inactive || state_ == State::Fault) state_ = State::Idle;
+    if (state_ == State::Inactive || state_ == State::Fault)
+        state_ = State::Idle;
     return {};
 }
 
@@ -90,22 +101,28 @@ std::string MobilityEngine::geofenceViolation(const std::vector<Pose>& path) con
     for (const Pose& p : path) {
         const double d = distanceFromLander(p);
         // Beyond the reach, and not on the way back in.
-        if (d > reach && d > from + 1.0) worst = std::max(worst, d);
+        if (d > reach && d > from + 1.0)
+            worst = std::max(worst, d);
     }
-    if (worst == 0.0) return {};
+    if (worst == 0.0)
+        return {};
     return "geofence: the motion would take the rover " + mm(worst) +
            " from the lander, beyond the tether reach of " + mm(reach);
 }
 
 MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
                                              std::uint64_t command_id) {
-    if (state_ == State::Inactive) return {false, "the rover is not started: send start first"};
+    if (state_ == State::Inactive)
+        return {false, "the rover is not started: send start first"};
     if (state_ == State::Fault)
         return {false, "the rover is stopped by a fault (" + fault_ + "): send start to clear it"};
-    if (linkLost_) return {false, "the hub link is down"};
+    if (linkLost_)
+        return {false, "the hub link is down"};
     const Plan plan = controller_.plan(command, inputs());
-    if (!plan.accepted) return {false, plan.reason};
-    if (auto r = geofenceViolation(plan.path); !r.empty()) return {false, r};
+    if (!plan.accepted)
+        return {false, plan.reason};
+    if (auto r = geofenceViolation(plan.path); !r.empty())
+        return {false, r};
     if (command.mode == DriveMode::Basic || command.mode == DriveMode::Straight) {
         // Modes 1 and 2: refuse heading out when already at the fence.
         const Kinematics k(config_.parameters);
@@ -133,17 +150,21 @@ MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
 }
 
 void MobilityEngine::endCommand(bool succeeded, const std::string& reason) {
-    if (commandId_) events_.push_back({*commandId_, succeeded, reason});
+    if (commandId_)
+        events_.push_back({*commandId_, succeeded, reason});
     commandId_.reset();
     controller_.cancel();
 }
 
 void MobilityEngine::stop(StopCause cause, const std::string& reason) {
     std::string text = reason;
-    if (text.empty()) text = std::string("stopped: ") + toString(cause);
+    if (text.empty())
+        text = std::string("stopped: ") + toString(cause);
     const bool wasMoving = moving();
-    if (controller_.active() || commandId_) endCommand(false, text);
-    if (wasMoving || cause == StopCause::Fault) lastStopReason_ = text;
+    if (controller_.active() || commandId_)
+        endCommand(false, text);
+    if (wasMoving || cause == StopCause::Fault)
+        lastStopReason_ = text;
     switch (cause) {
         case StopCause::Fault:
             fault_ = reason;
@@ -157,7 +178,8 @@ void MobilityEngine::stop(StopCause cause, const std::string& reason) {
             drive_.stop();
             break;
         default:
-            if (wasMoving) state_ = State::Stopping;
+            if (wasMoving)
+                state_ = State::Stopping;
             // The first step of the ramp down goes out now, not at the next tick.
             drive_.setBeltSpeeds(Kinematics(config_.parameters).beltForGround(ramp_.current()));
             break;
@@ -172,7 +194,8 @@ MobilityEngine::Result MobilityEngine::setParameters(const MobilityParameters& p
         parameters.validate();
         config_.parameters = parameters;
         odometry_.setParameters(parameters);
-        controller_ = MotionController(parameters, config_.accelerations, cappedLimits(config_, drive_));
+        controller_ =
+            MotionController(parameters, config_.accelerations, cappedLimits(config_, drive_));
         average_.setSamples(parameters.speed_samples);
     } catch (const std::exception& e) {
         return {false, e.what()};
@@ -187,7 +210,8 @@ MobilityEngine::Result MobilityEngine::setAccelerations(const AccelerationSettin
     try {
         accelerations.validate();
         config_.accelerations = accelerations;
-        controller_ = MotionController(config_.parameters, accelerations, cappedLimits(config_, drive_));
+        controller_ =
+            MotionController(config_.parameters, accelerations, cappedLimits(config_, drive_));
         ramp_.setAccelerations(accelerations);
     } catch (const std::exception& e) {
         return {false, e.what()};
@@ -196,7 +220,8 @@ MobilityEngine::Result MobilityEngine::setAccelerations(const AccelerationSettin
 }
 
 MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
-    if (moving()) return {false, "the pose can only be set while the rover is idle"};
+    if (moving())
+        return {false, "the pose can only be set while the rover is idle"};
     if (!std::isfinite(pose.x_mm) || !std::isfinite(pose.y_mm) || !std::isfinite(pose.heading_rad))
         return {false, "the pose must be finite numbers"};
     odometry_.reset(pose);
@@ -207,7 +232,8 @@ MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
 }
 
 void MobilityEngine::positionFix(const Pose& pose, TimePoint measured) {
-    if (clock_.now() - measured > config_.fix_max_age) return;
+    if (clock_.now() - measured > config_.fix_max_age)
+        return;
     if (!std::isfinite(pose.x_mm) || !std::isfinite(pose.y_mm) || !std::isfinite(pose.heading_rad))
         return;
     estimate_ = pose;
@@ -215,12 +241,16 @@ void MobilityEngine::positionFix(const Pose& pose, TimePoint measured) {
     fromLocalization_ = true;
 }
 
-void MobilityEngine::keepAlive() { lastKeepAlive_ = clock_.now(); }
+void MobilityEngine::keepAlive() {
+    lastKeepAlive_ = clock_.now();
+}
 
 void MobilityEngine::linkChanged(bool lost) {
     linkLost_ = lost;
-    if (lost && moving()) stop(StopCause::LinkLost, "stopped: the hub link was lost");
-    if (!lost) lastKeepAlive_ = clock_.now();
+    if (lost && moving())
+        stop(StopCause::LinkLost, "stopped: the hub link was lost");
+    if (!lost)
+        lastKeepAlive_ = clock_.now();
 }
 
 std::vector<MotionEvent> MobilityEngine::tick() {
@@ -233,11 +263,15 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     const Pose o = odometry_.pose();
     const double dx = o.x_mm - lastOdometry_.x_mm;
     const double dy = o.y_mm - lastOdometry_.y_mm;
-    const double fwd = dx * std::cos(lastOdometry_.heading_rad) + dy * std::sin(lastOdometry_.heading_rad);
-    const double left = -dx * std::sin(lastOdometry_.heading_rad) + dy * std::cos(lastOdometry_.heading_rad);
+    const double fwd =
+        dx * std::cos(lastOdometry_.heading_rad) + dy * std::sin(lastOdometry_.heading_rad);
+    const double left =
+        -dx * std::sin(lastOdometry_.heading_rad) + dy * std::cos(lastOdometry_.heading_rad);
     const double dh = wrapAngle(o.heading_rad - lastOdometry_.heading_rad);
-    estimate_.x_mm += fwd * std::cos(estimate_.heading_rad) - left * std::sin(estimate_.heading_rad);
-    estimate_.y_mm += fwd * std::sin(estimate_.heading_rad) + left * std::cos(estimate_.heading_rad);
+    estimate_.x_mm +=
+        fwd * std::cos(estimate_.heading_rad) - left * std::sin(estimate_.heading_rad);
+    estimate_.y_mm +=
+        fwd * std::sin(estimate_.heading_rad) + left * std::cos(estimate_.heading_rad);
     estimate_.heading_rad = wrapAngle(estimate_.heading_rad + dh);
     lastOdometry_ = o;
     average_.add(odometry_.speed_mm_s());
@@ -247,8 +281,7 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     if (state_ == State::Moving && config_.watchdog_timeout > Duration::zero() &&
         now - lastKeepAlive_ > config_.watchdog_timeout)
         stop(StopCause::Watchdog, "stopped by the watchdog: no keep-alive from the ground for " +
-                                      std::to_string(millis(now - lastKeepAlive_)) +
-                                      " ms (limit " +
+                                      std::to_string(millis(now - lastKeepAlive_)) + " ms (limit " +
                                       std::to_string(millis(config_.watchdog_timeout)) + " ms)");
 
     TrackSpeeds target{};
@@ -273,10 +306,10 @@ std::vector<MotionEvent> MobilityEngine::tick() {
         const double outward =
             v * (std::cos(estimate_.heading_rad) * rx + std::sin(estimate_.heading_rad) * ry);
         if (outward > 0.0 && std::hypot(px, py) >= config_.geofence.reach_mm) {
-            stop(StopCause::Geofence,
-                 "stopped by the geofence: the rover is " + mm(std::hypot(rx, ry)) +
-                     " from the lander and would pass the tether reach of " +
-                     mm(config_.geofence.reach_mm));
+            stop(StopCause::Geofence, "stopped by the geofence: the rover is " +
+                                          mm(std::hypot(rx, ry)) +
+                                          " from the lander and would pass the tether reach of " +
+                                          mm(config_.geofence.reach_mm));
             target = {};
         }
     }
@@ -303,11 +336,21 @@ EngineStatus MobilityEngine::status() const {
     s.speed_mm_s = odometry_.speed_mm_s();
     s.average_speed_mm_s = average_.value();
     switch (state_) {
-        case State::Inactive: s.state = "inactive"; break;
-        case State::Idle: s.state = "idle"; break;
-        case State::Moving: s.state = "moving"; break;
-        case State::Stopping: s.state = "stopping"; break;
-        case State::Fault: s.state = "fault"; break;
+        case State::Inactive:
+            s.state = "inactive";
+            break;
+        case State::Idle:
+            s.state = "idle";
+            break;
+        case State::Moving:
+            s.state = "moving";
+            break;
+        case State::Stopping:
+            s.state = "stopping";
+            break;
+        case State::Fault:
+            s.state = "fault";
+            break;
     }
     if (controller_.active()) {
         s.mode = controller_.command().mode;

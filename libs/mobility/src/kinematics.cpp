@@ -36,8 +36,10 @@ TrackSpeeds Kinematics::groundForBelt(TrackSpeeds belt) const {
 }
 
 bool Kinematics::isStraight(double radius_mm) const {
-    if (!std::isfinite(radius_mm)) return true;
-    if (radius_mm == 0.0) return false;
+    if (!std::isfinite(radius_mm))
+        return true;
+    if (radius_mm == 0.0)
+        return false;
     return std::abs(1.0 / radius_mm) < parameters_.infinite_radius_tolerance;
 }
 

@@ -25,7 +25,8 @@ void Odometry::update(const EncoderReading& reading) {
     pose_ = integrateArc(pose_, step.forward_mm_s, step.omega_rad_s);
     distance_mm_ += std::abs(step.forward_mm_s);
     turned_rad_ += step.omega_rad_s;
-    if (dt > 0.0) speeds_ = {ground.left_mm_s / dt, ground.right_mm_s / dt};
+    if (dt > 0.0)
+        speeds_ = {ground.left_mm_s / dt, ground.right_mm_s / dt};
     last_ = reading;
 }
 
@@ -39,23 +40,29 @@ void Odometry::setParameters(const MobilityParameters& parameters) {
     kinematics_ = Kinematics(parameters);
 }
 
-SpeedAverage::SpeedAverage(int samples) { setSamples(samples); }
+SpeedAverage::SpeedAverage(int samples) {
+    setSamples(samples);
+}
 
 void SpeedAverage::add(double value) {
     values_.push_back(value);
-    while (values_.size() > samples_) values_.pop_front();
+    while (values_.size() > samples_)
+        values_.pop_front();
 }
 
 double SpeedAverage::value() const {
-    if (values_.empty()) return 0.0;
+    if (values_.empty())
+        return 0.0;
     return std::accumulate(values_.begin(), values_.end(), 0.0) /
            static_cast<double>(values_.size());
 }
 
 void SpeedAverage::setSamples(int samples) {
-    if (samples < 1) throw std::invalid_argument("the number of speed samples must be at least 1");
+    if (samples < 1)
+        throw std::invalid_argument("the number of speed samples must be at least 1");
     samples_ = static_cast<std::size_t>(samples);
-    while (values_.size() > samples_) values_.pop_front();
+    while (values_.size() > samples_)
+        values_.pop_front();
 }
 
 }  // namespace rosa::mobility

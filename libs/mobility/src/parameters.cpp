@@ -14,7 +14,8 @@ std::string num(double v) {
 }
 
 void requireFinite(const char* name, double v) {
-    if (!std::isfinite(v)) throw InvalidParameter(std::string(name) + " must be a finite number");
+    if (!std::isfinite(v))
+        throw InvalidParameter(std::string(name) + " must be a finite number");
 }
 
 }  // namespace
@@ -102,18 +103,21 @@ namespace {
 
 template <typename Fields>
 void assign(const nlohmann::json& j, const char* what, Fields& fields) {
-    if (!j.is_object()) throw InvalidParameter(std::string(what) + " must be a JSON object");
+    if (!j.is_object())
+        throw InvalidParameter(std::string(what) + " must be a JSON object");
     for (auto it = j.begin(); it != j.end(); ++it) {
         bool known = false;
         for (auto& [name, target] : fields) {
-            if (it.key() != name) continue;
+            if (it.key() != name)
+                continue;
             known = true;
             if (!it.value().is_number())
                 throw InvalidParameter(std::string(what) + " field " + it.key() +
                                        " must be a number");
             *target = it.value().template get<double>();
         }
-        if (!known) throw InvalidParameter(std::string(what) + " has an unknown field " + it.key());
+        if (!known)
+            throw InvalidParameter(std::string(what) + " has an unknown field " + it.key());
     }
 }
 

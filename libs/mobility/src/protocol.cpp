@@ -6,7 +6,9 @@
 namespace rosa::mobility::protocol {
 namespace {
 
-double round2(double v) { return std::round(v * 100.0) / 100.0; }
+double round2(double v) {
+    return std::round(v * 100.0) / 100.0;
+}
 
 double field(const nlohmann::json& j, const char* name) {
     if (!j.contains(name) || !j.at(name).is_number())
@@ -15,7 +17,8 @@ double field(const nlohmann::json& j, const char* name) {
 }
 
 std::string text(const nlohmann::json& j, const char* name) {
-    if (!j.contains(name) || j.at(name).is_null()) return {};
+    if (!j.contains(name) || j.at(name).is_null())
+        return {};
     if (!j.at(name).is_string())
         throw std::invalid_argument(std::string("mobility document field ") + name +
                                     " must be text");
@@ -26,24 +29,36 @@ std::string text(const nlohmann::json& j, const char* name) {
 
 const char* commandName(std::uint16_t minor) {
     switch (minor) {
-        case Start: return "start";
-        case Stop: return "stop";
-        case Drive: return "drive";
-        case SetParameters: return "set_parameters";
-        case SetAccelerations: return "set_accelerations";
-        case GetConfig: return "get_config";
-        case SetPose: return "set_pose";
+        case Start:
+            return "start";
+        case Stop:
+            return "stop";
+        case Drive:
+            return "drive";
+        case SetParameters:
+            return "set_parameters";
+        case SetAccelerations:
+            return "set_accelerations";
+        case GetConfig:
+            return "get_config";
+        case SetPose:
+            return "set_pose";
     }
     return "unknown";
 }
 
 const char* replyName(std::uint16_t minor) {
     switch (minor) {
-        case Accepted: return "accepted";
-        case Refused: return "refused";
-        case Done: return "done";
-        case Stopped: return "stopped";
-        case Config: return "config";
+        case Accepted:
+            return "accepted";
+        case Refused:
+            return "refused";
+        case Done:
+            return "done";
+        case Stopped:
+            return "stopped";
+        case Config:
+            return "config";
     }
     return "unknown";
 }
@@ -64,8 +79,10 @@ nlohmann::json statusToJson(const EngineStatus& s, const Geofence& g) {
                             : nlohmann::json()},
         {"position_source", s.position_source},
         {"distance_from_lander_mm", round2(s.distance_from_lander_mm)},
-        {"tether", {{"centre_x_mm", g.centre_x_mm}, {"centre_y_mm", g.centre_y_mm},
-                    {"reach_mm", g.reach_mm}}},
+        {"tether",
+         {{"centre_x_mm", g.centre_x_mm},
+          {"centre_y_mm", g.centre_y_mm},
+          {"reach_mm", g.reach_mm}}},
         {"last_stop_reason", s.last_stop_reason},
         {"fault", s.fault},
     };
@@ -73,14 +90,16 @@ nlohmann::json statusToJson(const EngineStatus& s, const Geofence& g) {
 }
 
 Status statusFromJson(const nlohmann::json& j) {
-    if (!j.is_object()) throw std::invalid_argument("mobility status must be a JSON object");
+    if (!j.is_object())
+        throw std::invalid_argument("mobility status must be a JSON object");
     Status s;
     s.pose = {field(j, "x_mm"), field(j, "y_mm"), degToRad(field(j, "heading_deg"))};
     s.track_speeds = {field(j, "left_speed_mm_s"), field(j, "right_speed_mm_s")};
     s.speed_mm_s = field(j, "speed_mm_s");
     s.average_speed_mm_s = j.value("average_speed_mm_s", 0.0);
     s.state = text(j, "state");
-    if (s.state.empty()) throw std::invalid_argument("mobility status lacks the state");
+    if (s.state.empty())
+        throw std::invalid_argument("mobility status lacks the state");
     s.mode = text(j, "mode");
     if (j.contains("command_id") && j.at("command_id").is_number_unsigned())
         s.command_id = j.at("command_id").get<std::uint64_t>();
@@ -98,7 +117,8 @@ Status statusFromJson(const nlohmann::json& j) {
 }
 
 Reply replyFromJson(std::uint16_t minor, const nlohmann::json& j) {
-    if (!j.is_object()) throw std::invalid_argument("mobility reply must be a JSON object");
+    if (!j.is_object())
+        throw std::invalid_argument("mobility reply must be a JSON object");
     Reply r;
     r.minor = minor;
     r.to = text(j, "to");
@@ -111,7 +131,8 @@ Reply replyFromJson(std::uint16_t minor, const nlohmann::json& j) {
 }
 
 std::optional<Pose> localizationFromJson(const nlohmann::json& j) {
-    if (!j.is_object()) return std::nullopt;
+    if (!j.is_object())
+        return std::nullopt;
     auto finite = [](const nlohmann::json& v) {
         return v.is_number() && std::isfinite(v.get<double>());
     };

@@ -9,7 +9,8 @@ namespace {
 constexpr Duration kStep = std::chrono::milliseconds(2);
 
 double approach(double current, double target, double maxChange) {
-    if (target > current) return std::min(target, current + maxChange);
+    if (target > current)
+        return std::min(target, current + maxChange);
     return std::max(target, current - maxChange);
 }
 
@@ -28,7 +29,8 @@ void SimulatedTrackDrive::advanceTo(TimePoint now) {
     while (simulated_ + kStep <= now) {
         const double dt = toSeconds(kStep);
         TrackSpeeds target = commanded_;
-        if (!fault_.empty() || simulated_ - lastCommand_ > kCommandTimeout) target = {};
+        if (!fault_.empty() || simulated_ - lastCommand_ > kCommandTimeout)
+            target = {};
         const double dv = config_.motor_acceleration_mm_s2 * dt;
         belt_.left_mm_s = approach(belt_.left_mm_s, target.left_mm_s, dv);
         belt_.right_mm_s = approach(belt_.right_mm_s, target.right_mm_s, dv);
@@ -52,7 +54,9 @@ void SimulatedTrackDrive::setBeltSpeeds(TrackSpeeds belt) {
     lastCommand_ = clock_.now();
 }
 
-void SimulatedTrackDrive::stop() { setBeltSpeeds({}); }
+void SimulatedTrackDrive::stop() {
+    setBeltSpeeds({});
+}
 
 EncoderReading SimulatedTrackDrive::readEncoders() {
     std::lock_guard<std::mutex> lock(mutex_);

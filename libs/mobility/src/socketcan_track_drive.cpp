@@ -14,7 +14,9 @@
 namespace rosa::mobility {
 namespace {
 
-std::string systemError(const std::string& what) { return what + ": " + std::strerror(errno); }
+std::string systemError(const std::string& what) {
+    return what + ": " + std::strerror(errno);
+}
 
 }  // namespace
 
@@ -23,7 +25,8 @@ SocketCanTrackDrive::SocketCanTrackDrive(Clock& clock, SocketCanConfig config)
     if (config_.interface.empty() || config_.interface.size() >= IFNAMSIZ)
         throw std::runtime_error("CAN interface name '" + config_.interface + "' is not valid");
     socket_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-    if (socket_ < 0) throw std::runtime_error(systemError("cannot open a CAN socket"));
+    if (socket_ < 0)
+        throw std::runtime_error(systemError("cannot open a CAN socket"));
     ifreq request{};
     std::strncpy(request.ifr_name, config_.interface.c_str(), IFNAMSIZ - 1);
     if (::ioctl(socket_, SIOCGIFINDEX, &request) < 0) {
@@ -82,7 +85,8 @@ void SocketCanTrackDrive::drain() {
     while (::read(socket_, &raw, sizeof raw) == static_cast<ssize_t>(sizeof raw)) {
         can::Frame frame;
         frame.id = raw.can_id & CAN_SFF_MASK;
-        if (raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) continue;
+        if (raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG))
+            continue;
         frame.dlc = raw.can_dlc;
         std::memcpy(frame.data.data(), raw.data, std::min<std::size_t>(raw.can_dlc, 8));
         try {

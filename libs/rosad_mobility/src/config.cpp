@@ -10,7 +10,8 @@ namespace {
 using nlohmann::json;
 
 double number(const json& j, const std::string& key, double fallback, const char* where) {
-    if (!j.contains(key)) return fallback;
+    if (!j.contains(key))
+        return fallback;
     if (!j.at(key).is_number() || !std::isfinite(j.at(key).get<double>()))
         throw std::invalid_argument(std::string("mobility config: ") + where + key +
                                     " must be a number");
@@ -27,13 +28,16 @@ void onlyKeys(const json& j, const std::set<std::string>& keys, const char* wher
                                         it.key());
 }
 
-Duration millis(double ms) { return std::chrono::microseconds(std::llround(ms * 1000.0)); }
+Duration millis(double ms) {
+    return std::chrono::microseconds(std::llround(ms * 1000.0));
+}
 
 }  // namespace
 
 MobilityModuleConfig parseMobilityConfig(const json& section) {
     MobilityModuleConfig c;
-    if (section.is_null()) return c;
+    if (section.is_null())
+        return c;
     onlyKeys(section,
              {"enabled", "parameters", "accelerations", "status_period_ms", "watchdog_timeout_ms",
               "tether_reach_mm", "lander_x_mm", "lander_y_mm", "start", "max_track_speed_mm_s",
@@ -81,7 +85,8 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
         const auto& s = section["simulation"];
         onlyKeys(s, {"left_slip", "right_slip", "speed_noise", "seed", "counts_per_mm"},
                  "simulation.");
-        c.simulation.truth.left_slip = number(s, "left_slip", c.simulation.truth.left_slip, "simulation.");
+        c.simulation.truth.left_slip =
+            number(s, "left_slip", c.simulation.truth.left_slip, "simulation.");
         c.simulation.truth.right_slip =
             number(s, "right_slip", c.simulation.truth.right_slip, "simulation.");
         c.simulation.speed_noise = number(s, "speed_noise", 0.01, "simulation.");
@@ -93,7 +98,8 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
             throw std::invalid_argument(std::string("mobility config: simulation: ") + ex.what());
         }
         if (!(c.simulation.counts_per_mm > 0))
-            throw std::invalid_argument("mobility config: simulation.counts_per_mm must be positive");
+            throw std::invalid_argument(
+                "mobility config: simulation.counts_per_mm must be positive");
     }
     if (section.contains("can")) {
         const auto& s = section["can"];

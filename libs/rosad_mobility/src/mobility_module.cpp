@@ -17,7 +17,7 @@ using nlohmann::json;
 namespace proto = mobility::protocol;
 
 class MobilityModule final : public Module {
-public:
+  public:
     std::string name() const override { return "mobility"; }
 
     std::vector<std::uint16_t> handledMajors() const override {
@@ -40,38 +40,42 @@ public:
         hub_ = &context.hub;
         clock_ = &context.clock;
         if (context.simulate) {
-            auto sim = std::make_unique<mobility::SimulatedTrackDrive>(context.clock,
-                                                                       config_.simulation);
+            auto sim =
+                std::make_unique<mobility::SimulatedTrackDrive>(context.clock, config_.simulation);
             drive_ = std::move(sim);
         } else {
             drive_ = std::make_unique<mobility::SocketCanTrackDrive>(context.clock, config_.can);
         }
-        engine_ = std::make_unique<mobility::MobilityEngine>(*drive_, context.clock,
-                                                             config_.engine);
+        engine_ =
+            std::make_unique<mobility::MobilityEngine>(*drive_, context.clock, config_.engine);
         // Localization fixes are published by the LED tracker; commands come unicast.
         hub_->subscribe({msg::Localization, std::nullopt, ""});
         nextStatus_ = context.clock.now();
-        spdlog::info("mobility: {} ready; tether reach {} mm, watchdog {} ms",
-                     drive_->info().description, config_.engine.geofence.reach_mm,
-                     std::chrono::duration_cast<std::chrono::milliseconds>(
-                         config_.engine.watchdog_timeout)
-                         .count());
+        spdlog::info(
+            "mobility: {} ready; tether reach {} mm, watchdog {} ms", drive_->info().description,
+            config_.engine.geofence.reach_mm,
+            std::chrono::duration_cast<std::chrono::milliseconds>(config_.engine.watchdog_timeout)
+                .count());
     }
 
     void handle(const hub::Message& message) override {
-        if (!engine_) return;
+        if (!engine_)
+            return;
         if (message.major == msg::Localization) {
             handleLocalization(message);
             return;
         }
         engine_->keepAlive();  // anything from the ground proves the link
-        if (message.major == msg::KeepAlive) return;
+        if (message.major == msg::KeepAlive)
+            return;
         json body;
         try {
             body = json::parse(message.payloadText());
-            if (!body.is_object()) throw std::invalid_argument("the payload is not a JSON object");
+            if (!body.is_object())
+                throw std::invalid_argument("the payload is not a JSON object");
         } catch (const std::exception& e) {
-            reply(message, proto::Refused, 0, std::string("malformed command payload: ") + e.what());
+            reply(message, proto::Refused, 0,
+                  std::string("malformed command payload: ") + e.what());
             return;
         }
         std::uint64_t id = 0;
@@ -86,38 +90,47 @@ public:
     }
 
     void tick(TimePoint now) override {
-        if (!engine_) return;
+        if (!engine_)
+            return;
         for (const auto& e : engine_->tick()) {
             auto it = owners_.find(e.command_id);
             const std::string to = it == owners_.end() ? std::string() : it->second;
-            if (it != owners_.end()) owners_.erase(it);
+            if (it != owners_.end())
+                owners_.erase(it);
             publishReply(to, e.succeeded ? proto::Done : proto::Stopped, e.command_id, "drive",
                          e.reason);
-            if (!e.succeeded) spdlog::warn("mobility: command {} ended: {}", e.command_id, e.reason);
+            if (!e.succeeded)
+                spdlog::warn("mobility: command {} ended: {}", e.command_id, e.reason);
         }
         if (now >= nextStatus_) {
             publishStatus();
             nextStatus_ += config_.status_period;
-            if (nextStatus_ <= now) nextStatus_ = now + config_.status_period;
+            if (nextStatus_ <= now)
+                nextStatus_ = now + config_.status_period;
         }
     }
 
     void stop() override {
-        if (engine_) engine_->stop(mobility::StopCause::Shutdown, "stopped: the daemon is shutting down");
-        if (drive_) drive_->stop();
+        if (engine_)
+            engine_->stop(mobility::StopCause::Shutdown, "stopped: the daemon is shutting down");
+        if (drive_)
+            drive_->stop();
     }
 
     void linkChanged(bool lost) override {
-        if (!engine_) return;
-        if (lost) spdlog::warn("mobility: hub link lost: stopping the tracks");
+        if (!engine_)
+            return;
+        if (lost)
+            spdlog::warn("mobility: hub link lost: stopping the tracks");
         engine_->linkChanged(lost);
     }
 
-private:
+  private:
     void handleLocalization(const hub::Message& message) {
         try {
             const auto pose = proto::localizationFromJson(json::parse(message.payloadText()));
-            if (pose) engine_->positionFix(*pose, clock_->now());
+            if (pose)
+                engine_->positionFix(*pose, clock_->now());
         } catch (const std::exception& e) {
             spdlog::debug("mobility: ignored a malformed localization message: {}", e.what());
         }
@@ -129,9 +142,10 @@ private:
         switch (message.minor) {
             case proto::Stop:
                 // Acted on here, in the read, not in the next tick.
-                engine_->stop(mobility::StopCause::Operator,
-                              "stopped by " + (message.senderName.empty() ? std::string("the operator")
-                                                                          : message.senderName));
+                engine_->stop(
+                    mobility::StopCause::Operator,
+                    "stopped by " + (message.senderName.empty() ? std::string("the operator")
+                                                                : message.senderName));
                 break;
             case proto::Start:
                 result = engine_->activate();
@@ -140,7 +154,8 @@ private:
                 try {
                     const auto command = mobility::driveCommandFromJson(body);
                     result = engine_->drive(command, id);
-                    if (result.ok) owners_[id] = message.senderName;
+                    if (result.ok)
+                        owners_[id] = message.senderName;
                 } catch (const std::exception& e) {
                     result = {false, e.what()};
                 }
@@ -167,20 +182,21 @@ private:
                 break;
             case proto::GetConfig: {
                 const auto& c = engine_->config();
-                json config{{"to", message.senderName},
-                            {"command_id", id},
-                            {"command", "get_config"},
-                            {"parameters", mobility::toJson(c.parameters)},
-                            {"accelerations", mobility::toJson(c.accelerations)},
-                            {"geofence",
-                             {{"centre_x_mm", c.geofence.centre_x_mm},
-                              {"centre_y_mm", c.geofence.centre_y_mm},
-                              {"reach_mm", c.geofence.reach_mm}}},
-                            {"watchdog_timeout_ms",
-                             std::chrono::duration_cast<std::chrono::milliseconds>(c.watchdog_timeout)
-                                 .count()},
-                            {"max_track_speed_mm_s", c.limits.max_track_speed_mm_s},
-                            {"arrival_tolerance_mm", c.limits.arrival_tolerance_mm}};
+                json config{
+                    {"to", message.senderName},
+                    {"command_id", id},
+                    {"command", "get_config"},
+                    {"parameters", mobility::toJson(c.parameters)},
+                    {"accelerations", mobility::toJson(c.accelerations)},
+                    {"geofence",
+                     {{"centre_x_mm", c.geofence.centre_x_mm},
+                      {"centre_y_mm", c.geofence.centre_y_mm},
+                      {"reach_mm", c.geofence.reach_mm}}},
+                    {"watchdog_timeout_ms",
+                     std::chrono::duration_cast<std::chrono::milliseconds>(c.watchdog_timeout)
+                         .count()},
+                    {"max_track_speed_mm_s", c.limits.max_track_speed_mm_s},
+                    {"arrival_tolerance_mm", c.limits.arrival_tolerance_mm}};
                 hub_->publish(msg::MobilityReply, proto::Config, hub::Message::bytes(config.dump()),
                               hub::Delivery::Reliable);
                 return;
@@ -189,21 +205,25 @@ private:
                 try {
                     for (const char* k : {"x_mm", "y_mm", "heading_deg"})
                         if (!body.contains(k) || !body[k].is_number())
-                            throw std::invalid_argument(std::string("set_pose needs the number ") + k);
-                    result = engine_->setPose({body["x_mm"].get<double>(), body["y_mm"].get<double>(),
-                                               mobility::degToRad(body["heading_deg"].get<double>())});
+                            throw std::invalid_argument(std::string("set_pose needs the number ") +
+                                                        k);
+                    result =
+                        engine_->setPose({body["x_mm"].get<double>(), body["y_mm"].get<double>(),
+                                          mobility::degToRad(body["heading_deg"].get<double>())});
                 } catch (const std::exception& e) {
                     result = {false, e.what()};
                 }
                 break;
             default:
-                result = {false, "unknown mobility command minor type " + std::to_string(message.minor)};
+                result = {false,
+                          "unknown mobility command minor type " + std::to_string(message.minor)};
         }
         reply(message, result.ok ? proto::Accepted : proto::Refused, id, result.reason);
         if (!result.ok)
             spdlog::info("mobility: refused {} from {}: {}", proto::commandName(message.minor),
                          message.senderName, result.reason);
-        if (message.minor == proto::Stop) publishStatus();
+        if (message.minor == proto::Stop)
+            publishStatus();
     }
 
     void reply(const hub::Message& to, std::uint16_t minor, std::uint64_t id,
@@ -236,6 +256,8 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Module> makeMobilityModule() { return std::make_unique<MobilityModule>(); }
+std::unique_ptr<Module> makeMobilityModule() {
+    return std::make_unique<MobilityModule>();
+}
 
 }  // namespace rosa::rosad

@@ -21,7 +21,9 @@ Controller::Controller(QObject* parent) : QObject(parent) {
     connect(&keepAlive_, &QTimer::timeout, this, &Controller::sendKeepAlive);
 }
 
-Controller::~Controller() { disconnectFromHub(); }
+Controller::~Controller() {
+    disconnectFromHub();
+}
 
 bool Controller::connectToHub(const ConnectionSettings& settings) {
     disconnectFromHub();
@@ -30,7 +32,8 @@ bool Controller::connectToHub(const ConnectionSettings& settings) {
         hub::ClientOptions o;
         o.hub = {settings.host.toStdString(), settings.port};
         o.moduleName = settings.name.toStdString();
-        if (settings.secretFile.isEmpty()) throw std::runtime_error("choose the hub's secret file");
+        if (settings.secretFile.isEmpty())
+            throw std::runtime_error("choose the hub's secret file");
         o.secret = hub::readSecretFile(settings.secretFile.toStdString());
         client_ = std::make_unique<hub::Client>(o);
         client_->connect();
@@ -58,7 +61,8 @@ bool Controller::connectToHub(const ConnectionSettings& settings) {
 }
 
 void Controller::disconnectFromHub() {
-    if (!client_) return;
+    if (!client_)
+        return;
     keepAlive_.stop();
     qtClient_.reset();
     client_->close();
@@ -70,7 +74,9 @@ void Controller::disconnectFromHub() {
     emit connectionChanged(false);
 }
 
-bool Controller::connected() const { return client_ && client_->connected(); }
+bool Controller::connected() const {
+    return client_ && client_->connected();
+}
 
 bool Controller::send(std::uint16_t minor, json body) {
     if (!client_) {
@@ -87,13 +93,20 @@ bool Controller::send(std::uint16_t minor, json body) {
         emit logMessage(lastError_);
         return false;
     }
-    if (minor == proto::GetConfig) linkRequest_ = id;
+    if (minor == proto::GetConfig)
+        linkRequest_ = id;
     return true;
 }
 
-bool Controller::linkRover() { return send(proto::GetConfig, json::object()); }
-bool Controller::start() { return send(proto::Start, json::object()); }
-bool Controller::stop() { return send(proto::Stop, json::object()); }
+bool Controller::linkRover() {
+    return send(proto::GetConfig, json::object());
+}
+bool Controller::start() {
+    return send(proto::Start, json::object());
+}
+bool Controller::stop() {
+    return send(proto::Stop, json::object());
+}
 
 bool Controller::drive(const mobility::DriveCommand& command) {
     return send(proto::Drive, mobility::toJson(command));
@@ -106,7 +119,8 @@ bool Controller::setParameters(const mobility::MobilityParameters& parameters) {
         lastError_ = e.what();
         return false;
     }
-    if (!send(proto::SetParameters, {{"parameters", mobility::toJson(parameters)}})) return false;
+    if (!send(proto::SetParameters, {{"parameters", mobility::toJson(parameters)}}))
+        return false;
     linkRover();  // read back what the rover took
     return true;
 }
@@ -135,7 +149,8 @@ void Controller::clearTrack() {
 }
 
 std::optional<QPointF> Controller::target() const {
-    if (!status_ || !status_->target) return std::nullopt;
+    if (!status_ || !status_->target)
+        return std::nullopt;
     return QPointF(status_->target->first, status_->target->second);
 }
 
@@ -156,16 +171,20 @@ void Controller::onMessage(const hub::Message& message) {
             status_ = proto::statusFromJson(body);
             geofence_ = status_->geofence;
             const QPointF p(status_->pose.x_mm, status_->pose.y_mm);
-            if (track_.isEmpty() || std::hypot(track_.back().x() - p.x(), track_.back().y() - p.y()) > 5.0) {
+            if (track_.isEmpty() ||
+                std::hypot(track_.back().x() - p.x(), track_.back().y() - p.y()) > 5.0) {
                 track_.push_back(p);
-                if (track_.size() > kTrackLimit) track_.remove(0, track_.size() - kTrackLimit);
+                if (track_.size() > kTrackLimit)
+                    track_.remove(0, track_.size() - kTrackLimit);
             }
             emit statusChanged();
             return;
         }
-        if (message.major != msg::MobilityReply) return;
+        if (message.major != msg::MobilityReply)
+            return;
         const auto reply = proto::replyFromJson(message.minor, body);
-        if (reply.to != settings_.name.toStdString()) return;  // someone else's
+        if (reply.to != settings_.name.toStdString())
+            return;  // someone else's
         if (reply.minor == proto::Config) {
             parameters_ = mobility::parametersFromJson(body.at("parameters"));
             accelerations_ = mobility::accelerationsFromJson(body.at("accelerations"));
@@ -185,7 +204,8 @@ void Controller::onMessage(const hub::Message& message) {
         const QString kind = proto::replyName(reply.minor);
         const QString command = QString::fromStdString(reply.command);
         const QString reason = QString::fromStdString(reply.reason);
-        if (reply.minor != proto::Accepted) lastReason_ = reason;
+        if (reply.minor != proto::Accepted)
+            lastReason_ = reason;
         emit logMessage(reason.isEmpty() ? QString("%1: %2").arg(command, kind)
                                          : QString("%1: %2: %3").arg(command, kind, reason));
         emit replyReceived(kind, command, reason);

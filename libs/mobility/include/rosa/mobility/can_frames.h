@@ -61,7 +61,7 @@ struct EmergencyStop {
 };
 
 class FrameError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

@@ -47,7 +47,7 @@ struct DriveCommand {
 };
 
 class InvalidCommand : public std::invalid_argument {
-public:
+  public:
     using std::invalid_argument::invalid_argument;
 };
 
@@ -58,10 +58,10 @@ nlohmann::json toJson(const DriveCommand& command);
 
 // What a controller needs to know each tick.
 struct MotionInputs {
-    Pose odometry;              // encoder-only pose
+    Pose odometry;                      // encoder-only pose
     double odometry_distance_mm = 0.0;  // path length since odometry reset
     double odometry_turned_rad = 0.0;   // unwrapped heading change since odometry reset
-    Pose estimate;              // best pose: localization fixes + odometry
+    Pose estimate;                      // best pose: localization fixes + odometry
 };
 
 struct MotionLimits {
@@ -79,7 +79,7 @@ struct Plan {
 };
 
 class MotionController {
-public:
+  public:
     MotionController(const MobilityParameters& parameters, const AccelerationSettings& accel,
                      const MotionLimits& limits);
 
@@ -88,10 +88,10 @@ public:
     void start(const DriveCommand& command, const MotionInputs& now);
 
     struct Output {
-        TrackSpeeds ground;   // desired ground speeds before the acceleration ramp
+        TrackSpeeds ground;  // desired ground speeds before the acceleration ramp
         bool finished = false;
         bool succeeded = true;
-        std::string result;   // why it finished ("reached the target 4 mm away", ...)
+        std::string result;  // why it finished ("reached the target 4 mm away", ...)
     };
     Output update(const MotionInputs& now);
 
@@ -99,7 +99,7 @@ public:
     const DriveCommand& command() const { return command_; }
     void cancel() { active_ = false; }
 
-private:
+  private:
     Output arcStep(const Pose& estimate, double direction);
     double brake(double remaining, double decel, double cruise, double creep) const;
     TrackSpeeds fit(BodyVelocity body) const;  // scaled to the track speed limit
@@ -119,7 +119,7 @@ private:
 // ramped in step (the slower one stretched to the faster's time), so a turn keeps its
 // radius while it speeds up or slows down.
 class SpeedRamp {
-public:
+  public:
     explicit SpeedRamp(const AccelerationSettings& accel) : accel_(accel) {}
     TrackSpeeds step(TrackSpeeds target, double dt_s);
     TrackSpeeds current() const { return current_; }
@@ -128,7 +128,7 @@ public:
     // Distance (mm) the CG needs to stop from `speed` at the slower deceleration.
     double stoppingDistance(double speed_mm_s) const;
 
-private:
+  private:
     AccelerationSettings accel_;
     TrackSpeeds current_;
 };

@@ -40,15 +40,15 @@ enum class StopCause { Operator, Watchdog, LinkLost, Geofence, Fault, Shutdown }
 const char* toString(StopCause cause);
 
 struct EngineStatus {
-    Pose pose;                  // the estimate
-    TrackSpeeds track_speeds;   // measured ground speeds
-    double speed_mm_s = 0.0;    // the CG's measured speed
+    Pose pose;                 // the estimate
+    TrackSpeeds track_speeds;  // measured ground speeds
+    double speed_mm_s = 0.0;   // the CG's measured speed
     double average_speed_mm_s = 0.0;
-    std::string state;          // inactive, idle, moving, stopping, fault
+    std::string state;  // inactive, idle, moving, stopping, fault
     std::optional<DriveMode> mode;
     std::optional<std::uint64_t> command_id;
     std::optional<std::pair<double, double>> target;  // modes 6, 7
-    std::string position_source;  // "odometry" or "localization"
+    std::string position_source;                      // "odometry" or "localization"
     double distance_from_lander_mm = 0.0;
     std::string last_stop_reason;
     std::string fault;
@@ -62,7 +62,7 @@ struct MotionEvent {
 };
 
 class MobilityEngine {
-public:
+  public:
     MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig config);
 
     struct Result {
@@ -94,7 +94,7 @@ public:
     const EngineConfig& config() const { return config_; }
     bool moving() const { return state_ == State::Moving || state_ == State::Stopping; }
 
-private:
+  private:
     enum class State { Inactive, Idle, Moving, Stopping, Fault };
     MotionInputs inputs() const;
     std::string geofenceViolation(const std::vector<Pose>& path) const;

@@ -21,7 +21,7 @@
 namespace rosa::mobility {
 
 class Kinematics {
-public:
+  public:
     explicit Kinematics(const MobilityParameters& parameters);
 
     TrackSpeeds tracksFor(BodyVelocity body) const;
@@ -39,7 +39,7 @@ public:
 
     const MobilityParameters& parameters() const { return parameters_; }
 
-private:
+  private:
     MobilityParameters parameters_;
 };
 

@@ -10,7 +10,7 @@
 namespace rosa::mobility {
 
 class Odometry {
-public:
+  public:
     Odometry(const MobilityParameters& parameters, double counts_per_mm, Pose start = {});
 
     // Integrates the motion since the previous reading (the first one only sets the
@@ -27,7 +27,7 @@ public:
     double distance_mm() const { return distance_mm_; }
     double turned_rad() const { return turned_rad_; }
 
-private:
+  private:
     Kinematics kinematics_;
     double counts_per_mm_;
     Pose pose_;
@@ -39,13 +39,13 @@ private:
 
 // Moving average of the last `samples` values (Figure 23's "number of speed samples").
 class SpeedAverage {
-public:
+  public:
     explicit SpeedAverage(int samples);
     void add(double value);
     double value() const;
     void setSamples(int samples);
 
-private:
+  private:
     std::size_t samples_;
     std::deque<double> values_;
 };

@@ -10,21 +10,21 @@
 namespace rosa::mobility {
 
 class InvalidParameter : public std::invalid_argument {
-public:
+  public:
     using std::invalid_argument::invalid_argument;
 };
 
 // Defaults are Figure 23's.
 struct MobilityParameters {
-    double track_baseline_mm = 340.0;        // distance between the track midlines
-    double cm_to_left_track_mm = 175.0;      // CG to the left track's midline
-    double cm_to_right_track_mm = 165.0;     // CG to the right track's midline
-    double left_slip = 0.0;                  // [0, 1): ground speed = belt speed * (1 - slip)
+    double track_baseline_mm = 340.0;     // distance between the track midlines
+    double cm_to_left_track_mm = 175.0;   // CG to the left track's midline
+    double cm_to_right_track_mm = 165.0;  // CG to the right track's midline
+    double left_slip = 0.0;               // [0, 1): ground speed = belt speed * (1 - slip)
     double right_slip = 0.0;
-    double zero_angle_tolerance_deg = 0.05;  // angles below this count as zero
-    double infinite_radius_tolerance = 1e-6; // curvatures |1/R| (1/mm) below this: straight
-    double minimum_turn_radius_mm = 0.0;     // |R| below this is refused; mode 7's default
-    int speed_samples = 5;                   // samples of the average speed
+    double zero_angle_tolerance_deg = 0.05;   // angles below this count as zero
+    double infinite_radius_tolerance = 1e-6;  // curvatures |1/R| (1/mm) below this: straight
+    double minimum_turn_radius_mm = 0.0;      // |R| below this is refused; mode 7's default
+    int speed_samples = 5;                    // samples of the average speed
 
     // Throws InvalidParameter naming the first wrong field, its value and the rule.
     void validate() const;
@@ -49,7 +49,6 @@ struct AccelerationSettings {
 nlohmann::json toJson(const MobilityParameters& p);
 nlohmann::json toJson(const AccelerationSettings& a);
 MobilityParameters parametersFromJson(const nlohmann::json& j, MobilityParameters base = {});
-AccelerationSettings accelerationsFromJson(const nlohmann::json& j,
-                                           AccelerationSettings base = {});
+AccelerationSettings accelerationsFromJson(const nlohmann::json& j, AccelerationSettings base = {});
 
 }  // namespace rosa::mobility

@@ -17,16 +17,16 @@ namespace rosa::mobility {
 struct SimulationConfig {
     // The rover as it really is (may differ from the parameters the controller assumes).
     MobilityParameters truth;
-    double counts_per_mm = 20.0;            // encoder resolution of the belt
-    double max_belt_speed_mm_s = 300.0;     // motor speed limit
+    double counts_per_mm = 20.0;               // encoder resolution of the belt
+    double max_belt_speed_mm_s = 300.0;        // motor speed limit
     double motor_acceleration_mm_s2 = 1000.0;  // motor acceleration limit (both ways)
-    double speed_noise = 0.01;              // relative std-dev of each track's ground speed
+    double speed_noise = 0.01;                 // relative std-dev of each track's ground speed
     unsigned seed = 1;
-    Pose start;                             // true start pose in the global frame
+    Pose start;  // true start pose in the global frame
 };
 
 class SimulatedTrackDrive final : public TrackDrive {
-public:
+  public:
     SimulatedTrackDrive(Clock& clock, SimulationConfig config);
 
     void setBeltSpeeds(TrackSpeeds belt) override;
@@ -41,7 +41,7 @@ public:
     // Faults to inject: the tracks stop and fault() names it.
     void injectFault(const std::string& fault);
 
-private:
+  private:
     void advanceTo(TimePoint now);
 
     Clock& clock_;

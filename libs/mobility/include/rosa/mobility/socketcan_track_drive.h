@@ -21,7 +21,7 @@ struct SocketCanConfig {
 };
 
 class SocketCanTrackDrive final : public TrackDrive {
-public:
+  public:
     // Opens and binds the socket; throws std::runtime_error naming the interface and the
     // system's reason.
     SocketCanTrackDrive(Clock& clock, SocketCanConfig config);
@@ -35,7 +35,7 @@ public:
     std::string fault() const override;
     TrackDriveInfo info() const override;
 
-private:
+  private:
     void send(const can::Frame& frame);
     void drain();
 

@@ -13,9 +13,9 @@
 namespace rosa::mobility {
 
 struct EncoderReading {
-    std::int64_t left_counts = 0;   // cumulative, positive forward
+    std::int64_t left_counts = 0;  // cumulative, positive forward
     std::int64_t right_counts = 0;
-    TimePoint time{};               // when the counts were sampled
+    TimePoint time{};  // when the counts were sampled
 };
 
 struct TrackDriveInfo {
@@ -25,7 +25,7 @@ struct TrackDriveInfo {
 };
 
 class TrackDrive {
-public:
+  public:
     virtual ~TrackDrive() = default;
     // Commands belt speeds (mm/s). The controllers stop on their own when no command
     // arrives for kCommandTimeout (their watchdog): callers repeat the command every tick.

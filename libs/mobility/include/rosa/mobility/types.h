@@ -14,12 +14,17 @@
 namespace rosa::mobility {
 
 constexpr double kPi = 3.14159265358979323846;
-inline double degToRad(double deg) { return deg * kPi / 180.0; }
-inline double radToDeg(double rad) { return rad * 180.0 / kPi; }
+inline double degToRad(double deg) {
+    return deg * kPi / 180.0;
+}
+inline double radToDeg(double rad) {
+    return rad * 180.0 / kPi;
+}
 // Wraps an angle in radians to (-pi, pi].
 inline double wrapAngle(double rad) {
     double a = std::fmod(rad + kPi, 2.0 * kPi);
-    if (a <= 0.0) a += 2.0 * kPi;
+    if (a <= 0.0)
+        a += 2.0 * kPi;
     return a - kPi;
 }
 

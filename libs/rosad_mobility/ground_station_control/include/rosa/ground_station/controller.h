@@ -32,12 +32,12 @@ struct ConnectionSettings {
     quint16 port = 5600;
     QString name = "ground-station";  // this program's hub module name
     QString secretFile;
-    QString rover = "rosad";          // the rover daemon's module name
+    QString rover = "rosad";  // the rover daemon's module name
 };
 
 class Controller : public QObject {
     Q_OBJECT
-public:
+  public:
     explicit Controller(QObject* parent = nullptr);
     ~Controller() override;
 
@@ -72,7 +72,7 @@ public:
     // The last refusal or end-of-motion reason the rover gave.
     QString lastReason() const { return lastReason_; }
 
-signals:
+  signals:
     void connectionChanged(bool connected);
     void roverLinkChanged(bool linked);
     void statusChanged();
@@ -81,7 +81,7 @@ signals:
     void replyReceived(const QString& kind, const QString& command, const QString& reason);
     void logMessage(const QString& text);
 
-private:
+  private:
     bool send(std::uint16_t minor, nlohmann::json body);
     void onMessage(const hub::Message& message);
     void onLinkState(hub::LinkState state);
