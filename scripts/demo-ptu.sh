@@ -54,7 +54,8 @@ AFTER=$("$ROSA" ptu --port "$LINK" status --json | json "round(d['pan_deg'],3)")
 echo "the PTU is still at pan ${AFTER}°"
 python3 -c "import sys; sys.exit(0 if abs($AFTER-30)<0.01 else 1)" || fail "the refused move moved the PTU"
 
-say "Start a long move to pan -120° and halt it on the way"
+say "Slow the pan down (raw PS200: 200 positions/s), start a long move to pan -120° and halt it on the way"
+"$ROSA" ptu --port "$LINK" raw PS200 >/dev/null || fail "raw PS200"
 "$ROSA" ptu --port "$LINK" move --pan -120 >/dev/null || fail "long move"
 sleep 0.3
 "$ROSA" ptu --port "$LINK" halt || fail "halt"
@@ -62,6 +63,7 @@ sleep 0.3
 HALTED=$("$ROSA" ptu --port "$LINK" status --json | json "round(d['pan_deg'],2)")
 echo "pan stopped at ${HALTED}°, short of -120°"
 python3 -c "import sys; sys.exit(0 if $HALTED > -119 else 1)" || fail "halt did not stop the pan"
+"$ROSA" ptu --port "$LINK" raw PS1000 >/dev/null || fail "raw PS1000"
 
 say "A raw controller command: V (firmware version), then an illegal one, POS"
 "$ROSA" ptu --port "$LINK" raw V || fail "raw V"

@@ -52,18 +52,21 @@ done
 grep -q '"state"' "$work/status.json" || fail "rosad did not publish a status: $(tail -5 "$work/rosad.log")"
 say "rover daemon up on simulated tracks; it starts at the lander, facing +Y"
 
-field() { "${rover[@]}" status --json 2>/dev/null | python3 -c "import json,sys; print(json.load(sys.stdin)['$1'])"; }
+# One status document per snapshot (each `rosa rover` call connects afresh), fields from it.
+snapshot() { "${rover[@]}" status --json > "$work/status.json" 2>/dev/null; }
+field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$work/status.json" "$1"; }
+where() { snapshot; say "  now at X $(field x_mm) mm, Y $(field y_mm) mm, heading $(field heading_deg) deg"; }
 
-say "mode 3: straight ahead 400 mm at 250 mm/s ..."
-"${rover[@]}" drive straight --speed 250 --distance 400 --wait 2>/dev/null | sed 's/^/  rover: /'
-say "  now at X $(field x_mm) mm, Y $(field y_mm) mm, heading $(field heading_deg) deg"
+say "mode 3: straight ahead 300 mm at 300 mm/s ..."
+"${rover[@]}" drive straight --speed 300 --distance 300 --wait 2>/dev/null | sed 's/^/  rover: /'
+where
 
-say "mode 7: face the point (600, 1000) turning on the spot, then drive to it ..."
-"${rover[@]}" drive face --x 600 --y 1000 --speed 250 --omega 60 --wait 2>/dev/null | sed 's/^/  rover: /'
-say "  now at X $(field x_mm) mm, Y $(field y_mm) mm, heading $(field heading_deg) deg"
+say "mode 7: face the point (500, 800) turning on the spot, then drive to it ..."
+"${rover[@]}" drive face --x 500 --y 800 --speed 300 --omega 90 --wait 2>/dev/null | sed 's/^/  rover: /'
+where
 
-say "mode 6: along an arc to (-300, 1500) ..."
-"${rover[@]}" drive arc-to --x -300 --y 1500 --speed 250 --wait 2>/dev/null | sed 's/^/  rover: /'
+say "mode 6: along an arc to (500, 1500) ..."
+"${rover[@]}" drive arc-to --x 500 --y 1500 --speed 300 --wait 2>/dev/null | sed 's/^/  rover: /'
 
 say "geofence: asking for 20 m straight ahead (the tether reaches 15 m) ..."
 if "${rover[@]}" drive straight --speed 200 --distance 20000 --wait 2> "$work/refusal" > /dev/null; then
@@ -73,14 +76,16 @@ say "  refused, as it must be: $(sed 's/^rosa: //' "$work/refusal" | grep -v 'hu
 
 say "watchdog: drive without keep-alives (no --wait) and let the link go quiet ..."
 "${rover[@]}" drive basic --left 80 --right 80 > /dev/null 2>&1
-sleep 1.6
+sleep 1.2
+snapshot
 reason=$(field last_stop_reason)
 [[ "$reason" == *watchdog* ]] || fail "the watchdog did not stop the rover (last stop: '$reason')"
 say "  the rover stopped by itself: $reason"
 
 say "mode 7 tail first: back up to the lander (0, 0), rewinding the tether ..."
-"${rover[@]}" drive face --x 0 --y 0 --tail-first --speed 250 --omega 60 --wait 2>/dev/null \
+"${rover[@]}" drive face --x 0 --y 0 --tail-first --speed 300 --omega 90 --wait 2>/dev/null \
     | sed 's/^/  rover: /'
+snapshot
 distance=$(field distance_from_lander_mm)
 python3 -c "import sys; sys.exit(0 if float('$distance') <= 25 else 1)" \
     || fail "the rover ended $distance mm from the lander"

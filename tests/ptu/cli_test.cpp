@@ -23,8 +23,18 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
+// The build tree: ROSA_BINARY_DIR, or (if ctest did not pass it) three levels above this
+// test program, which lives in <build>/tests/ptu/.
+fs::path buildDir() {
+    try {
+        return rosa::testing::binaryDir();
+    } catch (const std::exception&) {
+        return fs::read_symlink("/proc/self/exe").parent_path().parent_path().parent_path();
+    }
+}
+
 std::string rosaProgram() {
-    return (rosa::testing::binaryDir() / "apps/rosa/rosa").string();
+    return (buildDir() / "apps/rosa/rosa").string();
 }
 
 struct Outcome {
