@@ -41,7 +41,11 @@ enable_testing()
 
 # Every folder below libs/, apps/, tests/ and bench/ with a CMakeLists.txt is a component.
 # Targets may link components defined later: CMake resolves target names at generate time.
-foreach(area libs apps tests bench)
+set(areas libs apps tests)
+if(ROSA_BUILD_BENCH)
+  list(APPEND areas bench)
+endif()
+foreach(area IN LISTS areas)
   file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${area}/*)
   list(SORT children)
   foreach(child IN LISTS children)

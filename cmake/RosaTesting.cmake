@@ -19,9 +19,9 @@ function(rosa_test)
   endif()
   target_link_libraries(test_${ARG_NAME} PRIVATE ${ARG_LINK} GTest::gtest GTest::gmock
                         ${main_lib} rosa::test_support rosa::project_options)
-  set(env "ROSA_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "ROSA_BINARY_DIR=${PROJECT_BINARY_DIR}"
-      "QT_QPA_PLATFORM=offscreen")
+  # One variable only: gtest_discover_tests splits a list value into separate properties.
+  # The source and build trees are compiled into rosa::test_support instead.
   gtest_discover_tests(test_${ARG_NAME}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "${env}")
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 endfunction()

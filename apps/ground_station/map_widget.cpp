@@ -84,6 +84,7 @@ void MapWidget::paintEvent(QPaintEvent*) {
     if (auto t = controller_.target()) {
         const QPointF s = toScreen(*t);
         p.setPen(QPen(QColor(20, 150, 60), 2));
+        p.setBrush(Qt::NoBrush);
         p.drawLine(s + QPointF(-8, -8), s + QPointF(8, 8));
         p.drawLine(s + QPointF(-8, 8), s + QPointF(8, -8));
         p.drawEllipse(s, 10, 10);

@@ -3,6 +3,10 @@ rosa_test(NAME gui_ground_station GUI
   LINK rosa::ground_station_ui Qt5::Test rosa::hub
   LABELS mobility gui
   TIMEOUT 120)
+if(TARGET test_gui_ground_station)
+  target_compile_definitions(test_gui_ground_station PRIVATE
+                             ROSA_GS_TEST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+endif()
 if(TARGET test_gui_ground_station AND TARGET rosad)
   add_dependencies(test_gui_ground_station rosad)
 endif()

@@ -12,6 +12,7 @@
 #include <QPushButton>
 #include <QTest>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -48,7 +49,12 @@ class GroundStationTest : public ::testing::Test {
             "mobility": {"watchdog_timeout_ms": 600, "tether_reach_mm": 5000}}})";
         daemon = new QProcess;
         daemon->setProcessChannelMode(QProcess::ForwardedErrorChannel);
-        const auto rosad = rosa::testing::binaryDir() / "apps/rosad/rosad";
+        // ROSA_BINARY_DIR from ctest when it arrives; the build tree this test was built in
+        // otherwise (ctest's ENVIRONMENT list does not always reach discovered tests).
+        const std::filesystem::path build = std::getenv("ROSA_BINARY_DIR")
+                                                ? rosa::testing::binaryDir()
+                                                : std::filesystem::path(ROSA_GS_TEST_BUILD_DIR);
+        const auto rosad = build / "apps/rosad/rosad";
         daemon->start(QString::fromStdString(rosad.string()),
                       {"--hub", QString("127.0.0.1:%1").arg(server->port()), "--secret-file",
                        QString::fromStdString(secretPath), "--sim", "--config",

@@ -387,6 +387,9 @@ TEST_F(HubServerStall, AStalledSubscriberStallsNoOneAndItsDropsAreCounted) {
 }
 
 TEST(HubRestart, ClientsComeBackWithTheirNamesIdsAndSubscriptions) {
+    // Declared before the clients: their callbacks run until they are destroyed.
+    std::vector<LinkState> seen;
+    std::mutex seenMutex;
     auto first = std::make_unique<Server>(fastServerOptions());
     first->start();
     const std::uint16_t port = first->port();
@@ -395,8 +398,6 @@ TEST(HubRestart, ClientsComeBackWithTheirNamesIdsAndSubscriptions) {
     ASSERT_TRUE(listener->subscribe({msg::MarkerState, std::nullopt, "talker"}));
     const ModuleId listenerId = listener->id();
     const ModuleId talkerId = talker->id();
-    std::vector<LinkState> seen;
-    std::mutex seenMutex;
     listener->setLinkStateCallback([&](LinkState s) {
         std::lock_guard<std::mutex> lock(seenMutex);
         seen.push_back(s);
@@ -419,10 +420,14 @@ TEST(HubRestart, ClientsComeBackWithTheirNamesIdsAndSubscriptions) {
     ASSERT_TRUE(m) << "the subscription was not replayed";
     EXPECT_EQ(m->payloadText(), "back");
     EXPECT_GE(listener->stats().reconnects, 1u);
-    std::lock_guard<std::mutex> lock(seenMutex);
-    ASSERT_GE(seen.size(), 2u);
-    EXPECT_EQ(seen.front(), LinkState::Reconnecting);
-    EXPECT_EQ(seen.back(), LinkState::Connected);
+    std::vector<LinkState> states;
+    {
+        std::lock_guard<std::mutex> lock(seenMutex);
+        states = seen;
+    }
+    ASSERT_GE(states.size(), 2u);
+    EXPECT_EQ(states.front(), LinkState::Reconnecting);
+    EXPECT_EQ(states.back(), LinkState::Connected);
 }
 
 TEST(HubRestart, ADroppedLinkReclaimsItsIdOnTheSameHub) {

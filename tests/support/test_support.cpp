@@ -1,7 +1,6 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <stdexcept>
 #include <string>
 #include <system_error>
 
@@ -10,18 +9,17 @@
 namespace rosa::testing {
 namespace {
 
-std::filesystem::path fromEnv(const char* name) {
+// The environment wins (a test run against an installed tree); the trees this test was
+// built from otherwise.
+std::filesystem::path fromEnv(const char* name, const char* builtIn) {
     const char* value = std::getenv(name);
-    if (value == nullptr || *value == '\0') {
-        throw std::runtime_error(std::string(name) + " is not set: run the tests through ctest");
-    }
-    return value;
+    return (value != nullptr && *value != '\0') ? value : builtIn;
 }
 
 }  // namespace
 
-std::filesystem::path sourceDir() { return fromEnv("ROSA_SOURCE_DIR"); }
-std::filesystem::path binaryDir() { return fromEnv("ROSA_BINARY_DIR"); }
+std::filesystem::path sourceDir() { return fromEnv("ROSA_SOURCE_DIR", ROSA_TEST_SOURCE_DIR); }
+std::filesystem::path binaryDir() { return fromEnv("ROSA_BINARY_DIR", ROSA_TEST_BINARY_DIR); }
 
 TempDir::TempDir(const std::string& prefix) {
     std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();

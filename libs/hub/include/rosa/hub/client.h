@@ -177,7 +177,8 @@ class Client {
     // Readable (POLLIN) while there are events; clearEvents() resets it before draining.
     int eventFd() const;
     void clearEvents();
-    // Called on the background thread on every link state change; keep it short.
+    // Called on the background thread on every link state change (also the final
+    // Disconnected in close()); keep it short, and valid until close() returned.
     void setLinkStateCallback(std::function<void(LinkState)> callback);
 
     ClientStats stats() const;

@@ -5,7 +5,8 @@
 
 namespace rosa::testing {
 
-// The source tree (ROSA_SOURCE_DIR, set by ctest) and the build tree (ROSA_BINARY_DIR).
+// The source and build trees the tests were built from (ROSA_SOURCE_DIR and
+// ROSA_BINARY_DIR in the environment override them).
 std::filesystem::path sourceDir();
 std::filesystem::path binaryDir();
 
