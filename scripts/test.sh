@@ -17,12 +17,14 @@ echo "== release tests"
 ctest --test-dir "$root/build/release" --output-on-failure -j"$jobs"
 
 echo "== sanitizer build (address, undefined)"
+# Test discovery runs the test programs during the build, so the options apply there too.
+# Leak checking is off: Qt and fontconfig keep allocations alive until exit by design.
+export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 cmake -S "$root" -B "$root/build/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DROSA_SANITIZE=address,undefined -DROSA_BUILD_BENCH=OFF
 cmake --build "$root/build/asan" -j"$jobs"
 echo "== sanitizer tests"
-ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"
+ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"
 
 if [ -x "$root/scripts/fuzz.sh" ]; then
   echo "== fuzz (bounded)"
