@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # seeing windows as an operator does (screenshots under Xvfb)
   xvfb xauth imagemagick fonts-dejavu-core
+  # the demo scripts read the programs' --json output with python3
+  python3
 )
 
 missing=()

@@ -1,7 +1,11 @@
 // `rosa`: the suite's command line. `rosa --help` lists the subcommands.
 #include "rosa/cli/command.h"
+#include "rosa/core/log.h"
 
 int main(int argc, char** argv) {
+    // Logs go to stderr, so that stdout carries only the results (`--json`). Subcommands that
+    // serve (the hub, the simulators) set their own level.
+    rosa::initLogging("rosa", "warn");
     CLI::App app{"rosa: the ROSA ground-station suite from the shell", "rosa"};
     app.set_version_flag("--version", "rosa 0.1.0");
     rosa::cli::registerPtuCommands(app);
