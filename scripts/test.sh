@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets up the machine, builds the suite and runs every test: first a release build, then
+# Sets up the machine, checks formatting, builds the suite and runs every test: first a
+# release build, then
 # the same tests under AddressSanitizer and UndefinedBehaviorSanitizer, then a short
 # bounded fuzz run. Exits non-zero if anything fails.
 set -euo pipefail
@@ -8,6 +9,7 @@ root=$(pwd)
 jobs=${ROSA_JOBS:-2}
 
 "$root/scripts/setup.sh"
+"$root/scripts/check-format.sh"
 
 echo "== release build"
 cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -11,7 +11,8 @@ TEST(AtomicFile, WritesWholeFileAndLeavesNoTemporary) {
     rosa::writeFileAtomically(target, "hello");
     EXPECT_EQ(rosa::readFile(target), "hello");
     int entries = 0;
-    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path()))
+        ++entries;
     EXPECT_EQ(entries, 1);
 }
 

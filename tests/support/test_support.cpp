@@ -18,8 +18,12 @@ std::filesystem::path fromEnv(const char* name, const char* builtIn) {
 
 }  // namespace
 
-std::filesystem::path sourceDir() { return fromEnv("ROSA_SOURCE_DIR", ROSA_TEST_SOURCE_DIR); }
-std::filesystem::path binaryDir() { return fromEnv("ROSA_BINARY_DIR", ROSA_TEST_BINARY_DIR); }
+std::filesystem::path sourceDir() {
+    return fromEnv("ROSA_SOURCE_DIR", ROSA_TEST_SOURCE_DIR);
+}
+std::filesystem::path binaryDir() {
+    return fromEnv("ROSA_BINARY_DIR", ROSA_TEST_BINARY_DIR);
+}
 
 TempDir::TempDir(const std::string& prefix) {
     std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();

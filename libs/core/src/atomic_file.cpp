@@ -38,7 +38,8 @@ void writeFileAtomically(const std::filesystem::path& target, std::string_view b
     while (done < bytes.size()) {
         const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
         if (n < 0) {
-            if (errno == EINTR) continue;
+            if (errno == EINTR)
+                continue;
             throw fail("cannot write");
         }
         done += static_cast<std::size_t>(n);

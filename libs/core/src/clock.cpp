@@ -8,7 +8,9 @@ TimePoint SteadyClock::now() const {
     return std::chrono::time_point_cast<Duration>(std::chrono::steady_clock::now());
 }
 
-void SteadyClock::sleepFor(Duration d) { std::this_thread::sleep_for(d); }
+void SteadyClock::sleepFor(Duration d) {
+    std::this_thread::sleep_for(d);
+}
 
 SteadyClock& SteadyClock::instance() {
     static SteadyClock clock;
@@ -22,7 +24,9 @@ TimePoint ScaledClock::now() const {
     return TimePoint{fromSeconds(toSeconds(real) * scale_)};
 }
 
-void ScaledClock::sleepFor(Duration d) { std::this_thread::sleep_for(fromSeconds(toSeconds(d) / scale_)); }
+void ScaledClock::sleepFor(Duration d) {
+    std::this_thread::sleep_for(fromSeconds(toSeconds(d) / scale_));
+}
 
 ManualClock::ManualClock(TimePoint start) : now_(start) {}
 
@@ -31,7 +35,9 @@ TimePoint ManualClock::now() const {
     return now_;
 }
 
-void ManualClock::sleepFor(Duration d) { advance(d); }
+void ManualClock::sleepFor(Duration d) {
+    advance(d);
+}
 
 void ManualClock::advance(Duration d) {
     {

@@ -29,7 +29,9 @@ bool* addJsonFlag(CLI::App* command) {
     return flag.get();
 }
 
-void printJson(const nlohmann::json& doc) { std::cout << doc.dump(2) << std::endl; }
+void printJson(const nlohmann::json& doc) {
+    std::cout << doc.dump(2) << std::endl;
+}
 
 int runApp(CLI::App& app, int argc, char** argv) {
     app.require_subcommand(1);

@@ -12,7 +12,7 @@ namespace rosa {
 enum class Overwrite { Refuse, Replace };
 
 class FileExistsError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

@@ -12,7 +12,7 @@ using Duration = std::chrono::nanoseconds;
 using TimePoint = std::chrono::time_point<std::chrono::steady_clock, Duration>;
 
 class Clock {
-public:
+  public:
     virtual ~Clock() = default;
     virtual TimePoint now() const = 0;
     // Blocks the caller until `d` of this clock's time has passed.
@@ -21,7 +21,7 @@ public:
 
 // The machine's monotonic clock.
 class SteadyClock final : public Clock {
-public:
+  public:
     TimePoint now() const override;
     void sleepFor(Duration d) override;
     static SteadyClock& instance();
@@ -30,13 +30,13 @@ public:
 // Real time multiplied by `scale` (2.0 runs twice as fast): for simulators whose motion
 // should be watched in real time or run faster in tests.
 class ScaledClock final : public Clock {
-public:
+  public:
     explicit ScaledClock(double scale);
     TimePoint now() const override;
     void sleepFor(Duration d) override;
     double scale() const { return scale_; }
 
-private:
+  private:
     double scale_;
     std::chrono::steady_clock::time_point origin_;
 };
@@ -44,7 +44,7 @@ private:
 // Time that moves only when told. sleepFor() advances it (single-threaded tests);
 // advance() wakes threads blocked in waitUntil().
 class ManualClock final : public Clock {
-public:
+  public:
     explicit ManualClock(TimePoint start = TimePoint{});
     TimePoint now() const override;
     void sleepFor(Duration d) override;
@@ -52,13 +52,15 @@ public:
     // Blocks until now() >= t (some other thread must advance()).
     void waitUntil(TimePoint t);
 
-private:
+  private:
     mutable std::mutex mutex_;
     std::condition_variable changed_;
     TimePoint now_;
 };
 
-inline double toSeconds(Duration d) { return std::chrono::duration<double>(d).count(); }
+inline double toSeconds(Duration d) {
+    return std::chrono::duration<double>(d).count();
+}
 inline Duration fromSeconds(double s) {
     return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(s));
 }

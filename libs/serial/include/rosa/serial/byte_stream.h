@@ -31,18 +31,18 @@ SerialSettings markerSerialSettings();  // 2400 8N1, no flow control
 
 // The port cannot be opened or configured.
 class OpenError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 // The device went away (unplugged, the simulator stopped, the pty closed).
 class LinkLostError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 class ByteStream {
-public:
+  public:
     virtual ~ByteStream() = default;
 
     // Writes every byte (blocking as the line needs); LinkLostError if the device is gone.

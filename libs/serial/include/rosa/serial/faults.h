@@ -8,10 +8,10 @@
 namespace rosa::serial {
 
 struct FaultPlan {
-    std::string junkAtStart;                  // sent once before anything else
-    std::chrono::milliseconds slowReply{0};   // extra delay before each reply
-    bool splitReply = false;                  // each reply sent in two writes, a pause between
-    int dropByteEvery = 0;                    // drop every Nth byte sent (0: never)
+    std::string junkAtStart;                 // sent once before anything else
+    std::chrono::milliseconds slowReply{0};  // extra delay before each reply
+    bool splitReply = false;                 // each reply sent in two writes, a pause between
+    int dropByteEvery = 0;                   // drop every Nth byte sent (0: never)
 };
 
 // Parses "junk", "slow=MS", "split", "drop=N" (comma-separated, or repeated options).

@@ -12,7 +12,7 @@
 namespace rosa::serial {
 
 class PtyPair {
-public:
+  public:
     // Opens a new pty (raw mode, no echo). If `link` is given, makes it a symlink to the
     // slave device; an existing regular file at `link` is never replaced (OpenError), an
     // existing symlink is (a simulator that was killed leaves one behind).
@@ -30,7 +30,7 @@ public:
     // reads time out until a driver opens the slave again.
     ByteStream& master();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -12,14 +12,14 @@ std::filesystem::path binaryDir();
 
 // A fresh empty folder under the system's temporary folder, removed when this goes away.
 class TempDir {
-public:
+  public:
     explicit TempDir(const std::string& prefix = "rosa-test");
     ~TempDir();
     TempDir(const TempDir&) = delete;
     TempDir& operator=(const TempDir&) = delete;
     const std::filesystem::path& path() const { return path_; }
 
-private:
+  private:
     std::filesystem::path path_;
 };
 

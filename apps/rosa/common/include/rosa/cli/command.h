@@ -18,7 +18,7 @@ using Action = std::function<int()>;
 
 // Thrown by an action when the arguments parse but make no sense together: exit status 2.
 class UsageError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
