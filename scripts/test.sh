@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # Sets up the machine, checks formatting, builds the suite and runs every test: first a
-# release build, then
-# the same tests under AddressSanitizer and UndefinedBehaviorSanitizer, then a short
-# bounded fuzz run. Exits non-zero if anything fails.
+# release build, then the same tests under AddressSanitizer and UndefinedBehaviorSanitizer,
+# then a short bounded fuzz run. Exits non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
