@@ -32,8 +32,8 @@ print(f"   Measured position is {err:.1f} mm off ({100*err/math.hypot(*t):.3f} %
 if err > 20: sys.exit("demo-localize: position error too large")
 PY
 echo
-echo "== A recorded capture set (data/recordings/line-07m, 7 m out):"
-"$ROSA" localize --calib "$CALIB" data/recordings/line-07m
+echo "== A recorded capture set (data/recordings/line-07.0m, 7 m out):"
+"$ROSA" localize --calib "$CALIB" data/recordings/line-07.0m
 echo
 echo "== A capture in which the rover is out of view: the middle LED fails, exit status 1:"
 "$ROSA" render --calib "$CALIB" --rover -3000,0,180 --pan 90 --tilt -20 --leds middle --seed 3 --out "$WORK/away" 2>/dev/null >/dev/null

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Regenerates data/recordings/ deterministically with `rosa render --seed` (default
-# realism, thesis calibration). The sets are a budgeted subset of the thesis's experiments
-# (docs/capture-format.md explains the choice); the full experiments are rendered in memory
-# by bench/localization_eval.
+# Regenerates data/recordings/ deterministically with `rosa render --seed` (default realism,
+# thesis calibration): the thesis's experiments (docs/capture-format.md lists the sets).
+# Frames are stored as crops around the LEDs (`--crop`), the very pixels of the whole
+# frames, so that all of them fit in a few MiB.
 #   BUILD=build/release scripts/make-recordings.sh [--force]
 # --force removes the existing sets first; without it an existing set is an error.
 set -euo pipefail
@@ -11,32 +11,45 @@ BUILD=${BUILD:-build/release}
 ROSA="$BUILD/apps/rosa/rosa"
 CALIB=data/calib/thesis-lander.yaml
 OUT=${OUT:-data/recordings}
+CROP=16
 [[ -x "$ROSA" ]] || { echo "make-recordings: $ROSA not built" >&2; exit 1; }
 
-# name            rover X,Y,HEADING   LEDs               PTU                 seed
-SETS=(
-  "line-01.5m     -1500,0,135         rear,middle,front  --aim               101"
-  "line-04m       -4000,0,135         middle             --aim               102"
-  "line-07m       -7000,0,135         middle,front       --aim               103"
-  "line-13m       -13000,0,135        middle             --aim               104"
-  "side-left-02m  -2000,-500,180      middle,front       --aim               105"
-  "repeat-02m-1   -2000,0,135         middle             --aim               201"
-  "repeat-02m-2   -2000,0,135         middle             --aim               202"
-  "repeat-02m-3   -2000,0,135         middle             --aim               203"
-  "repeat-02m-4   -2000,0,135         middle             --aim               204"
-  "repeat-02m-5   -2000,0,135         middle             --aim               205"
-  "appendix-a-pan00 -1700,-350,135    middle             --pan=0,--tilt=-30  301"
-  "appendix-a-pan10 -1700,-350,135    middle             --pan=10,--tilt=-30 302"
-)
+SETS=()  # name  rover X,Y,HEADING  LEDs  PTU-and-capture-options  seed
+seed=100
+# Table 5: the line ahead of the lander, rover 45 degrees off the line of sight.
+for d in 1.0 1.5 2.0 2.5 3.0 3.5 4.0 5.0 6.0 7.0 8.0 9.0 10.0 11.0 12.0 13.0; do
+  mm=$(awk "BEGIN{printf \"%d\", -1000*$d}")
+  SETS+=("$(printf 'line-%04.1fm' "$d") $mm,0,135 rear,middle,front --aim $((seed++))")
+done
+# The side lines 0.5 m either side, driving straight away: LEDs along the line of sight.
+for side in left:-500 right:500; do
+  for d in 1.0 1.5 2.0 2.5 3.0 3.5 4.0; do
+    mm=$(awk "BEGIN{printf \"%d\", -1000*$d}")
+    SETS+=("side-${side%%:*}-$(printf '%03.1fm' "$d") $mm,${side##*:},180 rear,middle,front --aim $((seed++))")
+  done
+done
+# Table 7: five captures at three near points, 8 exposures of each state.
+for d in 1.5 2.0 2.5; do
+  mm=$(awk "BEGIN{printf \"%d\", -1000*$d}")
+  for k in 1 2 3 4 5; do
+    SETS+=("repeat-${d}m-$k $mm,0,135 middle --aim,--exposures=8 $((seed++))")
+  done
+done
+# Appendix A: points seen from pan 0 and pan 10 degrees at tilt -30 degrees.
+for p in 1.7:-1700,-350 2.0:-2000,-500 2.3:-2300,-650; do
+  for pan in 0 10; do
+    SETS+=("appendix-a-${p%%:*}m-pan$(printf '%02d' "$pan") ${p##*:},135 middle --pan=$pan,--tilt=-30 $((seed++))")
+  done
+done
 
 if [[ "${1:-}" == "--force" ]]; then
   for s in "${SETS[@]}"; do read -r name _ <<<"$s"; rm -rf "${OUT:?}/$name"; done
 fi
 mkdir -p "$OUT"
 for s in "${SETS[@]}"; do
-  read -r name rover leds ptu seed <<<"$s"
+  read -r name rover leds options seed <<<"$s"
   # shellcheck disable=SC2086
-  "$ROSA" render --calib "$CALIB" --rover "$rover" --leds "$leds" ${ptu//,/ } \
-    --seed "$seed" --out "$OUT/$name"
+  "$ROSA" render --calib "$CALIB" --rover "$rover" --leds "$leds" ${options//,/ } \
+    --crop "$CROP" --seed "$seed" --out "$OUT/$name" >/dev/null
 done
-du -sh "$OUT"
+echo "${#SETS[@]} sets, $(du -sh --apparent-size "$OUT" | cut -f1)"

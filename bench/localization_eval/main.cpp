@@ -1,6 +1,6 @@
 // The localization evaluation: the thesis's experiments (Tables 5, 6, 7, Appendix A and
 // the heading of Figures 64-65) re-run on scenes of the renderer's default realism, with
-// the thesis's method (plain centroid, distortion ignored) and ours (intensity-weighted
+// the thesis's method (plain centroid, distortion ignored) and ours (Gaussian-fit
 // centroid, undistorted, refined) on the same images, side by side, against the bound the
 // depth-error formula gives for the measured centroid noise. docs/evaluation.md.
 #include "rosa/calib/calibration.h"
@@ -9,10 +9,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace rosa;
@@ -70,8 +72,9 @@ class Evaluation {
             settings.method = m;
             for (Led led : leds) {
                 for (Camera camera : {Camera::Left, Camera::Right}) {
-                    const auto d = leds::detectLed(*set.image(camera, {}),
-                                                   *set.image(camera, {led}), settings);
+                    const auto d =
+                        leds::detectLed(set.exposures(camera, {}).images.front(),
+                                        set.exposures(camera, {led}).images.front(), settings);
                     const Eigen::Vector2d t =
                         camera == Camera::Left ? r.truthLeft[led] : r.truthRight[led];
                     if (d.ok()) {
@@ -84,6 +87,30 @@ class Evaluation {
         r.thesis = thesis_.localize(set);
         r.ours = ours_.localize(set);
         return r;
+    }
+
+    // Table 7: one capture of the middle LED with max(counts) exposures per state, localized
+    // from the first n of them for each n of `counts` (the same images); the thesis's
+    // method from the first exposure, as the thesis took one frame.
+    std::pair<stereo::Localization, std::vector<stereo::Localization>> captureExposures(
+        const scene::RoverPose& pose, uint64_t seed, const std::vector<int>& counts) {
+        const Eigen::Vector3d middle = scene::ledPositionBase(pose, Led::Middle);
+        const frames::PtuAngles angles = scene::aimAt(calibration_, middle);
+        const double range =
+            (renderer_.cameraToBase(Camera::Left, angles).translation() - middle).norm();
+        scene::CaptureOptions options;
+        options.exposures = *std::max_element(counts.begin(), counts.end());
+        const capture::CaptureSet set = renderer_.renderCaptureSet(
+            angles, pose, {Led::Middle}, renderer_.brightnessForPeak(range, 120), seed, options);
+        std::vector<stereo::Localization> ours;
+        for (int n : counts) {
+            stereo::LocalizerSettings settings;
+            settings.maxExposures = n;
+            ours.push_back(stereo::Localizer(calibration_, settings).localize(set));
+        }
+        stereo::LocalizerSettings thesis = stereo::LocalizerSettings::thesis();
+        thesis.maxExposures = 1;
+        return {stereo::Localizer(calibration_, thesis).localize(set), ours};
     }
 
     double fb() const { return calibration_.left.fx * calibration_.stereo.T.norm() / 1000.0; }
@@ -151,6 +178,29 @@ double rms(const std::vector<double>& v) {
     return n ? std::sqrt(s / n) : NAN;
 }
 
+// Table 7's statistics of repeated positions: sigma (eq. 6.3) of the distances to their
+// mean, and the RMS of those distances.
+std::pair<double, double> spreadAboutMean(const std::vector<Eigen::Vector3d>& p) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& x : p) {
+        mean += x / static_cast<double>(p.size());
+    }
+    std::vector<double> dist;
+    double m = 0;
+    for (const auto& x : p) {
+        dist.push_back((x - mean).norm());
+        m += dist.back() / static_cast<double>(p.size());
+    }
+    double var = 0;
+    for (double x : dist) {
+        var += (x - m) * (x - m) / static_cast<double>(dist.size());
+    }
+    return {std::sqrt(var), rms(dist)};
+}
+
+// Exposures per state compared in Table 7.
+const std::vector<int> kExposureCounts = {1, 2, 4, 8};
+
 const char* mark(bool pass) {
     return pass ? "yes" : "**no**";
 }
@@ -164,6 +214,10 @@ int main(int argc, char** argv) {
     app.add_option("--calib", calibFile, "Calibration file")->check(CLI::ExistingFile);
     app.add_option("--repeats", repeats, "Captures per point of the line (noise statistics)")
         ->check(CLI::Range(1, 20));
+    int table7Trials = 8;
+    app.add_option("--table7-trials", table7Trials,
+                   "Times the Table 7 experiment is repeated for the spread of its sigma")
+        ->check(CLI::Range(1, 100));
     CLI11_PARSE(app, argc, argv);
 
     const calib::Calibration calibration = calib::loadCalibration(calibFile);
@@ -354,46 +408,86 @@ int main(int argc, char** argv) {
     std::printf("## Table 7: repeatability, 5 captures per point\n\n");
     std::printf(
         "sigma (eq. 6.3) of the distances between each capture's middle LED and their "
-        "mean; RMS of those distances beside it. Target: sigma <= 0.3 mm at 1.5-2.5 m.\n\n");
-    std::printf(
-        "| dist m | thesis sigma mm | ours sigma mm | thesis RMS mm | ours RMS mm | "
-        "target met |\n|---|---|---|---|---|---|\n");
-    bool repeatTarget = true;
-    for (double d : {1.5, 2.0, 2.5}) {
-        std::vector<Eigen::Vector3d> pt, po;
-        for (int k = 0; k < 5; ++k) {
-            scene::RoverPose pose;
-            pose.xMm = -1000 * d;
-            pose.headingDeg = 135;
-            const Run r = eval.capture(pose, seed++);
-            pt.push_back(r.thesis.roverBaseMm);
-            po.push_back(r.ours.roverBaseMm);
-        }
-        auto stats = [](const std::vector<Eigen::Vector3d>& p) {
-            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-            for (const auto& x : p) {
-                mean += x / static_cast<double>(p.size());
-            }
-            std::vector<double> dist;
-            double m = 0;
-            for (const auto& x : p) {
-                dist.push_back((x - mean).norm());
-                m += dist.back() / static_cast<double>(p.size());
-            }
-            double var = 0;
-            for (double x : dist) {
-                var += (x - m) * (x - m) / static_cast<double>(dist.size());
-            }
-            return std::pair<double, double>(std::sqrt(var), rms(dist));
-        };
-        const auto [st, rt] = stats(pt);
-        const auto [so, ro] = stats(po);
-        repeatTarget = repeatTarget && so <= 0.3;
-        std::printf("| %.1f | %.3f | %.3f | %.3f | %.3f | %s |\n", d, st, so, rt, ro,
-                    mark(so <= 0.3));
+        "mean, and the RMS of those distances. Each capture holds %d exposures of each "
+        "state; ours is shown averaging the first n of them (the same images), the thesis's "
+        "method uses the first, as the thesis took one frame. Target: sigma <= 0.3 mm at "
+        "1.5-2.5 m.\n\n",
+        kExposureCounts.back());
+    std::printf("| dist m | thesis sigma mm (1 frame) |");
+    for (int n : kExposureCounts) {
+        std::printf(" ours sigma mm, %d exp. |", n);
     }
-    std::printf("\nRepeatability target: %s. (The thesis measured 0.21-0.29 mm.)\n\n",
-                repeatTarget ? "met" : "**not met**");
+    std::printf(" ours RMS mm, 1 exp. | ours RMS mm, %d exp. | target met (%d exp.) |\n|---|---|",
+                kExposureCounts.back(), kExposureCounts.back());
+    for (size_t k = 0; k < kExposureCounts.size() + 3; ++k) {
+        std::printf("---|");
+    }
+    std::printf("\n");
+    const std::vector<double> repeatM = {1.5, 2.0, 2.5};
+    // sigmas[point][n][trial]
+    std::vector<std::vector<std::vector<double>>> sigmas(
+        repeatM.size(), std::vector<std::vector<double>>(kExposureCounts.size()));
+    bool repeatTarget = true, singleFrameTarget = true;
+    for (int trial = 0; trial < table7Trials; ++trial) {
+        for (size_t p = 0; p < repeatM.size(); ++p) {
+            std::vector<Eigen::Vector3d> pt;
+            std::vector<std::vector<Eigen::Vector3d>> po(kExposureCounts.size());
+            for (int k = 0; k < 5; ++k) {
+                scene::RoverPose pose;
+                pose.xMm = -1000 * repeatM[p];
+                pose.headingDeg = 135;
+                const auto [thesis, ours] = eval.captureExposures(pose, seed++, kExposureCounts);
+                pt.push_back(thesis.roverBaseMm);
+                for (size_t i = 0; i < ours.size(); ++i) {
+                    po[i].push_back(ours[i].roverBaseMm);
+                }
+            }
+            std::vector<double> rmsOf(po.size());
+            for (size_t i = 0; i < po.size(); ++i) {
+                std::tie(sigmas[p][i].emplace_back(), rmsOf[i]) = spreadAboutMean(po[i]);
+            }
+            if (trial > 0) {
+                continue;  // the table shows the first experiment; the others feed the spread
+            }
+            std::printf("| %.1f | %.3f |", repeatM[p], spreadAboutMean(pt).first);
+            for (size_t i = 0; i < po.size(); ++i) {
+                std::printf(" %.3f |", sigmas[p][i].back());
+            }
+            const double last = sigmas[p].back().back();
+            singleFrameTarget = singleFrameTarget && sigmas[p].front().back() <= 0.3;
+            repeatTarget = repeatTarget && last <= 0.3;
+            std::printf(" %.3f | %.3f | %s |\n", rmsOf.front(), rmsOf.back(), mark(last <= 0.3));
+        }
+    }
+    std::printf(
+        "\nRepeatability target with %d exposures: %s; from single frames: %s. (The thesis "
+        "measured 0.21-0.29 mm.)\n\n",
+        kExposureCounts.back(), repeatTarget ? "met" : "**not met**",
+        singleFrameTarget ? "met" : "not met");
+    if (table7Trials > 1) {
+        std::printf(
+            "Five captures make sigma itself uncertain by about +-35 %%: the same experiment "
+            "repeated %d times (independent noise), ours, median / worst sigma mm:\n\n"
+            "| dist m |",
+            table7Trials);
+        for (int n : kExposureCounts) {
+            std::printf(" %d exp. |", n);
+        }
+        std::printf("\n|---|");
+        for (size_t k = 0; k < kExposureCounts.size(); ++k) {
+            std::printf("---|");
+        }
+        std::printf("\n");
+        for (size_t p = 0; p < repeatM.size(); ++p) {
+            std::printf("| %.1f |", repeatM[p]);
+            for (auto& trials : sigmas[p]) {
+                std::sort(trials.begin(), trials.end());
+                std::printf(" %.3f / %.3f |", trials[trials.size() / 2], trials.back());
+            }
+            std::printf("\n");
+        }
+        std::printf("\n");
+    }
 
     // --- Appendix A: one point seen from two PTU orientations.
     std::printf("## Appendix A: points seen from pan 0 and pan 10 deg at tilt -30 deg\n\n");

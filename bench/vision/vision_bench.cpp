@@ -11,6 +11,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vector>
+
 using namespace rosa;
 
 namespace {
@@ -55,6 +57,35 @@ void BM_DetectorWeighted(benchmark::State& state) {
 }
 void BM_DetectorPlainMean(benchmark::State& state) {
     detector(state, leds::CentroidMethod::PlainMean);
+}
+
+// Four exposures of each state, averaged (the repeatability procedure): four times the
+// pixels of one pair, so compare with 4x the baseline.
+void BM_DetectorFourExposures(benchmark::State& state) {
+    const auto& [off, on] = frames();
+    const std::vector<cv::Mat> offs(4, off), ons(4, on);
+    for (auto _ : state) {
+        auto d = leds::detectLed(offs, ons);
+        benchmark::DoNotOptimize(d);
+    }
+}
+
+// A 41x41 crop around the LED (the recordings' regions): what a tracker that knows where
+// to look pays per pair.
+void BM_DetectorCrop(benchmark::State& state) {
+    const auto& [off, on] = frames();
+    const cv::Rect crop(300, 220, 41, 41);
+    const cv::Mat offCrop = off(crop).clone(), onCrop = on(crop).clone();
+    leds::DetectorSettings settings;
+    settings.statisticsStep = 1;  // as the localizer samples a crop
+    for (auto _ : state) {
+        auto d = leds::detectLed(offCrop, onCrop, settings);
+        if (!d.ok()) {
+            state.SkipWithError("no LED in the crop");
+            break;
+        }
+        benchmark::DoNotOptimize(d);
+    }
 }
 
 // The bare OpenCV pipeline: no noise estimate, fixed threshold, largest blob's centroid.
@@ -130,6 +161,8 @@ BENCHMARK(BM_BaselineOpenCv)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DetectorPlainMean)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DetectorWeighted)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DetectorGaussianFit)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectorFourExposures)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectorCrop)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CvTriangulatePoints)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TriangulateThesis)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TriangulateUndistorted)->Unit(benchmark::kMicrosecond);

@@ -16,10 +16,10 @@ CaptureSet smallSet() {
     s.manifest.imageSize = {32, 24};
     s.manifest.panDeg = 0;
     s.manifest.tiltDeg = -30;
-    s.manifest.frames = {{Camera::Left, {}, "left-off.png"},
-                         {Camera::Right, {}, "right-off.png"},
-                         {Camera::Left, {Led::Middle}, "left-middle.png"},
-                         {Camera::Right, {Led::Middle}, "right-middle.png"}};
+    s.manifest.frames = {{Camera::Left, {}, "left-off.png", std::nullopt},
+                         {Camera::Right, {}, "right-off.png", std::nullopt},
+                         {Camera::Left, {Led::Middle}, "left-middle.png", std::nullopt},
+                         {Camera::Right, {Led::Middle}, "right-middle.png", std::nullopt}};
     for (int i = 0; i < 4; ++i) {
         s.images.emplace_back(24, 32, CV_8U, cv::Scalar(10 * i));
     }
@@ -55,7 +55,7 @@ TEST(CaptureSet, WriteReadRoundTrip) {
     ASSERT_EQ(back.manifest.frames.size(), 4u);
     EXPECT_EQ(back.manifest.frames[2].lit, std::vector<Led>{Led::Middle});
     EXPECT_EQ(back.manifest.truth->at("seed"), 7);
-    EXPECT_EQ(back.image(Camera::Right, {Led::Middle})->at<uint8_t>(3, 3), 30);
+    EXPECT_EQ(back.exposures(Camera::Right, {Led::Middle}).images.at(0).at<uint8_t>(3, 3), 30);
     EXPECT_EQ(back.manifest.ledsCaptured(), std::vector<Led>{Led::Middle});
     // The manifest is the format, field for field.
     const auto doc = nlohmann::json::parse(rosa::readFile(dir / "capture.json"));
@@ -127,9 +127,14 @@ TEST(CaptureSet, MalformedManifestsNameTheManifest) {
     d["frames"][3] = good["frames"][2];
     check(d, "listed twice");
     d = good;
-    d["frames"][3]["file"] = "other.png";
-    d["frames"][3]["camera"] = "left";
-    check(d, "same LEDs lit");
+    d["frames"][2]["roi"] = {1, 2, 3};
+    check(d, "\"roi\" must be [x, y, width, height]");
+    d = good;
+    d["frames"][2]["roi"] = {30, 2, 4, 4};
+    check(d, "[30, 2, 4, 4] is not inside the 32x24 image");
+    d = good;
+    d["frames"][2]["roi"] = {0, 0, 0, 4};
+    check(d, "not inside");
     d = good;
     d["truth"] = 3;
     check(d, "truth");
@@ -138,4 +143,77 @@ TEST(CaptureSet, MalformedManifestsNameTheManifest) {
 TEST(CaptureSet, NoManifest) {
     TempDir tmp;
     expectReadError(tmp.path(), "capture.json", "");
+}
+
+namespace {
+
+// Several exposures of a state and cropped regions (compact recordings).
+CaptureSet croppedSetWithExposures() {
+    CaptureSet s;
+    s.manifest.imageSize = {32, 24};
+    const cv::Rect offBox(4, 2, 20, 16), ledBox(8, 4, 10, 8);
+    for (int k = 1; k <= 2; ++k) {
+        for (Camera camera : {Camera::Left, Camera::Right}) {
+            const std::string name = std::string(toString(camera)) + "-off-" + std::to_string(k);
+            s.manifest.frames.push_back({camera, {}, name + ".png", offBox});
+            s.images.emplace_back(offBox.size(), CV_8U, cv::Scalar(10 + k));
+        }
+    }
+    for (int k = 1; k <= 2; ++k) {
+        for (Camera camera : {Camera::Left, Camera::Right}) {
+            const std::string name = std::string(toString(camera)) + "-middle-" + std::to_string(k);
+            s.manifest.frames.push_back({camera, {Led::Middle}, name + ".png", ledBox});
+            s.images.emplace_back(ledBox.size(), CV_8U, cv::Scalar(100 + k));
+        }
+    }
+    return s;
+}
+
+}  // namespace
+
+TEST(CaptureSet, ExposuresAndRegionsRoundTrip) {
+    TempDir tmp;
+    const auto dir = tmp.path() / "set";
+    writeCaptureSet(dir, croppedSetWithExposures());
+    const CaptureSet back = readCaptureSet(dir);
+    const Exposures lit = back.exposures(Camera::Right, {Led::Middle});
+    ASSERT_EQ(lit.images.size(), 2u);
+    EXPECT_EQ(lit.region, cv::Rect(8, 4, 10, 8));
+    EXPECT_EQ(lit.images[1].size(), cv::Size(10, 8));
+    EXPECT_EQ(lit.images[1].at<uint8_t>(0, 0), 102);
+    EXPECT_EQ(back.exposures(Camera::Left, {}).region, cv::Rect(4, 2, 20, 16));
+    EXPECT_TRUE(back.exposures(Camera::Left, {Led::Front}).empty());
+    const auto doc = nlohmann::json::parse(rosa::readFile(dir / "capture.json"));
+    EXPECT_EQ(doc["frames"][4]["roi"], nlohmann::json({8, 4, 10, 8}));
+    EXPECT_FALSE(smallSet().manifest.frames[0].roi.has_value());
+}
+
+TEST(CaptureSet, RegionErrorsNameTheFrame) {
+    TempDir tmp;
+    writeCaptureSet(tmp.path() / "s", croppedSetWithExposures());
+    const auto manifest = tmp.path() / "s" / "capture.json";
+    const auto good = nlohmann::json::parse(rosa::readFile(manifest));
+    const auto check = [&](nlohmann::json doc, const std::string& words) {
+        writeText(manifest, doc.dump());
+        expectReadError(tmp.path() / "s", "frames[", words);
+    };
+    auto d = good;
+    d["frames"][6]["roi"] = {9, 4, 10, 8};  // the second left exposure moved
+    check(d, "differs from [8, 4, 10, 8] of the earlier exposure \"left-middle-1.png\"");
+    d = good;
+    for (int i : {4, 6}) {
+        d["frames"][i]["roi"] = {0, 0, 10, 8};  // outside the all-off box
+    }
+    check(d, "is not inside the region [4, 2, 20, 16] of the left all-off frame");
+    // A file whose size is not its roi's.
+    d = good;
+    d["frames"][4]["roi"] = {8, 4, 11, 8};
+    d["frames"][6]["roi"] = {8, 4, 11, 8};
+    writeText(manifest, d.dump());
+    expectReadError(tmp.path() / "s", "left-middle-1.png", "the manifest says 11x8 (its roi)");
+    // The writer checks the images against the regions too.
+    CaptureSet wrong = croppedSetWithExposures();
+    wrong.images[4] = cv::Mat(24, 32, CV_8U, cv::Scalar(0));
+    EXPECT_THROW(writeCaptureSet(tmp.path() / "w", wrong), CaptureError);
+    EXPECT_FALSE(std::filesystem::exists(tmp.path() / "w" / "capture.json"));
 }

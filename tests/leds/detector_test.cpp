@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <vector>
 
 using namespace rosa::leds;
 
@@ -164,4 +165,70 @@ TEST(LedDetector, ColourFramesAreConvertedToGrey) {
     const Detection d = detectLed(off, on);
     ASSERT_TRUE(d.ok()) << d.message;
     EXPECT_NEAR(d.centroid.y, 50, 0.1);
+}
+
+TEST(LedDetector, AveragingExposuresDividesTheNoise) {
+    // A faint spot in strong noise: the centroid's scatter over trials falls as 1/sqrt(n).
+    const double x = 80.4, y = 60.6, noise = 3.0;
+    const cv::Mat g = ground();
+    const cv::Mat lit = withSpot(g, x, y, 1.0, 40);
+    const auto scatter = [&](int exposures) {
+        double sum = 0, noiseSum = 0;
+        const int trials = 40;
+        uint64_t seed = 1000 * static_cast<uint64_t>(exposures);
+        for (int t = 0; t < trials; ++t) {
+            std::vector<cv::Mat> off, on;
+            for (int k = 0; k < exposures; ++k) {
+                off.push_back(expose(g, noise, seed++));
+                on.push_back(expose(lit, noise, seed++));
+            }
+            const Detection d = detectLed(off, on);
+            EXPECT_TRUE(d.ok()) << d.message;
+            sum +=
+                (d.centroid.x - x) * (d.centroid.x - x) + (d.centroid.y - y) * (d.centroid.y - y);
+            noiseSum += d.noise;
+        }
+        return std::pair<double, double>(std::sqrt(sum / trials), noiseSum / trials);
+    };
+    const auto [one, noiseOne] = scatter(1);
+    const auto [four, noiseFour] = scatter(4);
+    // Expected ratio 0.5; 40 trials leave the ratio uncertain by ~16 %.
+    EXPECT_LT(four, 0.7 * one) << one << " px from 1 exposure, " << four << " px from 4";
+    EXPECT_NEAR(noiseOne, std::sqrt(2.0) * noise, 0.15 * std::sqrt(2.0) * noise);
+    EXPECT_NEAR(noiseFour, std::sqrt(2.0) * noise / 2, 0.15 * std::sqrt(2.0) * noise / 2);
+}
+
+TEST(LedDetector, OneExposureEachIsTheTwoFrameCall) {
+    const cv::Mat g = ground();
+    const cv::Mat off = expose(g, 1.0, 21), on = expose(withSpot(g, 70.2, 40.9, 1.0, 90), 1.0, 22);
+    const Detection pair = detectLed(off, on);
+    const Detection stack = detectLed(std::vector<cv::Mat>{off}, std::vector<cv::Mat>{on});
+    ASSERT_TRUE(pair.ok());
+    EXPECT_EQ(pair.centroid, stack.centroid);
+    EXPECT_EQ(pair.area, stack.area);
+}
+
+TEST(LedDetector, SaturationInAnyExposureIsSaturated) {
+    // Three exposures below clipping and one that clips: the average would not reach 255,
+    // but its centroid would still be biased.
+    const cv::Mat g = ground();
+    std::vector<cv::Mat> off, on;
+    for (uint64_t k = 0; k < 4; ++k) {
+        off.push_back(expose(g, 1.0, 30 + k));
+        on.push_back(expose(withSpot(g, 40, 30, 1.2, k == 2 ? 400 : 150), 1.0, 40 + k));
+    }
+    EXPECT_EQ(detectLed(off, on).status, DetectionStatus::Saturated);
+    on[2] = expose(withSpot(g, 40, 30, 1.2, 150), 1.0, 50);
+    EXPECT_EQ(detectLed(off, on).status, DetectionStatus::Ok);
+}
+
+TEST(LedDetector, ExposureStacksMustMatch) {
+    const cv::Mat a(120, 160, CV_8U, cv::Scalar(10)), b(100, 160, CV_8U, cv::Scalar(10));
+    EXPECT_EQ(detectLed(std::vector<cv::Mat>{a, a}, std::vector<cv::Mat>{a, b}).status,
+              DetectionStatus::BadInput);
+    EXPECT_EQ(detectLed(std::vector<cv::Mat>{}, std::vector<cv::Mat>{a}).status,
+              DetectionStatus::BadInput);
+    const cv::Mat f(120, 160, CV_32F, cv::Scalar(10));
+    EXPECT_EQ(detectLed(std::vector<cv::Mat>{f, f}, std::vector<cv::Mat>{f, f}).status,
+              DetectionStatus::BadInput);
 }

@@ -44,6 +44,11 @@ Eigen::Vector3d vec(const nlohmann::json& j) {
     return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
+// Exposures of each state the set holds (averaged by the localizer: noise / sqrt(n)).
+double exposures(const nlohmann::json& truth) {
+    return truth.contains("capture") ? truth["capture"]["exposures"].get<double>() : 1.0;
+}
+
 // Expected centroid noise (px) of one LED in one camera of a recorded set.
 double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
     const auto& r = truth["realism"];
@@ -59,7 +64,8 @@ double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
     const double flux = r["led_full_radiance_dn"].get<double>() *
                         truth["brightness"].get<double>() * M_PI * radius * radius;
     const double sigmaB2 = 2 * (read * read + ground / e);
-    return std::sqrt(8 * M_PI * s2 * s2 * sigmaB2 / (flux * flux) + s2 / (flux * e));
+    return std::sqrt((8 * M_PI * s2 * s2 * sigmaB2 / (flux * flux) + s2 / (flux * e)) /
+                     exposures(truth));
 }
 
 double depthSigma(const nlohmann::json& truth, Led led) {
@@ -105,7 +111,7 @@ Shell run(const std::string& args) {
 TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
     const stereo::Localizer localizer(thesis());
     const auto sets = recordedSets();
-    ASSERT_GE(sets.size(), 10u) << "data/recordings is incomplete";
+    ASSERT_EQ(sets.size(), 51u) << "data/recordings is incomplete";
     for (const auto& dir : sets) {
         SCOPED_TRACE(dir.filename().string());
         const capture::CaptureSet set = capture::readCaptureSet(dir);
@@ -134,62 +140,93 @@ TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
 
 TEST(LocalizeRecordings, HeadingWithinTheNoiseBound) {
     const stereo::Localizer localizer(thesis());
-    for (const char* name : {"line-01.5m", "line-07m", "side-left-02m"}) {
+    int checked = 0;
+    for (const auto& dir : recordedSets()) {
+        const std::string name = dir.filename().string();
+        if (name.rfind("line-", 0) != 0 && name.rfind("side-", 0) != 0) {
+            continue;
+        }
         SCOPED_TRACE(name);
-        const capture::CaptureSet set = capture::readCaptureSet(recordings() / name);
+        const capture::CaptureSet set = capture::readCaptureSet(dir);
         const auto& truth = *set.manifest.truth;
         const stereo::Localization result = localizer.localize(set);
         ASSERT_TRUE(result.attitude) << result.attitudeError;
-        // Two LEDs a distance L apart, each off by up to sigma_Z in depth: the direction
-        // turns by at most sqrt(2) sigma_Z / L radians (1 sigma).
-        const bool rearFront = result.attitudeFrom == "rear-front";
-        const double spacing = rearFront ? 250 : 170;
-        const double sigmaZ = std::max(depthSigma(truth, Led::Middle),
-                                       depthSigma(truth, rearFront ? Led::Rear : Led::Front));
-        const double bound = 5 * std::sqrt(2.0) * sigmaZ / spacing * 180 / M_PI;
+        ASSERT_EQ(result.attitudeFrom, "rear-front");
+        // Two LEDs 250 mm apart, each off by up to sigma_Z in depth: the direction turns by
+        // at most sqrt(2) sigma_Z / L radians (1 sigma), whatever the geometry.
+        const double sigmaZ = std::max(depthSigma(truth, Led::Rear), depthSigma(truth, Led::Front));
+        const double bound = 5 * std::sqrt(2.0) * sigmaZ / 250 * 180 / M_PI;
         double error = result.attitude->headingDeg - truth["rover"]["heading_deg"].get<double>();
         error = std::remainder(error, 360.0);
         EXPECT_LT(std::abs(error), bound);
         EXPECT_LT(std::abs(result.attitude->inclinationDeg), bound);
+        ++checked;
     }
+    EXPECT_EQ(checked, 30);  // 16 line points, 2 x 7 side-line points
+}
+
+// Table 7's statistics of five positions: sigma (eq. 6.3) of the distances to their mean,
+// and the RMS of those distances.
+std::pair<double, double> spread(const std::vector<Eigen::Vector3d>& points) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : points) {
+        mean += p / static_cast<double>(points.size());
+    }
+    std::vector<double> d;
+    double m = 0, sum = 0;
+    for (const auto& p : points) {
+        d.push_back((p - mean).norm());
+        m += d.back() / static_cast<double>(points.size());
+        sum += d.back() * d.back();
+    }
+    double var = 0;
+    for (double x : d) {
+        var += (x - m) * (x - m) / static_cast<double>(d.size());
+    }
+    return {std::sqrt(var), std::sqrt(sum / static_cast<double>(d.size()))};
 }
 
 TEST(LocalizeRecordings, RepeatabilityTable7) {
     const stereo::Localizer localizer(thesis());
-    std::vector<Eigen::Vector3d> points;
-    double sigmaZ = 0;
-    for (int k = 1; k <= 5; ++k) {
-        const auto set =
-            capture::readCaptureSet(recordings() / ("repeat-02m-" + std::to_string(k)));
-        sigmaZ = depthSigma(*set.manifest.truth, Led::Middle);
-        const auto result = localizer.localize(set);
-        ASSERT_TRUE(result.positionOk);
-        points.push_back(result.roverBaseMm);
+    for (const char* point : {"1.5", "2.0", "2.5"}) {
+        SCOPED_TRACE(point);
+        std::vector<Eigen::Vector3d> points;
+        double sigmaZ = 0;
+        for (int k = 1; k <= 5; ++k) {
+            const auto set = capture::readCaptureSet(
+                recordings() / (std::string("repeat-") + point + "m-" + std::to_string(k)));
+            ASSERT_EQ(exposures(*set.manifest.truth), 8);
+            sigmaZ = depthSigma(*set.manifest.truth, Led::Middle);
+            const auto result = localizer.localize(set);
+            ASSERT_TRUE(result.positionOk);
+            EXPECT_EQ(result.leds.at(Led::Middle).exposures, 8);
+            points.push_back(result.roverBaseMm);
+        }
+        const auto [sigma, rmsDistance] = spread(points);
+        // RMS distance to the mean of 5 draws of sigma_Z noise (averaged exposures): under
+        // 3 sigma_Z (chi, 4 dof).
+        EXPECT_LT(rmsDistance, 3 * sigmaZ);
+        // The target, in Table 7's definition.
+        EXPECT_LE(sigma, 0.3);
     }
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : points) {
-        mean += p / 5.0;
-    }
-    double sum = 0;
-    for (const auto& p : points) {
-        sum += (p - mean).squaredNorm();
-    }
-    // RMS distance to the mean of 5 draws of sigma_Z noise: under 3 sigma_Z (chi, 4 dof).
-    EXPECT_LT(std::sqrt(sum / 5), 3 * sigmaZ);
 }
 
 TEST(LocalizeRecordings, AppendixAPointLandsInOnePlace) {
     const stereo::Localizer localizer(thesis());
-    const auto a = capture::readCaptureSet(recordings() / "appendix-a-pan00");
-    const auto b = capture::readCaptureSet(recordings() / "appendix-a-pan10");
-    ASSERT_EQ(a.manifest.panDeg, 0);
-    ASSERT_EQ(b.manifest.panDeg, 10);
-    const auto ra = localizer.localize(a), rb = localizer.localize(b);
-    ASSERT_TRUE(ra.positionOk && rb.positionOk);
-    const double bound = 5 * std::hypot(depthSigma(*a.manifest.truth, Led::Middle),
-                                        depthSigma(*b.manifest.truth, Led::Middle)) +
-                         0.5;
-    EXPECT_LT((ra.roverBaseMm - rb.roverBaseMm).norm(), bound);
+    for (const char* point : {"1.7", "2.0", "2.3"}) {
+        SCOPED_TRACE(point);
+        const std::string name = std::string("appendix-a-") + point + "m-pan";
+        const auto a = capture::readCaptureSet(recordings() / (name + "00"));
+        const auto b = capture::readCaptureSet(recordings() / (name + "10"));
+        ASSERT_EQ(a.manifest.panDeg, 0);
+        ASSERT_EQ(b.manifest.panDeg, 10);
+        const auto ra = localizer.localize(a), rb = localizer.localize(b);
+        ASSERT_TRUE(ra.positionOk && rb.positionOk);
+        const double bound = 5 * std::hypot(depthSigma(*a.manifest.truth, Led::Middle),
+                                            depthSigma(*b.manifest.truth, Led::Middle)) +
+                             0.5;
+        EXPECT_LT((ra.roverBaseMm - rb.roverBaseMm).norm(), bound);
+    }
 }
 
 TEST(LocalizeCli, RenderThenLocalizeRoundTrips) {
@@ -247,4 +284,35 @@ TEST(LocalizeCli, MiddleLedFailureExitsOne) {
     const Shell missing = run("localize --calib " + calib + " " + dir);
     EXPECT_EQ(missing.status, 1);
     EXPECT_NE(missing.out.find("right-front.png"), std::string::npos) << missing.out;
+}
+
+TEST(LocalizeCli, ExposuresAndCropsThroughTheCommandLine) {
+    rosa::testing::TempDir tmp;
+    const std::string calib =
+        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string dir = (tmp.path() / "set").string();
+    const Shell render = run("render --calib " + calib +
+                             " --rover -2200,-200,160 --aim --leds middle,front --exposures 3 "
+                             "--crop 12 --seed 21 --out " +
+                             dir);
+    ASSERT_EQ(render.status, 0) << render.out;
+    const auto manifest = capture::readManifest(dir);
+    EXPECT_EQ(manifest.frames.size(), 18u);  // 3 states x 2 cameras x 3 exposures
+    EXPECT_TRUE(manifest.frames.front().roi.has_value());
+    const auto all = nlohmann::json::parse(run("localize --calib " + calib + " --json " + dir).out);
+    const auto first = nlohmann::json::parse(
+        run("localize --calib " + calib + " --json --exposures 1 " + dir).out);
+    EXPECT_EQ(all["leds"]["middle"]["exposures"], 3);
+    EXPECT_EQ(first["leds"]["front"]["exposures"], 1);
+    const auto truth = manifest.truth.value();
+    EXPECT_LT((vec(all["rover"]["base_mm"]) - vec(truth["leds"]["middle"]["base_mm"])).norm(),
+              5 * depthSigma(truth, Led::Middle) + 0.5);
+    // Nonsense counts are usage errors (exit 2), naming the option.
+    const Shell bad = run("render --calib " + calib +
+                          " --rover -2200,0,180 --aim --exposures 0 "
+                          "--out " +
+                          (tmp.path() / "bad").string());
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.out.find("--exposures"), std::string::npos) << bad.out;
+    EXPECT_FALSE(std::filesystem::exists(tmp.path() / "bad"));
 }

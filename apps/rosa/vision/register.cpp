@@ -26,6 +26,7 @@ struct RenderOptions {
     double peakDn = 120;
     double readNoise = -1, psf = -1, ambient = -1;
     double ledHeight = 250, inclination = 0;
+    scene::CaptureOptions capture;
     bool json = false;
 };
 
@@ -89,7 +90,7 @@ int runRender(const RenderOptions& o) {
     const double brightness =
         o.brightness >= 0 ? o.brightness : renderer.brightnessForPeak(range, o.peakDn);
     const capture::CaptureSet set =
-        renderer.renderCaptureSet(angles, pose, leds, brightness, o.seed);
+        renderer.renderCaptureSet(angles, pose, leds, brightness, o.seed, o.capture);
     for (capture::Led led : leds) {
         const auto t = renderer.truth(capture::Camera::Left, angles, pose, led);
         const auto tr = renderer.truth(capture::Camera::Right, angles, pose, led);
@@ -114,8 +115,8 @@ int runRender(const RenderOptions& o) {
 }
 
 void printTable(const stereo::Localization& result) {
-    std::printf("%-7s %-20s %-20s %-28s %-28s %s\n", "LED", "left px", "right px", "camera mm",
-                "base mm", "residual px");
+    std::printf("%-7s %-20s %-20s %-28s %-28s %-11s %s\n", "LED", "left px", "right px",
+                "camera mm", "base mm", "residual px", "exposures");
     for (const auto& [led, r] : result.leds) {
         if (!r.ok) {
             std::printf("%-7s error: %s\n", capture::toString(led), r.error.c_str());
@@ -123,10 +124,10 @@ void printTable(const stereo::Localization& result) {
         }
         std::printf(
             "%-7s (%8.3f, %8.3f) (%8.3f, %8.3f) (%8.1f, %8.1f, %8.1f) "
-            "(%8.1f, %8.1f, %8.1f) %.4f\n",
+            "(%8.1f, %8.1f, %8.1f) %-11.4f %d\n",
             capture::toString(led), r.left.centroid.x, r.left.centroid.y, r.right.centroid.x,
             r.right.centroid.y, r.cameraMm.x(), r.cameraMm.y(), r.cameraMm.z(), r.baseMm.x(),
-            r.baseMm.y(), r.baseMm.z(), r.residualPx);
+            r.baseMm.y(), r.baseMm.z(), r.residualPx, r.exposures);
     }
     if (result.positionOk) {
         std::printf("rover at (%.1f, %.1f, %.1f) mm in the base frame", result.roverBaseMm.x(),
@@ -174,6 +175,13 @@ void registerVisionCommands(CLI::App& app) {
                   "Relative change of the ambient light between frames (default 0.01)");
     r->add_option("--led-height", render->ledHeight, "LED height above the ground, mm");
     r->add_option("--inclination", render->inclination, "Rover inclination, degrees");
+    r->add_option("--exposures", render->capture.exposures,
+                  "Frames of each state (all-off, each LED); the localizer averages them")
+        ->check(CLI::Range(1, 64));
+    r->add_option("--crop", render->capture.cropMarginPx,
+                  "Store only a region around each LED, this many pixels beyond its spot "
+                  "(compact recordings; 0: whole frames)")
+        ->check(CLI::Range(0, 640));
     render->json = false;
     bool* renderJson = addJsonFlag(r);
     setAction(r, [render, renderJson] {
@@ -184,21 +192,26 @@ void registerVisionCommands(CLI::App& app) {
     auto calibFile = std::make_shared<std::string>();
     auto dir = std::make_shared<std::string>();
     auto method = std::make_shared<std::string>("ours");
+    auto exposures = std::make_shared<int>(0);
     CLI::App* l = app.add_subcommand(
         "localize", "Localize the rover from a capture set: LEDs, 3D points, heading");
     l->add_option("--calib", *calibFile, "Calibration file")->required()->check(CLI::ExistingFile);
     l->add_option("DIR", *dir, "Capture set folder (with capture.json)")->required();
     l->add_option("--method", *method,
-                  "ours (weighted centroid, undistorted, refined) or thesis (plain centroid, "
-                  "distortion ignored)")
+                  "ours (Gaussian-fit centroid, undistorted, refined) or thesis (plain "
+                  "centroid, distortion ignored)")
         ->check(CLI::IsMember({"ours", "thesis"}));
+    l->add_option("--exposures", *exposures,
+                  "Average only the first N exposures of each state (default: all the set holds)")
+        ->check(CLI::Range(1, 64));
     bool* json = addJsonFlag(l);
-    setAction(l, [calibFile, dir, method, json] {
+    setAction(l, [calibFile, dir, method, exposures, json] {
         const calib::Calibration calibration = calib::loadCalibration(*calibFile);
         const capture::CaptureSet set = capture::readCaptureSet(*dir);
-        const stereo::Localizer localizer(calibration, *method == "thesis"
-                                                           ? stereo::LocalizerSettings::thesis()
-                                                           : stereo::LocalizerSettings{});
+        stereo::LocalizerSettings settings =
+            *method == "thesis" ? stereo::LocalizerSettings::thesis() : stereo::LocalizerSettings{};
+        settings.maxExposures = *exposures;
+        const stereo::Localizer localizer(calibration, settings);
         const stereo::Localization result = localizer.localize(set);
         if (*json) {
             printJson(stereo::toJson(result));

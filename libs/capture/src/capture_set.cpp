@@ -64,25 +64,35 @@ bool sameLeds(std::vector<Led> a, std::vector<Led> b) {
     return a == b;
 }
 
+std::string describe(const cv::Rect& r) {
+    return "[" + std::to_string(r.x) + ", " + std::to_string(r.y) + ", " + std::to_string(r.width) +
+           ", " + std::to_string(r.height) + "]";
+}
+
 [[noreturn]] void fail(const std::string& origin, const std::string& why) {
     throw CaptureError(origin + ": " + why);
 }
 
 }  // namespace
 
-const Frame* Manifest::find(Camera camera, const std::vector<Led>& lit) const {
+std::vector<const Frame*> Manifest::find(Camera camera, const std::vector<Led>& lit) const {
+    std::vector<const Frame*> out;
     for (const auto& f : frames) {
         if (f.camera == camera && sameLeds(f.lit, lit)) {
-            return &f;
+            out.push_back(&f);
         }
     }
-    return nullptr;
+    return out;
+}
+
+cv::Rect Manifest::region(const Frame& frame) const {
+    return frame.roi ? *frame.roi : cv::Rect(cv::Point(0, 0), imageSize);
 }
 
 std::vector<Led> Manifest::ledsCaptured() const {
     std::vector<Led> out;
     for (Led led : kAllLeds) {
-        if (find(Camera::Left, {led}) && find(Camera::Right, {led})) {
+        if (!find(Camera::Left, {led}).empty() && !find(Camera::Right, {led}).empty()) {
             out.push_back(led);
         }
     }
@@ -96,7 +106,11 @@ nlohmann::json toJson(const Manifest& m) {
         for (Led led : f.lit) {
             lit.push_back(toString(led));
         }
-        frames.push_back({{"camera", toString(f.camera)}, {"lit", lit}, {"file", f.file}});
+        nlohmann::json frame = {{"camera", toString(f.camera)}, {"lit", lit}, {"file", f.file}};
+        if (f.roi) {
+            frame["roi"] = {f.roi->x, f.roi->y, f.roi->width, f.roi->height};
+        }
+        frames.push_back(frame);
     }
     nlohmann::json doc = {{"format", kFormat},
                           {"image_size", {m.imageSize.width, m.imageSize.height}},
@@ -163,11 +177,46 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
         if (!files.insert(frame.file).second) {
             fail(origin, where + ": file \"" + frame.file + "\" listed twice");
         }
-        if (m.find(frame.camera, frame.lit)) {
-            fail(origin,
-                 where + ": a second " + toString(frame.camera) + " frame with the same LEDs lit");
+        if (f.contains("roi")) {
+            const auto& roi = f["roi"];
+            const auto whole = [&roi](size_t k) { return roi[k].is_number_integer(); };
+            if (!roi.is_array() || roi.size() != 4 || !whole(0) || !whole(1) || !whole(2) ||
+                !whole(3)) {
+                fail(origin, where + ": \"roi\" must be [x, y, width, height] in whole pixels");
+            }
+            const cv::Rect r(roi[0].get<int>(), roi[1].get<int>(), roi[2].get<int>(),
+                             roi[3].get<int>());
+            if (r.width < 1 || r.height < 1 || r.x < 0 || r.y < 0 ||
+                r.x + r.width > m.imageSize.width || r.y + r.height > m.imageSize.height) {
+                fail(origin, where + ": \"roi\" " + describe(r) + " is not inside the " +
+                                 std::to_string(m.imageSize.width) + "x" +
+                                 std::to_string(m.imageSize.height) + " image");
+            }
+            frame.roi = r;
+        }
+        // Frames of one camera with the same LEDs lit are successive exposures of that
+        // state: they must cover the same part of the sensor to be averaged.
+        const auto same = m.find(frame.camera, frame.lit);
+        if (!same.empty() && m.region(*same.front()) != m.region(frame)) {
+            fail(origin, where + ": region " + describe(m.region(frame)) + " differs from " +
+                             describe(m.region(*same.front())) + " of the earlier exposure \"" +
+                             same.front()->file + "\" of the same state");
         }
         m.frames.push_back(frame);
+    }
+    // A lit frame is compared with the all-off frame over its own region.
+    for (size_t i = 0; i < m.frames.size(); ++i) {
+        const Frame& f = m.frames[i];
+        const auto off = m.find(f.camera, {});
+        if (f.lit.empty() || off.empty()) {
+            continue;
+        }
+        const cv::Rect offRegion = m.region(*off.front());
+        if ((m.region(f) & offRegion) != m.region(f)) {
+            fail(origin, "frames[" + std::to_string(i) + "]: region " + describe(m.region(f)) +
+                             " is not inside the region " + describe(offRegion) + " of the " +
+                             toString(f.camera) + " all-off frame");
+        }
     }
     if (doc.contains("truth")) {
         if (!doc["truth"].is_object()) {
@@ -208,21 +257,23 @@ cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Fra
     if (image.empty()) {
         fail(file.string(), "missing or not a readable image");
     }
-    if (image.size() != m.imageSize) {
+    const cv::Size expected = m.region(frame).size();
+    if (image.size() != expected) {
         fail(file.string(), "image is " + std::to_string(image.cols) + "x" +
                                 std::to_string(image.rows) + ", the manifest says " +
-                                std::to_string(m.imageSize.width) + "x" +
-                                std::to_string(m.imageSize.height));
+                                std::to_string(expected.width) + "x" +
+                                std::to_string(expected.height) + (frame.roi ? " (its roi)" : ""));
     }
     return image;
 }
 
-const cv::Mat* CaptureSet::image(Camera camera, const std::vector<Led>& lit) const {
-    const Frame* f = manifest.find(camera, lit);
-    if (!f) {
-        return nullptr;
+Exposures CaptureSet::exposures(Camera camera, const std::vector<Led>& lit) const {
+    Exposures out;
+    for (const Frame* f : manifest.find(camera, lit)) {
+        out.images.push_back(images.at(static_cast<size_t>(f - manifest.frames.data())));
+        out.region = manifest.region(*f);
     }
-    return &images[static_cast<size_t>(f - manifest.frames.data())];
+    return out;
 }
 
 CaptureSet readCaptureSet(const std::filesystem::path& dir) {
@@ -254,9 +305,9 @@ void writeCaptureSet(const std::filesystem::path& dir, const CaptureSet& set) {
         for (size_t i = 0; i < set.images.size(); ++i) {
             const cv::Mat& image = set.images[i];
             const auto& frame = set.manifest.frames[i];
-            if (image.type() != CV_8UC1 || image.size() != set.manifest.imageSize) {
+            if (image.type() != CV_8UC1 || image.size() != set.manifest.region(frame).size()) {
                 fail((dir / frame.file).string(),
-                     "image must be 8-bit grey of the manifest's size");
+                     "image must be 8-bit grey of the manifest's size (its roi's, if it has one)");
             }
             std::vector<uchar> png;
             cv::imencode(".png", image, png,

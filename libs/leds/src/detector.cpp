@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 #include <vector>
 
 namespace rosa::leds {
@@ -39,28 +40,29 @@ cv::Mat toGrey(const cv::Mat& image) {
     return grey;
 }
 
-// Median and robust sigma (1.4826 * MAD) of the difference on a sparse grid.
+// Median and robust sigma (1.4826 * MAD) of on - off on a sparse grid.
+template <typename Pixel>
 std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat& on, int step) {
-    std::vector<int16_t> sample;
+    std::vector<float> sample;
     sample.reserve(static_cast<size_t>((on.rows / step + 1) * (on.cols / step + 1)));
     for (int y = step / 2; y < on.rows; y += step) {
-        const auto* a = on.ptr<uint8_t>(y);
-        const auto* b = off.ptr<uint8_t>(y);
+        const auto* a = on.ptr<Pixel>(y);
+        const auto* b = off.ptr<Pixel>(y);
         for (int x = step / 2; x < on.cols; x += step) {
-            sample.push_back(static_cast<int16_t>(a[x] - b[x]));
+            sample.push_back(static_cast<float>(a[x]) - static_cast<float>(b[x]));
         }
     }
     auto middle = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
     std::nth_element(sample.begin(), middle, sample.end());
-    const int median = *middle;
+    const float median = *middle;
     for (auto& v : sample) {
-        v = static_cast<int16_t>(std::abs(v - median));
+        v = std::abs(v - median);
     }
     std::nth_element(sample.begin(), middle, sample.end());
-    double mad = *middle;
+    const double mad = *middle;
     if (mad == 0) {
-        // Under half a grey level of noise the MAD is 0: use the RMS of the small
-        // deviations instead (the LED's pixels, far out, are left out).
+        // Under half a grey level of noise the MAD of whole grey levels is 0: use the RMS
+        // of the small deviations instead (the LED's pixels, far out, are left out).
         double sum = 0;
         size_t n = 0;
         for (auto v : sample) {
@@ -76,6 +78,7 @@ std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat
 
 // Gauss-Newton fit of b + a exp(-r^2 / 2 s^2) centred at (x0, y0) to diff - median over
 // the window. Returns false (and leaves `centre` alone) if it does not converge inside it.
+template <typename Pixel>
 bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv::Rect& window,
                  cv::Point2d& centre, double sigma0, double amplitude0) {
     Eigen::Matrix<double, 5, 1> p;
@@ -87,13 +90,13 @@ bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv:
         int k = 0;
         const double inv2s2 = 1.0 / (2 * p(3) * p(3));
         for (int y = window.y; y < window.y + window.height; ++y) {
-            const auto* a = on.ptr<uint8_t>(y);
-            const auto* b = off.ptr<uint8_t>(y);
+            const auto* a = on.ptr<Pixel>(y);
+            const auto* b = off.ptr<Pixel>(y);
             for (int x = window.x; x < window.x + window.width; ++x, ++k) {
                 const double dx = x - p(0), dy = y - p(1);
                 const double e = std::exp(-(dx * dx + dy * dy) * inv2s2);
                 const double model = p(4) + p(2) * e;
-                r(k) = (a[x] - b[x] - median) - model;
+                r(k) = (static_cast<double>(a[x]) - b[x] - median) - model;
                 const double ae = p(2) * e;
                 j(k, 0) = ae * dx * 2 * inv2s2;
                 j(k, 1) = ae * dy * 2 * inv2s2;
@@ -128,24 +131,18 @@ struct Blob {
     double signal;
 };
 
-}  // namespace
-
-Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const DetectorSettings& s) {
+// `off` and `on` are grey images of one size, 8-bit (single frames) or float (averaged
+// exposures); `litPeak` is the 8-bit image saturation is judged on.
+template <typename Pixel>
+Detection detectIn(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak,
+                   const DetectorSettings& s) {
     Detection d;
-    if (offInput.empty() || onInput.empty() || offInput.size() != onInput.size() ||
-        offInput.type() != onInput.type() || offInput.depth() != CV_8U) {
-        d.status = DetectionStatus::BadInput;
-        d.message = "the off and on frames must be non-empty 8-bit images of one size and type";
-        return d;
-    }
-    const cv::Mat off = toGrey(offInput);
-    const cv::Mat on = toGrey(onInput);
-
-    // The LED only adds light: a saturating 8-bit difference (as cheap as absdiff) is all
-    // the threshold needs; signed values are read from the frames where they matter.
+    // The LED only adds light: for 8-bit frames a saturating difference (as cheap as absdiff)
+    // is all the threshold needs; signed values are read from the frames where they matter.
     cv::Mat diff;
     cv::subtract(on, off, diff);
-    const auto [median, noise] = backgroundStatistics(off, on, std::max(1, s.statisticsStep));
+    const auto [median, noise] =
+        backgroundStatistics<Pixel>(off, on, std::max(1, s.statisticsStep));
     d.noise = noise;
     d.threshold = std::max(s.minThreshold, s.thresholdSigmas * noise);
     if (std::abs(median) > s.maxBackgroundShift) {
@@ -157,7 +154,12 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
     const double level = median + d.threshold;
 
     cv::Mat mask;
-    cv::threshold(diff, mask, std::max(0.0, std::floor(level)), 255, cv::THRESH_BINARY);
+    if constexpr (std::is_same_v<Pixel, uint8_t>) {
+        cv::threshold(diff, mask, std::max(0.0, std::floor(level)), 255, cv::THRESH_BINARY);
+    } else {
+        cv::threshold(diff, mask, level, 255, cv::THRESH_BINARY);
+        mask.convertTo(mask, CV_8U);
+    }
     cv::Mat labels, stats, centroids;
     const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
     d.blobCount = count - 1;
@@ -178,11 +180,11 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
         double signal = 0;
         for (int y = y0; y < y0 + h; ++y) {
             const auto* l = labels.ptr<int>(y);
-            const auto* a = on.ptr<uint8_t>(y);
-            const auto* b = off.ptr<uint8_t>(y);
+            const auto* a = on.ptr<Pixel>(y);
+            const auto* b = off.ptr<Pixel>(y);
             for (int x = x0; x < x0 + w; ++x) {
                 if (l[x] == label) {
-                    signal += a[x] - b[x] - median;
+                    signal += static_cast<double>(a[x]) - b[x] - median;
                 }
             }
         }
@@ -203,20 +205,21 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
     int onPeak = 0;
     for (int y = y0; y < y0 + h; ++y) {
         const auto* l = labels.ptr<int>(y);
-        const auto* raw = on.ptr<uint8_t>(y);
-        const auto* b = off.ptr<uint8_t>(y);
+        const auto* a = on.ptr<Pixel>(y);
+        const auto* b = off.ptr<Pixel>(y);
+        const auto* lit = litPeak.ptr<uint8_t>(y);
         for (int x = x0; x < x0 + w; ++x) {
             if (l[x] != label) {
                 continue;
             }
-            const double weight = raw[x] - b[x] - median;
+            const double weight = static_cast<double>(a[x]) - b[x] - median;
             sumW += weight;
             sumWx += weight * x;
             sumWy += weight * y;
             sumX += x;
             sumY += y;
             peak = std::max(peak, weight);
-            onPeak = std::max<int>(onPeak, raw[x]);
+            onPeak = std::max<int>(onPeak, lit[x]);
         }
     }
     d.peak = peak;
@@ -250,11 +253,62 @@ Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const Detec
             const cv::Rect window = cv::Rect(x0 - grow, y0 - grow, w + 2 * grow, h + 2 * grow) &
                                     cv::Rect(0, 0, diff.cols, diff.rows);
             const double sigma0 = std::max(0.6, std::sqrt(d.area / M_PI) / 2);
-            fitGaussian(off, on, median, window, d.centroid, sigma0, peak);
+            fitGaussian<Pixel>(off, on, median, window, d.centroid, sigma0, peak);
         }
     }
     d.message = why.str();
     return d;
+}
+
+Detection badInput(const std::string& why) {
+    Detection d;
+    d.status = DetectionStatus::BadInput;
+    d.message = why;
+    return d;
+}
+
+}  // namespace
+
+Detection detectLed(const cv::Mat& offInput, const cv::Mat& onInput, const DetectorSettings& s) {
+    if (offInput.empty() || onInput.empty() || offInput.size() != onInput.size() ||
+        offInput.type() != onInput.type() || offInput.depth() != CV_8U) {
+        return badInput(
+            "the off and on frames must be non-empty 8-bit images of one size and type");
+    }
+    const cv::Mat on = toGrey(onInput);
+    return detectIn<uint8_t>(toGrey(offInput), on, on, s);
+}
+
+Detection detectLed(const std::vector<cv::Mat>& offExposures,
+                    const std::vector<cv::Mat>& onExposures, const DetectorSettings& s) {
+    if (offExposures.size() == 1 && onExposures.size() == 1) {
+        return detectLed(offExposures.front(), onExposures.front(), s);
+    }
+    if (offExposures.empty() || onExposures.empty()) {
+        return badInput("at least one off and one on exposure are needed");
+    }
+    const cv::Mat& first = offExposures.front();
+    for (const auto* stack : {&offExposures, &onExposures}) {
+        for (const cv::Mat& image : *stack) {
+            if (image.empty() || image.size() != first.size() || image.type() != first.type() ||
+                image.depth() != CV_8U) {
+                return badInput(
+                    "every exposure must be a non-empty 8-bit image of one size and type");
+            }
+        }
+    }
+    const auto average = [](const std::vector<cv::Mat>& stack) {
+        cv::Mat sum = cv::Mat::zeros(stack.front().size(), CV_32F);
+        for (const cv::Mat& image : stack) {
+            cv::accumulate(toGrey(image), sum);
+        }
+        return cv::Mat(sum / static_cast<double>(stack.size()));
+    };
+    cv::Mat litPeak = toGrey(onExposures.front()).clone();
+    for (const cv::Mat& image : onExposures) {
+        cv::max(litPeak, toGrey(image), litPeak);
+    }
+    return detectIn<float>(average(offExposures), average(onExposures), litPeak, s);
 }
 
 }  // namespace rosa::leds

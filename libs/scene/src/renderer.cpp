@@ -4,7 +4,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <stdexcept>
 
 namespace rosa::scene {
 
@@ -176,12 +178,18 @@ void Renderer::addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) c
 
 cv::Mat Renderer::render(Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
                          const LedStates& leds, uint64_t noiseSeed) const {
+    return renderOver(renderGround(camera, angles), camera, angles, pose, leds, noiseSeed);
+}
+
+cv::Mat Renderer::renderOver(const cv::Mat& ground, Camera camera, const frames::PtuAngles& angles,
+                             const RoverPose& pose, const LedStates& leds,
+                             uint64_t noiseSeed) const {
     std::mt19937_64 rng(noiseSeed);
     std::normal_distribution<double> normal(0.0, 1.0);
     // This frame's ambient light: a gain and a gentle left-right gradient.
     const double gain = 1 + realism_.ambientChange * normal(rng);
     const double slope = 0.5 * realism_.ambientChange * normal(rng);
-    cv::Mat radiance = renderGround(camera, angles);
+    cv::Mat radiance = ground.clone();
     for (int v = 0; v < radiance.rows; ++v) {
         auto* row = radiance.ptr<float>(v);
         for (int u = 0; u < radiance.cols; ++u) {
@@ -229,27 +237,73 @@ nlohmann::json toJson(const Realism& r) {
 
 capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
                                                const RoverPose& pose, const std::vector<Led>& leds,
-                                               double brightness, uint64_t seed) const {
+                                               double brightness, uint64_t seed,
+                                               const CaptureOptions& options) const {
+    if (options.exposures < 1 || options.cropMarginPx < 0) {
+        throw std::invalid_argument(
+            "capture options: exposures must be >= 1 and the crop margin >= 0");
+    }
     capture::CaptureSet set;
     set.manifest.imageSize = calibration_.left.imageSize;
     set.manifest.panDeg = angles.panDeg;
     set.manifest.tiltDeg = angles.tiltDeg;
+    const cv::Rect whole(cv::Point(0, 0), set.manifest.imageSize);
+
+    // Regions: per camera, each lit LED's square and the all-off box around them.
+    std::map<std::pair<Camera, int>, cv::Rect> regions;  // LED index -1: all-off
+    for (Camera camera : {Camera::Left, Camera::Right}) {
+        cv::Rect offBox;
+        for (Led led : leds) {
+            cv::Rect r = whole;
+            const LedTruth t = truth(camera, angles, pose, led);
+            if (options.cropMarginPx > 0 && t.visible) {
+                const int reach =
+                    static_cast<int>(std::ceil(t.diameterPx / 2 + 3 * realism_.psfSigmaPx)) +
+                    options.cropMarginPx;
+                const cv::Point centre(static_cast<int>(std::lround(t.pixel.x())),
+                                       static_cast<int>(std::lround(t.pixel.y())));
+                r = cv::Rect(centre - cv::Point(reach, reach),
+                             cv::Size(2 * reach + 1, 2 * reach + 1)) &
+                    whole;
+            }
+            regions[{camera, static_cast<int>(led)}] = r;
+            offBox = offBox.empty() ? r : (offBox | r);
+        }
+        regions[{camera, -1}] = options.cropMarginPx > 0 && !offBox.empty() ? offBox : whole;
+    }
+
+    // The ground seen by each camera is the same in every frame of the set.
+    const cv::Mat grounds[2] = {renderGround(Camera::Left, angles),
+                                renderGround(Camera::Right, angles)};
     uint64_t index = 0;
-    auto add = [&](Camera camera, std::vector<Led> lit) {
+    auto add = [&](std::vector<Led> lit) {
         LedStates states;
         for (Led led : lit) {
             states[led] = {true, brightness};
         }
-        std::string file = std::string(capture::toString(camera)) + "-";
-        file += lit.empty() ? "off" : capture::toString(lit.front());
-        set.manifest.frames.push_back({camera, lit, file + ".png"});
-        set.images.push_back(render(camera, angles, pose, states, mixSeed(seed, index++)));
+        const int key = lit.empty() ? -1 : static_cast<int>(lit.front());
+        for (int k = 1; k <= options.exposures; ++k) {
+            for (Camera camera : {Camera::Left, Camera::Right}) {
+                std::string file = std::string(capture::toString(camera)) + "-";
+                file += lit.empty() ? "off" : capture::toString(lit.front());
+                if (options.exposures > 1) {
+                    file += "-" + std::to_string(k);
+                }
+                const cv::Rect region = regions.at({camera, key});
+                capture::Frame frame{camera, lit, file + ".png", std::nullopt};
+                if (region != whole) {
+                    frame.roi = region;
+                }
+                set.manifest.frames.push_back(frame);
+                const cv::Mat image = renderOver(grounds[camera == Camera::Left ? 0 : 1], camera,
+                                                 angles, pose, states, mixSeed(seed, index++));
+                set.images.push_back(region == whole ? image : image(region).clone());
+            }
+        }
     };
-    add(Camera::Left, {});
-    add(Camera::Right, {});
+    add({});
     for (Led led : leds) {
-        add(Camera::Left, {led});
-        add(Camera::Right, {led});
+        add({led});
     }
     nlohmann::json ledTruth = nlohmann::json::object();
     for (Led led : leds) {
@@ -263,17 +317,19 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
         }
         ledTruth[capture::toString(led)] = entry;
     }
-    set.manifest.truth = nlohmann::json{{"source", "rosa render (rosa::scene::Renderer)"},
-                                        {"seed", seed},
-                                        {"rover",
-                                         {{"x_mm", pose.xMm},
-                                          {"y_mm", pose.yMm},
-                                          {"heading_deg", pose.headingDeg},
-                                          {"inclination_deg", pose.inclinationDeg},
-                                          {"led_height_mm", pose.ledHeightMm}}},
-                                        {"brightness", brightness},
-                                        {"realism", toJson(realism_)},
-                                        {"leds", ledTruth}};
+    set.manifest.truth = nlohmann::json{
+        {"source", "rosa render (rosa::scene::Renderer)"},
+        {"seed", seed},
+        {"rover",
+         {{"x_mm", pose.xMm},
+          {"y_mm", pose.yMm},
+          {"heading_deg", pose.headingDeg},
+          {"inclination_deg", pose.inclinationDeg},
+          {"led_height_mm", pose.ledHeightMm}}},
+        {"brightness", brightness},
+        {"realism", toJson(realism_)},
+        {"capture", {{"exposures", options.exposures}, {"crop_margin_px", options.cropMarginPx}}},
+        {"leds", ledTruth}};
     return set;
 }
 

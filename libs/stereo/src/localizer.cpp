@@ -1,5 +1,6 @@
 #include "rosa/stereo/localizer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -31,12 +32,53 @@ std::string describe(const char* camera, const leds::Detection& d) {
 
 }  // namespace
 
-LedResult Localizer::localizeLed(const cv::Mat& leftOff, const cv::Mat& leftOn,
-                                 const cv::Mat& rightOff, const cv::Mat& rightOn,
-                                 const frames::PtuAngles& angles) const {
+leds::Detection Localizer::detect(const capture::Exposures& off, const capture::Exposures& on,
+                                  cv::Size imageSize) const {
+    if (off.empty() || on.empty() || (on.region & off.region) != on.region) {
+        leds::Detection d;
+        d.status = leds::DetectionStatus::BadInput;
+        d.message = "the lit frames' region is not inside the all-off frames' region";
+        return d;
+    }
+    const auto count = [this](size_t available) {
+        return settings_.maxExposures > 0
+                   ? std::min(available, static_cast<size_t>(settings_.maxExposures))
+                   : available;
+    };
+    const cv::Rect inOff(on.region.tl() - off.region.tl(), on.region.size());
+    std::vector<cv::Mat> offImages, onImages;
+    for (size_t i = 0; i < count(off.images.size()); ++i) {
+        offImages.push_back(off.images[i](inOff));
+    }
+    for (size_t i = 0; i < count(on.images.size()); ++i) {
+        onImages.push_back(on.images[i]);
+    }
+    leds::DetectorSettings s = settings_.detector;
+    // A crop holds part of the image: the blob-size limit stays a fraction of the whole,
+    // and the noise estimate samples more densely (down to every pixel) so that it still
+    // rests on about a thousand pixels.
+    s.maxAreaFraction *= static_cast<double>(imageSize.area()) / on.region.area();
+    const int denseStep = std::max(1, static_cast<int>(std::sqrt(on.region.area() / 1000.0)));
+    s.statisticsStep = std::min(s.statisticsStep, denseStep);
+    leds::Detection d = leds::detectLed(offImages, onImages, s);
+    if (d.ok()) {
+        d.centroid += cv::Point2d(on.region.tl());
+    }
+    return d;
+}
+
+LedResult Localizer::localizeLed(const capture::Exposures& leftOff,
+                                 const capture::Exposures& leftOn,
+                                 const capture::Exposures& rightOff,
+                                 const capture::Exposures& rightOn, const frames::PtuAngles& angles,
+                                 cv::Size imageSize) const {
     LedResult r;
-    r.left = leds::detectLed(leftOff, leftOn, settings_.detector);
-    r.right = leds::detectLed(rightOff, rightOn, settings_.detector);
+    r.left = detect(leftOff, leftOn, imageSize);
+    r.right = detect(rightOff, rightOn, imageSize);
+    r.exposures = static_cast<int>(std::min(leftOn.images.size(), rightOn.images.size()));
+    if (settings_.maxExposures > 0) {
+        r.exposures = std::min(r.exposures, settings_.maxExposures);
+    }
     if (!r.left.ok() || !r.right.ok()) {
         r.error = !r.left.ok() ? describe("left", r.left) : describe("right", r.right);
         return r;
@@ -65,25 +107,25 @@ LedResult Localizer::localizeLed(const cv::Mat& leftOff, const cv::Mat& leftOn,
 Localization Localizer::localize(const capture::CaptureSet& set) const {
     Localization out;
     const frames::PtuAngles angles{set.manifest.panDeg, set.manifest.tiltDeg};
-    const cv::Mat* leftOff = set.image(Camera::Left, {});
-    const cv::Mat* rightOff = set.image(Camera::Right, {});
+    const capture::Exposures leftOff = set.exposures(Camera::Left, {});
+    const capture::Exposures rightOff = set.exposures(Camera::Right, {});
     for (Led led : capture::kAllLeds) {
-        const cv::Mat* leftOn = set.image(Camera::Left, {led});
-        const cv::Mat* rightOn = set.image(Camera::Right, {led});
-        if (!leftOn && !rightOn) {
+        const capture::Exposures leftOn = set.exposures(Camera::Left, {led});
+        const capture::Exposures rightOn = set.exposures(Camera::Right, {led});
+        if (leftOn.empty() && rightOn.empty()) {
             if (led == Led::Middle) {
                 out.leds[led].error = "the set has no frames with the middle LED lit";
             }
             continue;
         }
         LedResult& r = out.leds[led];
-        if (!leftOff || !rightOff) {
+        if (leftOff.empty() || rightOff.empty()) {
             r.error = "the set lacks the all-off frame of the left or right camera";
-        } else if (!leftOn || !rightOn) {
+        } else if (leftOn.empty() || rightOn.empty()) {
             r.error = std::string("the set has the ") + capture::toString(led) +
                       " LED lit in one camera only";
         } else {
-            r = localizeLed(*leftOff, *leftOn, *rightOff, *rightOn, angles);
+            r = localizeLed(leftOff, leftOn, rightOff, rightOn, angles, set.manifest.imageSize);
         }
     }
     const auto found = [&](Led led) {
@@ -133,7 +175,8 @@ nlohmann::json toJson(const Localization& result) {
                                             {"right_px", px(r.right.centroid)},
                                             {"camera_mm", vec(r.cameraMm)},
                                             {"base_mm", vec(r.baseMm)},
-                                            {"residual_px", std::round(r.residualPx * 1e4) / 1e4}};
+                                            {"residual_px", std::round(r.residualPx * 1e4) / 1e4},
+                                            {"exposures", r.exposures}};
         } else {
             leds[capture::toString(led)] = {{"error", r.error}};
         }

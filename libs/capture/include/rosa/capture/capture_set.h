@@ -39,6 +39,9 @@ struct Frame {
     Camera camera = Camera::Left;
     std::vector<Led> lit;  // empty: the all-off background frame
     std::string file;      // relative to the set's folder
+    // The part of the sensor the file holds (a crop around where the LED is expected);
+    // absent: the whole image.
+    std::optional<cv::Rect> roi;
 };
 
 struct Manifest {
@@ -48,8 +51,11 @@ struct Manifest {
     std::vector<Frame> frames;
     std::optional<nlohmann::json> truth;  // what a simulator knew (optional)
 
-    // The frame of `camera` with exactly `lit` lit, or nullptr.
-    const Frame* find(Camera camera, const std::vector<Led>& lit) const;
+    // The frames of `camera` with exactly `lit` lit, in order: successive exposures of one
+    // state (empty if there are none).
+    std::vector<const Frame*> find(Camera camera, const std::vector<Led>& lit) const;
+    // The part of the sensor `frame` covers: its roi, or the whole image.
+    cv::Rect region(const Frame& frame) const;
     // LEDs that have a lit frame in both cameras, in kAllLeds order.
     std::vector<Led> ledsCaptured() const;
 };
@@ -60,15 +66,24 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin);
 
 // Reads dir/capture.json and checks every listed image exists. Throws CaptureError.
 Manifest readManifest(const std::filesystem::path& dir);
-// Loads one frame as 8-bit grey, checking its size against the manifest.
+// Loads one frame as 8-bit grey, checking its size against the manifest (its roi's size
+// when it has one).
 cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& manifest, const Frame& frame);
+
+// The exposures of one state of one camera: images of the same sensor region.
+struct Exposures {
+    std::vector<cv::Mat> images;  // shallow copies (cv::Mat shares the pixels)
+    cv::Rect region;              // where they sit on the sensor
+
+    bool empty() const { return images.empty(); }
+};
 
 // A set with its frames in memory: images[i] belongs to manifest.frames[i].
 struct CaptureSet {
     Manifest manifest;
     std::vector<cv::Mat> images;
 
-    const cv::Mat* image(Camera camera, const std::vector<Led>& lit) const;
+    Exposures exposures(Camera camera, const std::vector<Led>& lit) const;
 };
 
 CaptureSet readCaptureSet(const std::filesystem::path& dir);

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <vector>
 
 namespace rosa::leds {
 
@@ -69,5 +70,12 @@ struct Detection {
 // `off` and `on`: the same camera's frames with every LED off and with the LED lit; 8-bit
 // grey or BGR (converted to grey as the thesis does).
 Detection detectLed(const cv::Mat& off, const cv::Mat& on, const DetectorSettings& settings = {});
+
+// The same from several exposures of each state (successive frames of a still scene): each
+// stack is averaged before the difference, which divides the sensor noise by the square root
+// of the count, and saturation is judged on every single lit exposure (an average of
+// clipped frames is still biased). One frame each is exactly the two-frame call.
+Detection detectLed(const std::vector<cv::Mat>& offExposures,
+                    const std::vector<cv::Mat>& onExposures, const DetectorSettings& settings = {});
 
 }  // namespace rosa::leds

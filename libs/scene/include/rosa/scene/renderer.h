@@ -64,6 +64,17 @@ struct LedTruth {
     double diameterPx = 0;     // apparent diameter of the disc
 };
 
+// How a capture set is taken beyond the thesis's one frame per state.
+struct CaptureOptions {
+    // Successive exposures of each state (the localizer averages them: noise / sqrt(n)).
+    int exposures = 1;
+    // 0: whole frames. Otherwise each lit frame keeps only the square around the LED's true
+    // image reaching this many pixels beyond its spot (radius + 3 PSF sigma), and each
+    // all-off frame the box around its camera's lit squares: compact recordings with the
+    // very pixels of the whole frames. An LED outside the image keeps the whole frame.
+    int cropMarginPx = 0;
+};
+
 class Renderer {
   public:
     Renderer(const calib::Calibration& calibration, Realism realism = {});
@@ -81,11 +92,11 @@ class Renderer {
     double brightnessForPeak(double rangeMm, double peakDn) const;
 
     // A capture set as the thesis takes it: both cameras with every LED off, then each LED
-    // of `leds` lit alone. The manifest's truth holds the pose, the LEDs' true positions,
-    // the realism and the seed.
+    // of `leds` lit alone (`options.exposures` frames of each state). The manifest's truth
+    // holds the pose, the LEDs' true positions, the realism, the options and the seed.
     capture::CaptureSet renderCaptureSet(const frames::PtuAngles& angles, const RoverPose& pose,
                                          const std::vector<capture::Led>& leds, double brightness,
-                                         uint64_t seed) const;
+                                         uint64_t seed, const CaptureOptions& options = {}) const;
 
     const Realism& realism() const { return realism_; }
     const calib::Calibration& calibration() const { return calibration_; }
@@ -94,6 +105,10 @@ class Renderer {
 
   private:
     cv::Mat renderGround(capture::Camera camera, const frames::PtuAngles& angles) const;
+    // render() over a ground radiance computed once for several frames.
+    cv::Mat renderOver(const cv::Mat& ground, capture::Camera camera,
+                       const frames::PtuAngles& angles, const RoverPose& pose,
+                       const LedStates& leds, uint64_t noiseSeed) const;
     void addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) const;
 
     calib::Calibration calibration_;

@@ -23,6 +23,8 @@ struct LocalizerSettings {
     // A correct match reprojects within a few tenths of a pixel (centroid noise plus
     // calibration error); 2 px rejects a blob that is not the same LED in both images.
     double maxResidualPx = 2.0;
+    // Exposures of each state to average (the first n the set holds); 0: all of them.
+    int maxExposures = 0;
 
     // The thesis's pipeline: plain centroid, no undistortion.
     static LocalizerSettings thesis();
@@ -35,6 +37,7 @@ struct LedResult {
     Eigen::Vector3d cameraMm = Eigen::Vector3d::Zero();
     Eigen::Vector3d baseMm = Eigen::Vector3d::Zero();
     double residualPx = 0;
+    int exposures = 0;  // lit exposures averaged per camera
 };
 
 struct Localization {
@@ -51,14 +54,19 @@ class Localizer {
     explicit Localizer(const calib::Calibration& calibration, LocalizerSettings settings = {});
 
     Localization localize(const capture::CaptureSet& set) const;
-    // One LED from its four frames.
-    LedResult localizeLed(const cv::Mat& leftOff, const cv::Mat& leftOn, const cv::Mat& rightOff,
-                          const cv::Mat& rightOn, const frames::PtuAngles& angles) const;
+    // One LED from the all-off and lit exposures of both cameras; `imageSize` is the whole
+    // sensor's (the exposures may be crops of it).
+    LedResult localizeLed(const capture::Exposures& leftOff, const capture::Exposures& leftOn,
+                          const capture::Exposures& rightOff, const capture::Exposures& rightOn,
+                          const frames::PtuAngles& angles, cv::Size imageSize) const;
 
     const Triangulator& triangulator() const { return triangulator_; }
     const frames::LanderFrames& frames() const { return frames_; }
 
   private:
+    leds::Detection detect(const capture::Exposures& off, const capture::Exposures& on,
+                           cv::Size imageSize) const;
+
     Triangulator triangulator_;
     frames::LanderFrames frames_;
     LocalizerSettings settings_;
