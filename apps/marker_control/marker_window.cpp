@@ -22,7 +22,7 @@ namespace rosa::marker_control {
 
 namespace {
 QString title(Led led) {
-    const QString name = QString::fromStdString(std::string(marker::ledName(led)));
+    const QString name = QString::fromStdString(std::string(rosa::ledName(led)));
     return name.left(1).toUpper() + name.mid(1);
 }
 }  // namespace
@@ -210,7 +210,7 @@ void MarkerWindow::showState() {
     } else {
         status_->setText("Connected to " + controller_.location());
     }
-    for (Led led : marker::kAllLeds) {
+    for (Led led : rosa::kAllLeds) {
         LedRow& widgets = rows_[static_cast<std::size_t>(led)];
         const LedState state = controller_.led(led);
         // While the operator's command is on its way (or the slider is in their hand) the

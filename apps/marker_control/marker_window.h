@@ -65,7 +65,7 @@ class MarkerWindow : public QWidget {
     QLabel* status_ = nullptr;
     QLabel* error_ = nullptr;
     QWidget* ledsBox_ = nullptr;
-    std::array<LedRow, marker::kLedCount> rows_{};
+    std::array<LedRow, rosa::kLedCount> rows_{};
 };
 
 }  // namespace rosa::marker_control

@@ -19,7 +19,7 @@
 
 using namespace rosa;
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 
 namespace {
 
@@ -59,7 +59,7 @@ class Evaluation {
         r.angles = fixed ? *fixed : scene::aimAt(calibration_, middle);
         r.rangeMm = (renderer_.cameraToBase(Camera::Left, r.angles).translation() - middle).norm();
         const double brightness = renderer_.brightnessForPeak(r.rangeMm, 120);
-        const std::vector<Led> leds(std::begin(capture::kAllLeds), std::end(capture::kAllLeds));
+        const std::vector<Led> leds(std::begin(rosa::kAllLeds), std::end(rosa::kAllLeds));
         const capture::CaptureSet set =
             renderer_.renderCaptureSet(r.angles, pose, leds, brightness, seed);
         for (Led led : leds) {

@@ -29,12 +29,11 @@ const std::pair<cv::Mat, cv::Mat>& frames() {
         const scene::Renderer renderer(calibration());
         scene::RoverPose pose;
         pose.xMm = -3000;
-        const auto a =
-            scene::aimAt(calibration(), scene::ledPositionBase(pose, capture::Led::Middle));
+        const auto a = scene::aimAt(calibration(), scene::ledPositionBase(pose, rosa::Led::Middle));
         const double b = renderer.brightnessForPeak(3300, 120);
-        return std::make_pair(renderer.render(capture::Camera::Left, a, pose, {}, 1),
-                              renderer.render(capture::Camera::Left, a, pose,
-                                              {{capture::Led::Middle, {true, b}}}, 2));
+        return std::make_pair(
+            renderer.render(capture::Camera::Left, a, pose, {}, 1),
+            renderer.render(capture::Camera::Left, a, pose, {{rosa::Led::Middle, {true, b}}}, 2));
     }();
     return f;
 }

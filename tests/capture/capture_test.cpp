@@ -7,6 +7,7 @@
 #include <fstream>
 
 using namespace rosa::capture;
+using rosa::Led;
 using rosa::testing::TempDir;
 
 namespace {
@@ -116,7 +117,7 @@ TEST(CaptureSet, MalformedManifestsNameTheManifest) {
     check(d, "image_size");
     d = good;
     d["frames"][2]["lit"] = {"top"};
-    check(d, "unknown LED 'top'");
+    check(d, "unknown LED \"top\"");
     d = good;
     d["frames"][1]["camera"] = "centre";
     check(d, "unknown camera");

@@ -27,8 +27,8 @@
 namespace rosa::marker_control {
 namespace {
 
-using marker::Led;
 using marker::LedState;
+using rosa::Led;
 
 const std::string kSecret = "marker-gui-test-secret-0123456789";
 

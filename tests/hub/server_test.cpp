@@ -1,7 +1,10 @@
 // The hub and its client library over real sockets on 127.0.0.1:0.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -458,6 +461,71 @@ TEST(HubRestart, ADroppedLinkReclaimsItsIdOnTheSameHub) {
     RawPeer back(endpoint);
     ASSERT_TRUE(back.authenticate(kSecret));
     EXPECT_EQ(back.registerAs("rosad", nullptr, id, token), id);
+}
+
+TEST(HubClient, ConnectsAgainAfterAFailedFirstAttempt) {
+    // A port with nothing listening (a hub that was there a moment ago).
+    std::uint16_t port = 0;
+    {
+        Server probe(fastServerOptions());
+        probe.start();
+        port = probe.port();
+    }
+    Client client(clientOptions(port, "retrier"));
+    try {
+        client.connect();
+        FAIL() << "connected to a port with no hub";
+    } catch (const HubError& e) {
+        EXPECT_EQ(e.kind(), HubError::Kind::Unreachable) << e.what();
+    }
+    EXPECT_EQ(client.linkState(), LinkState::Disconnected);
+
+    ServerOptions options = fastServerOptions();
+    options.listen.port = port;
+    Server server(options);
+    server.start();
+    client.connect();  // the same client, once the hub is up
+    EXPECT_TRUE(client.connected());
+    auto other = connectClient(port, "other");
+    EXPECT_EQ(client.send("other", msg::MarkerCommand, 0, Message::bytes("x")), SendStatus::Queued);
+    EXPECT_TRUE(other->receive({}, 2s));
+    client.close();
+    EXPECT_EQ(client.linkState(), LinkState::Disconnected);
+    // And once more after a clean close.
+    client.connect();
+    EXPECT_TRUE(client.connected());
+}
+
+TEST(HubClient, ConnectsAgainAfterAFirstAttemptTimedOut) {
+    // Something that accepts connections and never answers: the handshake times out.
+    const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(listener, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t length = sizeof address;
+    ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+    ASSERT_EQ(::listen(listener, 4), 0);
+    ASSERT_EQ(::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length), 0);
+    const std::uint16_t port = ntohs(address.sin_port);
+    ClientOptions options = clientOptions(port, "patient");
+    options.connectTimeout = 200ms;
+    Client client(options);
+    try {
+        client.connect();
+        FAIL() << "connected to something that never answers";
+    } catch (const HubError& e) {
+        EXPECT_EQ(e.kind(), HubError::Kind::Timeout) << e.what();
+    }
+    ::close(listener);
+
+    ServerOptions serverOptions = fastServerOptions();
+    serverOptions.listen.port = port;
+    Server server(serverOptions);
+    server.start();
+    client.connect();
+    EXPECT_TRUE(client.connected());
+    client.close();
 }
 
 TEST(HubSecretFile, RefusesMissingShortAndWorldReadableFiles) {

@@ -8,7 +8,7 @@
 
 using namespace rosa;
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 
 namespace {
 
@@ -50,7 +50,7 @@ size_t pixels(const capture::CaptureSet& set) {
 
 TEST(CaptureOptions, CroppedSetsLocalizeLikeWholeFrames) {
     const scene::Renderer renderer(thesis());
-    const std::vector<Led> leds(std::begin(capture::kAllLeds), std::end(capture::kAllLeds));
+    const std::vector<Led> leds(std::begin(rosa::kAllLeds), std::end(rosa::kAllLeds));
     for (const Scene& s :
          {sceneAt(-1000, 0, 135), sceneAt(-2500, 300, 150), sceneAt(-9000, 0, 135)}) {
         SCOPED_TRACE(s.pose.xMm);
@@ -72,7 +72,7 @@ TEST(CaptureOptions, CroppedSetsLocalizeLikeWholeFrames) {
         const stereo::Localizer localizer(thesis());
         const auto a = localizer.localize(whole), b = localizer.localize(cropped);
         for (Led led : leds) {
-            SCOPED_TRACE(capture::toString(led));
+            SCOPED_TRACE(rosa::ledName(led));
             ASSERT_TRUE(a.leds.at(led).ok && b.leds.at(led).ok) << b.leds.at(led).error;
             // Only the background statistics differ (sampled from the crop); that moves
             // the centroid by far less than its noise (~0.02 px).

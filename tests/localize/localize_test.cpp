@@ -25,7 +25,7 @@
 
 using namespace rosa;
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 namespace fs = std::filesystem;
 
 namespace {
@@ -56,8 +56,7 @@ double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
     const double ground = r["ground_mean_dn"].get<double>() *
                           (1 + r["ground_contrast"].get<double>());  // brightest ground
     const double radius =
-        truth["leds"][capture::toString(led)][capture::toString(camera)]["diameter_px"]
-            .get<double>() /
+        truth["leds"][rosa::ledName(led)][capture::toString(camera)]["diameter_px"].get<double>() /
         2;
     const double psf = r["psf_sigma_px"];
     const double s2 = psf * psf + radius * radius / 4 + 1.0 / 12;
@@ -69,7 +68,7 @@ double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
 }
 
 double depthSigma(const nlohmann::json& truth, Led led) {
-    const double z = vec(truth["leds"][capture::toString(led)]["left"]["camera_mm"]).norm() / 1000;
+    const double z = vec(truth["leds"][rosa::ledName(led)]["left"]["camera_mm"]).norm() / 1000;
     const double fb = thesis().left.fx * thesis().stereo.T.norm() / 1000;  // px * m
     const double sc =
         std::max(centroidSigma(truth, led, Camera::Left), centroidSigma(truth, led, Camera::Right));
@@ -121,7 +120,7 @@ TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
         ASSERT_TRUE(result.positionOk) << result.leds.at(Led::Middle).error;
         for (const auto& [led, r] : result.leds) {
             ASSERT_TRUE(r.ok) << r.error;
-            const auto& t = truth["leds"][capture::toString(led)];
+            const auto& t = truth["leds"][rosa::ledName(led)];
             // 5 sigma of centroid noise + 0.03 px for 8-bit rounding and the ambient drift.
             const double left = 5 * centroidSigma(truth, led, Camera::Left) + 0.03;
             const double right = 5 * centroidSigma(truth, led, Camera::Right) + 0.03;
@@ -131,7 +130,7 @@ TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
             EXPECT_NEAR(r.right.centroid.y, t["right"]["px"][1].get<double>(), right);
             // Position: 5 sigma of depth (lateral error is ~Z/f per px, far smaller) + 0.5 mm.
             EXPECT_LT((r.baseMm - vec(t["base_mm"])).norm(), 5 * depthSigma(truth, led) + 0.5)
-                << capture::toString(led);
+                << rosa::ledName(led);
             // A true match reprojects within centroid noise.
             EXPECT_LT(r.residualPx, 5 * std::max(left, right));
         }
@@ -253,7 +252,7 @@ TEST(LocalizeCli, RenderThenLocalizeRoundTrips) {
                     l.contains("base_mm") && l.contains("residual_px"))
             << l.dump();
         EXPECT_LT((vec(l["base_mm"]) - vec(truth["leds"][led]["base_mm"])).norm(),
-                  5 * depthSigma(truth, capture::ledFromString(led)) + 0.5);
+                  5 * depthSigma(truth, rosa::parseLedName(led)) + 0.5);
     }
     EXPECT_EQ(doc["rover"]["base_mm"], doc["leds"]["middle"]["base_mm"]);
     EXPECT_NEAR(doc["rover"]["heading_deg"].get<double>(), 120, 2.0);

@@ -15,8 +15,8 @@ namespace rosa::rosad {
 namespace {
 
 using namespace std::chrono_literals;
-using marker::Led;
 using marker::LedState;
+using rosa::Led;
 using testing::waitFor;
 
 class MarkerModuleTest : public ::testing::Test {

@@ -73,7 +73,7 @@ TEST_P(RosadRunning, SimServesTheBoardAndTheSignalStopsItCleanly) {
               hub::SendStatus::Queued);
     const auto on = ground->receive(results, 3s);
     ASSERT_TRUE(on);
-    EXPECT_TRUE(marker::parseBoardEvent(on->minor, on->payloadText()).leds[marker::Led::Front].on);
+    EXPECT_TRUE(marker::parseBoardEvent(on->minor, on->payloadText()).leds[rosa::Led::Front].on);
 
     ASSERT_EQ(kill(pid, GetParam()), 0);
     int status = 0;

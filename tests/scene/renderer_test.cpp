@@ -10,7 +10,7 @@
 
 using namespace rosa;
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 
 namespace {
 

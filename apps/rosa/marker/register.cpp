@@ -16,17 +16,17 @@
 namespace rosa::cli {
 namespace {
 
-using marker::Led;
 using marker::LedState;
+using rosa::Led;
 
 std::string describe(Led led, const LedState& state) {
-    return std::string(marker::ledName(led)) + " LED " + (state.on ? "on" : "off") +
-           ", brightness " + std::to_string(state.brightness);
+    return std::string(rosa::ledName(led)) + " LED " + (state.on ? "on" : "off") + ", brightness " +
+           std::to_string(state.brightness);
 }
 
 Led ledArgument(const std::string& text) {
     try {
-        return marker::parseLedName(text);
+        return rosa::parseLedName(text);
     } catch (const std::invalid_argument& error) {
         throw UsageError(error.what());
     }
@@ -80,7 +80,7 @@ void registerSimulator(CLI::App& app) {
                 return 0;
             }
             const marker::BoardState now = simulator.state();
-            for (Led led : marker::kAllLeds) {
+            for (Led led : rosa::kAllLeds) {
                 if (now[led] != shown[led]) {
                     spdlog::info("{}", describe(led, now[led]));
                 }
@@ -112,9 +112,8 @@ void registerClient(CLI::App& app) {
     };
     auto printLed = [=](Led led, const LedState& state) {
         if (*json) {
-            printJson({{"led", marker::ledName(led)},
-                       {"on", state.on},
-                       {"brightness", state.brightness}});
+            printJson(
+                {{"led", rosa::ledName(led)}, {"on", state.on}, {"brightness", state.brightness}});
         } else {
             std::cout << describe(led, state) << "\n";
         }
@@ -127,7 +126,7 @@ void registerClient(CLI::App& app) {
         if (*json) {
             printJson({{"port", *port}, {"leds", marker::ledsToJson(state)}});
         } else {
-            for (Led led : marker::kAllLeds) {
+            for (Led led : rosa::kAllLeds) {
                 std::cout << describe(led, state[led]) << "\n";
             }
         }

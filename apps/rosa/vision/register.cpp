@@ -61,12 +61,12 @@ int runRender(const RenderOptions& o) {
     pose.headingDeg = r[2];
     pose.ledHeightMm = o.ledHeight;
     pose.inclinationDeg = o.inclination;
-    std::vector<capture::Led> leds;
+    std::vector<rosa::Led> leds;
     std::stringstream in(o.leds);
     std::string name;
     while (std::getline(in, name, ',')) {
         try {
-            leds.push_back(capture::ledFromString(name));
+            leds.push_back(rosa::parseLedName(name));
         } catch (const std::invalid_argument& e) {
             throw UsageError(std::string("--leds: ") + e.what());
         }
@@ -82,7 +82,7 @@ int runRender(const RenderOptions& o) {
         realism.ambientChange = o.ambient;
     }
     const scene::Renderer renderer(calibration, realism);
-    const Eigen::Vector3d middle = scene::ledPositionBase(pose, capture::Led::Middle);
+    const Eigen::Vector3d middle = scene::ledPositionBase(pose, rosa::Led::Middle);
     const frames::PtuAngles angles =
         o.aim ? scene::aimAt(calibration, middle) : frames::PtuAngles{o.pan, o.tilt};
     const double range =
@@ -91,11 +91,11 @@ int runRender(const RenderOptions& o) {
         o.brightness >= 0 ? o.brightness : renderer.brightnessForPeak(range, o.peakDn);
     const capture::CaptureSet set =
         renderer.renderCaptureSet(angles, pose, leds, brightness, o.seed, o.capture);
-    for (capture::Led led : leds) {
+    for (rosa::Led led : leds) {
         const auto t = renderer.truth(capture::Camera::Left, angles, pose, led);
         const auto tr = renderer.truth(capture::Camera::Right, angles, pose, led);
         if (!t.visible || !tr.visible) {
-            std::cerr << "rosa: warning: the " << capture::toString(led) << " LED is outside the "
+            std::cerr << "rosa: warning: the " << rosa::ledName(led) << " LED is outside the "
                       << (!t.visible ? "left" : "right") << " image\n";
         }
     }
@@ -119,13 +119,13 @@ void printTable(const stereo::Localization& result) {
                 "camera mm", "base mm", "residual px", "exposures");
     for (const auto& [led, r] : result.leds) {
         if (!r.ok) {
-            std::printf("%-7s error: %s\n", capture::toString(led), r.error.c_str());
+            std::printf("%-7s error: %s\n", rosa::ledName(led), r.error.c_str());
             continue;
         }
         std::printf(
             "%-7s (%8.3f, %8.3f) (%8.3f, %8.3f) (%8.1f, %8.1f, %8.1f) "
             "(%8.1f, %8.1f, %8.1f) %-11.4f %d\n",
-            capture::toString(led), r.left.centroid.x, r.left.centroid.y, r.right.centroid.x,
+            rosa::ledName(led), r.left.centroid.x, r.left.centroid.y, r.right.centroid.x,
             r.right.centroid.y, r.cameraMm.x(), r.cameraMm.y(), r.cameraMm.z(), r.baseMm.x(),
             r.baseMm.y(), r.baseMm.z(), r.residualPx, r.exposures);
     }
@@ -219,8 +219,8 @@ void registerVisionCommands(CLI::App& app) {
             printTable(result);
         }
         if (!result.positionOk) {
-            std::cerr << "rosa: the middle LED failed: "
-                      << result.leds.at(capture::Led::Middle).error << "\n";
+            std::cerr << "rosa: the middle LED failed: " << result.leds.at(rosa::Led::Middle).error
+                      << "\n";
             return 1;
         }
         return 0;

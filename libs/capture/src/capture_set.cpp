@@ -13,18 +13,6 @@ const char* toString(Camera camera) {
     return camera == Camera::Left ? "left" : "right";
 }
 
-const char* toString(Led led) {
-    switch (led) {
-        case Led::Rear:
-            return "rear";
-        case Led::Middle:
-            return "middle";
-        case Led::Front:
-            return "front";
-    }
-    return "?";
-}
-
 Camera cameraFromString(const std::string& name) {
     if (name == "left") {
         return Camera::Left;
@@ -33,27 +21,6 @@ Camera cameraFromString(const std::string& name) {
         return Camera::Right;
     }
     throw std::invalid_argument("unknown camera '" + name + "' (left or right)");
-}
-
-Led ledFromString(const std::string& name) {
-    for (Led led : kAllLeds) {
-        if (name == toString(led)) {
-            return led;
-        }
-    }
-    throw std::invalid_argument("unknown LED '" + name + "' (rear, middle or front)");
-}
-
-double ledOffsetMm(Led led) {
-    switch (led) {
-        case Led::Rear:
-            return -80.0;
-        case Led::Middle:
-            return 0.0;
-        case Led::Front:
-            return 170.0;
-    }
-    return 0.0;
 }
 
 namespace {
@@ -104,7 +71,7 @@ nlohmann::json toJson(const Manifest& m) {
     for (const auto& f : m.frames) {
         nlohmann::json lit = nlohmann::json::array();
         for (Led led : f.lit) {
-            lit.push_back(toString(led));
+            lit.push_back(ledName(led));
         }
         nlohmann::json frame = {{"camera", toString(f.camera)}, {"lit", lit}, {"file", f.file}};
         if (f.roi) {
@@ -163,7 +130,7 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
                 if (!led.is_string()) {
                     throw std::invalid_argument("LED names must be strings");
                 }
-                frame.lit.push_back(ledFromString(led.get<std::string>()));
+                frame.lit.push_back(parseLedName(led.get<std::string>()));
             }
         } catch (const std::invalid_argument& e) {
             fail(origin, where + ": " + e.what());

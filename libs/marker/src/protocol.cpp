@@ -65,18 +65,6 @@ LedState decodeLedState(std::string_view text, Led expected, std::string_view li
 
 }  // namespace
 
-std::string_view ledName(Led led) {
-    switch (led) {
-        case Led::Rear:
-            return "rear";
-        case Led::Middle:
-            return "middle";
-        case Led::Front:
-            return "front";
-    }
-    return "?";
-}
-
 char ledLetter(Led led) {
     switch (led) {
         case Led::Rear:
@@ -87,20 +75,6 @@ char ledLetter(Led led) {
             return 'F';
     }
     return '?';
-}
-
-Led parseLedName(std::string_view text) {
-    std::string lower;
-    for (char c : text) {
-        lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    }
-    for (Led led : kAllLeds) {
-        if (lower == ledName(led)) {
-            return led;
-        }
-    }
-    throw std::invalid_argument("unknown LED \"" + std::string(text) +
-                                "\": expected rear, middle or front");
 }
 
 std::optional<Led> ledFromLetter(char letter) {

@@ -86,8 +86,8 @@ bool Daemon::connectUntilStopped() {
                 lastReason = error.what();
             }
         }
-        // A fresh client for the next attempt: one that failed its first connect is not
-        // reused (hub::Client was seen to hang in a second connect()).
+        // A fresh client for the next attempt, so no state of the failed one carries over
+        // (a client can also connect again: tests/hub HubClient.ConnectsAgain*).
         client_ = std::make_unique<hub::Client>(clientOptions_);
         if (waitForStop(kConnectRetry)) {
             return false;

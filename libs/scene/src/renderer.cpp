@@ -11,15 +11,14 @@
 namespace rosa::scene {
 
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 
 Eigen::Vector3d ledPositionBase(const RoverPose& pose, Led led) {
     const double heading = frames::degToRad(pose.headingDeg);
     const double incline = frames::degToRad(pose.inclinationDeg);
     const Eigen::Vector3d forward(std::cos(heading) * std::cos(incline),
                                   std::sin(heading) * std::cos(incline), std::sin(incline));
-    return Eigen::Vector3d(pose.xMm, pose.yMm, pose.ledHeightMm) +
-           capture::ledOffsetMm(led) * forward;
+    return Eigen::Vector3d(pose.xMm, pose.yMm, pose.ledHeightMm) + rosa::ledOffsetMm(led) * forward;
 }
 
 namespace {
@@ -285,7 +284,7 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
         for (int k = 1; k <= options.exposures; ++k) {
             for (Camera camera : {Camera::Left, Camera::Right}) {
                 std::string file = std::string(capture::toString(camera)) + "-";
-                file += lit.empty() ? "off" : capture::toString(lit.front());
+                file += lit.empty() ? "off" : rosa::ledName(lit.front());
                 if (options.exposures > 1) {
                     file += "-" + std::to_string(k);
                 }
@@ -315,7 +314,7 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
                                                 {"diameter_px", t.diameterPx},
                                                 {"visible", t.visible}};
         }
-        ledTruth[capture::toString(led)] = entry;
+        ledTruth[rosa::ledName(led)] = entry;
     }
     set.manifest.truth = nlohmann::json{
         {"source", "rosa render (rosa::scene::Renderer)"},

@@ -7,7 +7,7 @@
 namespace rosa::stereo {
 
 using capture::Camera;
-using capture::Led;
+using rosa::Led;
 
 LocalizerSettings LocalizerSettings::thesis() {
     LocalizerSettings s;
@@ -109,7 +109,7 @@ Localization Localizer::localize(const capture::CaptureSet& set) const {
     const frames::PtuAngles angles{set.manifest.panDeg, set.manifest.tiltDeg};
     const capture::Exposures leftOff = set.exposures(Camera::Left, {});
     const capture::Exposures rightOff = set.exposures(Camera::Right, {});
-    for (Led led : capture::kAllLeds) {
+    for (Led led : rosa::kAllLeds) {
         const capture::Exposures leftOn = set.exposures(Camera::Left, {led});
         const capture::Exposures rightOn = set.exposures(Camera::Right, {led});
         if (leftOn.empty() && rightOn.empty()) {
@@ -122,7 +122,7 @@ Localization Localizer::localize(const capture::CaptureSet& set) const {
         if (leftOff.empty() || rightOff.empty()) {
             r.error = "the set lacks the all-off frame of the left or right camera";
         } else if (leftOn.empty() || rightOn.empty()) {
-            r.error = std::string("the set has the ") + capture::toString(led) +
+            r.error = std::string("the set has the ") + rosa::ledName(led) +
                       " LED lit in one camera only";
         } else {
             r = localizeLed(leftOff, leftOn, rightOff, rightOn, angles, set.manifest.imageSize);
@@ -142,8 +142,7 @@ Localization Localizer::localize(const capture::CaptureSet& set) const {
     for (const auto& [back, ahead] : pairs) {
         if (found(back) && found(ahead)) {
             out.attitude = frames::attitudeFromLeds(out.leds[back].baseMm, out.leds[ahead].baseMm);
-            out.attitudeFrom =
-                std::string(capture::toString(back)) + "-" + capture::toString(ahead);
+            out.attitudeFrom = std::string(rosa::ledName(back)) + "-" + rosa::ledName(ahead);
             break;
         }
     }
@@ -171,14 +170,14 @@ nlohmann::json toJson(const Localization& result) {
     nlohmann::json leds = nlohmann::json::object();
     for (const auto& [led, r] : result.leds) {
         if (r.ok) {
-            leds[capture::toString(led)] = {{"left_px", px(r.left.centroid)},
-                                            {"right_px", px(r.right.centroid)},
-                                            {"camera_mm", vec(r.cameraMm)},
-                                            {"base_mm", vec(r.baseMm)},
-                                            {"residual_px", std::round(r.residualPx * 1e4) / 1e4},
-                                            {"exposures", r.exposures}};
+            leds[rosa::ledName(led)] = {{"left_px", px(r.left.centroid)},
+                                        {"right_px", px(r.right.centroid)},
+                                        {"camera_mm", vec(r.cameraMm)},
+                                        {"base_mm", vec(r.baseMm)},
+                                        {"residual_px", std::round(r.residualPx * 1e4) / 1e4},
+                                        {"exposures", r.exposures}};
         } else {
-            leds[capture::toString(led)] = {{"error", r.error}};
+            leds[rosa::ledName(led)] = {{"error", r.error}};
         }
     }
     nlohmann::json rover = nlohmann::json::object();

@@ -233,7 +233,7 @@ void MarkerController::handleEvent(const marker::BoardEvent& event) {
             --pending_;
         }
         ledRequests_.erase(event.id);
-        for (Led led : marker::kAllLeds) {
+        for (Led led : rosa::kAllLeds) {
             if (brightnessInFlight_[index(led)] == event.id) {
                 brightnessInFlight_[index(led)].reset();
                 if (const std::optional<int> waiting = brightnessWaiting_[index(led)]) {

@@ -2,6 +2,8 @@
 // Capture sets: a folder of 8-bit PNG frames and the manifest capture.json
 // ("rosa-capture/1", docs/capture-format.md).
 
+#include "rosa/core/led.h"
+
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
@@ -21,19 +23,12 @@ class CaptureError : public std::runtime_error {
 };
 
 enum class Camera { Left, Right };
-// The marker board's LEDs: middle-rear 80 mm, middle-front 170 mm, front forward.
-enum class Led { Rear, Middle, Front };
 
 inline constexpr const char* kManifestName = "capture.json";
 inline constexpr const char* kFormat = "rosa-capture/1";
 
 const char* toString(Camera camera);
-const char* toString(Led led);
 Camera cameraFromString(const std::string& name);  // throws std::invalid_argument
-Led ledFromString(const std::string& name);        // throws std::invalid_argument
-// Where each LED sits along the rover's forward axis from the middle LED, mm.
-double ledOffsetMm(Led led);
-inline constexpr Led kAllLeds[] = {Led::Rear, Led::Middle, Led::Front};
 
 struct Frame {
     Camera camera = Camera::Left;

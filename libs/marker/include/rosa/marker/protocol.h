@@ -6,6 +6,8 @@
 // Host -> board: one ASCII command ending in CR ("OR\r", "BF128\r", "S\r").
 // Board -> host: one reply line ending in CR LF ("*R1128\r\n", "!L\r\n").
 
+#include "rosa/core/led.h"
+
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -18,11 +20,6 @@
 
 namespace rosa::marker {
 
-// The three LEDs, rear to front (thesis 3.3: 80 mm rear-middle, 170 mm middle-front).
-enum class Led : std::uint8_t { Rear = 0, Middle = 1, Front = 2 };
-inline constexpr std::array<Led, 3> kAllLeds{Led::Rear, Led::Middle, Led::Front};
-inline constexpr std::size_t kLedCount = 3;
-
 inline constexpr int kMinBrightness = 0;    // completely dark
 inline constexpr int kMaxBrightness = 255;  // fully on (8-bit PWM)
 inline constexpr int kBaud = 2400;          // 8N1: 10 bits on the line per byte
@@ -32,12 +29,8 @@ inline constexpr std::chrono::nanoseconds kByteTime{10'000'000'000LL / kBaud};
 inline constexpr std::size_t kMaxCommandLength = 8;
 inline constexpr std::string_view kIdentity = "ROSA-MARKER 1";
 
-// "rear", "middle", "front" (command lines, JSON, logs).
-std::string_view ledName(Led led);
 // The wire letter: 'R', 'M', 'F'.
 char ledLetter(Led led);
-// Accepts "rear"/"middle"/"front" in any case; std::invalid_argument naming the text.
-Led parseLedName(std::string_view text);
 std::optional<Led> ledFromLetter(char letter);
 
 struct LedState {

@@ -26,8 +26,8 @@ class BoardWorker;
 namespace rosa::marker_control {
 
 using marker::BoardState;
-using marker::Led;
 using marker::LedState;
+using rosa::Led;
 
 class MarkerController : public QObject {
     Q_OBJECT
@@ -77,10 +77,10 @@ class MarkerController : public QObject {
     bool ledPending(Led led) const;
 
   public slots:
-    void setLedOn(rosa::marker::Led led, bool on);
+    void setLedOn(rosa::Led led, bool on);
     // While an earlier level for this LED is on its way only the newest waits: a slider
     // dragged across the range never queues hundreds of 60 ms commands.
-    void setBrightness(rosa::marker::Led led, int level);
+    void setBrightness(rosa::Led led, int level);
     void refresh();
 
   signals:
@@ -114,8 +114,8 @@ class MarkerController : public QObject {
     std::uint64_t nextId_ = 1;
     std::size_t pending_ = 0;
     std::map<std::uint64_t, Led> ledRequests_;  // request id -> LED, until its result
-    std::array<std::optional<std::uint64_t>, marker::kLedCount> brightnessInFlight_{};
-    std::array<std::optional<int>, marker::kLedCount> brightnessWaiting_{};
+    std::array<std::optional<std::uint64_t>, rosa::kLedCount> brightnessInFlight_{};
+    std::array<std::optional<int>, rosa::kLedCount> brightnessWaiting_{};
 
     std::unique_ptr<marker::BoardWorker> worker_;
     std::unique_ptr<hub::Client> hub_;

@@ -32,7 +32,7 @@ struct RoverPose {
     double ledHeightMm = 250;
 };
 
-Eigen::Vector3d ledPositionBase(const RoverPose& pose, capture::Led led);
+Eigen::Vector3d ledPositionBase(const RoverPose& pose, rosa::Led led);
 
 struct Realism {
     double ledDiameterMm = 8.0;
@@ -54,7 +54,7 @@ struct LedState {
     bool lit = false;
     double brightness = 1.0;  // 0..1 of full radiance
 };
-using LedStates = std::map<capture::Led, LedState>;
+using LedStates = std::map<rosa::Led, LedState>;
 
 // What the simulator knew about one LED in one camera.
 struct LedTruth {
@@ -85,7 +85,7 @@ class Renderer {
                    const LedStates& leds, uint64_t noiseSeed) const;
 
     LedTruth truth(capture::Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
-                   capture::Led led) const;
+                   rosa::Led led) const;
 
     // The marker-board brightness that makes the LED's spot peak `peakDn` grey levels over
     // the ground at this range (as an operator sets it to avoid clipping), capped at 1.
@@ -95,7 +95,7 @@ class Renderer {
     // of `leds` lit alone (`options.exposures` frames of each state). The manifest's truth
     // holds the pose, the LEDs' true positions, the realism, the options and the seed.
     capture::CaptureSet renderCaptureSet(const frames::PtuAngles& angles, const RoverPose& pose,
-                                         const std::vector<capture::Led>& leds, double brightness,
+                                         const std::vector<rosa::Led>& leds, double brightness,
                                          uint64_t seed, const CaptureOptions& options = {}) const;
 
     const Realism& realism() const { return realism_; }

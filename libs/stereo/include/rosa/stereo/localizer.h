@@ -41,8 +41,8 @@ struct LedResult {
 };
 
 struct Localization {
-    std::map<capture::Led, LedResult> leds;  // the LEDs the set holds
-    bool positionOk = false;                 // the middle LED was found
+    std::map<rosa::Led, LedResult> leds;  // the LEDs the set holds
+    bool positionOk = false;              // the middle LED was found
     Eigen::Vector3d roverBaseMm = Eigen::Vector3d::Zero();
     std::optional<frames::Attitude> attitude;  // needs two LEDs of the line
     std::string attitudeFrom;                  // "rear-front", or the pair used
