@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds the hub's libFuzzer targets (fuzz/) with clang, ASan and UBSan, and runs each for
-# a bounded time. Exits non-zero if a target crashes, leaks, or finds an accepted forgery.
+# Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan, and runs each for a
+# bounded time: the hub's frame decoder and handshake, the PTU and marker-board serial
+# lines, the capture-set manifest. Exits non-zero if a target crashes, leaks, breaks a
+# round trip, or finds an accepted forgery.
 #   FUZZ_SECONDS=12 scripts/fuzz.sh        (seconds per target; default 12)
 #   FUZZ_OUT=build-fuzz scripts/fuzz.sh    (where the binaries and crash files go)
 set -euo pipefail
@@ -10,12 +12,25 @@ seconds="${FUZZ_SECONDS:-12}"
 cxx="${CXX_FUZZ:-clang++}"
 mkdir -p "$out"
 
+targets=(frame_decoder handshake device_lines capture_manifest)
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$root/libs/hub/include" -I"$root/libs/core/include")
-for target in frame_decoder handshake; do
+       -I"$root/libs/core/include")
+sources() {  # the library sources and link flags each target needs
+  case "$1" in
+    frame_decoder|handshake)
+      echo "-I$root/libs/hub/include $root/libs/hub/src/protocol.cpp -lcrypto" ;;
+    device_lines)
+      echo "-I$root/libs/marker/include -I$root/libs/ptu/include $root/libs/marker/src/protocol.cpp" \
+           "$root/libs/ptu/src/protocol.cpp $root/libs/core/src/led.cpp" ;;
+    capture_manifest)
+      echo "-I$root/libs/capture/include -I/usr/include/opencv4 $root/libs/capture/src/capture_set.cpp" \
+           "$root/libs/core/src/led.cpp $root/libs/core/src/atomic_file.cpp -lopencv_core -lopencv_imgcodecs" ;;
+  esac
+}
+for target in "${targets[@]}"; do
   echo "fuzz: building fuzz_$target"
-  "$cxx" "${flags[@]}" "$root/fuzz/fuzz_$target.cpp" "$root/libs/hub/src/protocol.cpp" \
-    -lcrypto -o "$out/fuzz_$target"
+  # shellcheck disable=SC2046
+  "$cxx" "${flags[@]}" "$root/fuzz/fuzz_$target.cpp" $(sources "$target") -o "$out/fuzz_$target"
 done
 
 # Seed corpora: valid frames, written fresh so the fuzzer starts from real protocol bytes.
@@ -30,15 +45,24 @@ seed "$out/corpus/frame_decoder" sub   "025248011e0000000b000000010065010004016d
 seed "$out/corpus/handshake" hello     "5248010100000020$(printf '%064d' 0)"
 seed "$out/corpus/handshake" challenge "5248010200000020$(printf '%064d' 1)"
 seed "$out/corpus/handshake" auth      "5248010100000020$(printf '%064d' 0)5248010300000020$(printf '%064d' 2)"
+mkdir -p "$out/corpus/device_lines" "$out/corpus/capture_manifest"
+printf '\x03*R1128\r\n*S 1128 0000 0255\r\nOR\rBF128\rS\r' > "$out/corpus/device_lines/marker"
+printf '\x05PP-500 * Current Pan position is -500\r\n' > "$out/corpus/device_lines/ptu"
+for set in "$root"/data/recordings/line-01.5m "$root"/data/recordings/repeat-2.0m-1; do
+  cp "$set/capture.json" "$out/corpus/capture_manifest/$(basename "$set").json"
+done
 
 status=0
-for target in frame_decoder handshake; do
+for target in "${targets[@]}"; do
   echo "fuzz: running fuzz_$target for ${seconds} s"
   mkdir -p "$out/crashes/$target"
+  corpora=("$out/corpus/$target")
+  [[ -d "$root/fuzz/corpus/$target" ]] && corpora+=("$root/fuzz/corpus/$target")
+  max_len=4096
+  [[ "$target" == capture_manifest ]] && max_len=16384  # a recorded manifest is ~5 KB
   if ! ASAN_OPTIONS=detect_leaks=1 "$out/fuzz_$target" -max_total_time="$seconds" \
-      -max_len=4096 -rss_limit_mb=1024 -print_final_stats=1 \
-      -artifact_prefix="$out/crashes/$target/" "$out/corpus/$target" \
-      "$root/fuzz/corpus/$target" > "$out/fuzz_$target.log" 2>&1; then
+      -max_len="$max_len" -rss_limit_mb=1024 -print_final_stats=1 \
+      -artifact_prefix="$out/crashes/$target/" "${corpora[@]}" > "$out/fuzz_$target.log" 2>&1; then
     echo "fuzz: fuzz_$target FAILED (see $out/fuzz_$target.log and $out/crashes/$target/)"
     tail -40 "$out/fuzz_$target.log"
     status=1

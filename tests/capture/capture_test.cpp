@@ -137,6 +137,9 @@ TEST(CaptureSet, MalformedManifestsNameTheManifest) {
     d["frames"][2]["roi"] = {0, 0, 0, 4};
     check(d, "not inside");
     d = good;
+    d["frames"][2]["roi"] = {2147483000, 0, 2000, 4};  // x + width overflows an int
+    check(d, "not inside");
+    d = good;
     d["truth"] = 3;
     check(d, "truth");
 }

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <set>
 
 namespace rosa::capture {
@@ -154,7 +155,9 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
             const cv::Rect r(roi[0].get<int>(), roi[1].get<int>(), roi[2].get<int>(),
                              roi[3].get<int>());
             if (r.width < 1 || r.height < 1 || r.x < 0 || r.y < 0 ||
-                r.x + r.width > m.imageSize.width || r.y + r.height > m.imageSize.height) {
+                // 64-bit sums: huge numbers in a manifest must not overflow.
+                std::int64_t{r.x} + r.width > m.imageSize.width ||
+                std::int64_t{r.y} + r.height > m.imageSize.height) {
                 fail(origin, where + ": \"roi\" " + describe(r) + " is not inside the " +
                                  std::to_string(m.imageSize.width) + "x" +
                                  std::to_string(m.imageSize.height) + " image");
