@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -51,21 +52,25 @@ class Evaluation {
           ours_(c),
           thesis_(c, stereo::LocalizerSettings::thesis()) {}
 
+    // `cameras`: the simulated cameras, when they differ from the calibration the localizer
+    // uses (default: they match it).
     Run capture(const scene::RoverPose& pose, uint64_t seed,
-                std::optional<frames::PtuAngles> fixed = std::nullopt) {
+                std::optional<frames::PtuAngles> fixed = std::nullopt,
+                const scene::Renderer* cameras = nullptr) {
+        const scene::Renderer& renderer = cameras ? *cameras : renderer_;
         Run r;
         r.pose = pose;
         const Eigen::Vector3d middle = scene::ledPositionBase(pose, Led::Middle);
         r.angles = fixed ? *fixed : scene::aimAt(calibration_, middle);
         r.rangeMm = (renderer_.cameraToBase(Camera::Left, r.angles).translation() - middle).norm();
-        const double brightness = renderer_.brightnessForPeak(r.rangeMm, 120);
+        const double brightness = renderer.brightnessForPeak(r.rangeMm, 120);
         const std::vector<Led> leds(std::begin(rosa::kAllLeds), std::end(rosa::kAllLeds));
         const capture::CaptureSet set =
-            renderer_.renderCaptureSet(r.angles, pose, leds, brightness, seed);
+            renderer.renderCaptureSet(r.angles, pose, leds, brightness, seed);
         for (Led led : leds) {
             r.truthBase[led] = scene::ledPositionBase(pose, led);
-            r.truthLeft[led] = renderer_.truth(Camera::Left, r.angles, pose, led).pixel;
-            r.truthRight[led] = renderer_.truth(Camera::Right, r.angles, pose, led).pixel;
+            r.truthLeft[led] = renderer.truth(Camera::Left, r.angles, pose, led).pixel;
+            r.truthRight[led] = renderer.truth(Camera::Right, r.angles, pose, led).pixel;
         }
         for (leds::CentroidMethod m : kMethods) {
             leds::DetectorSettings settings;
@@ -111,6 +116,23 @@ class Evaluation {
         stereo::LocalizerSettings thesis = stereo::LocalizerSettings::thesis();
         thesis.maxExposures = 1;
         return {stereo::Localizer(calibration_, thesis).localize(set), ours};
+    }
+
+    // Cameras that differ from the calibration by a draw of its stated 1-sigma
+    // uncertainties: Table 3's for the left camera, used for both (the right camera's
+    // printed ones are Table 1's, erratum 6). Lens distortion and the stereo extrinsics
+    // are kept: the thesis gives no uncertainty for them.
+    calib::Calibration perturbedCalibration(uint64_t draw) const {
+        std::mt19937_64 rng(draw);
+        std::normal_distribution<double> normal(0.0, 1.0);
+        calib::Calibration c = calibration_;
+        for (calib::CameraModel* m : {&c.left, &c.right}) {
+            m->fx += 2.59 * normal(rng);
+            m->fy += 2.61 * normal(rng);
+            m->ox += 4.12 * normal(rng);
+            m->oy += 2.86 * normal(rng);
+        }
+        return c;
     }
 
     double fb() const { return calibration_.left.fx * calibration_.stereo.T.norm() / 1000.0; }
@@ -215,6 +237,10 @@ int main(int argc, char** argv) {
     app.add_option("--repeats", repeats, "Captures per point of the line (noise statistics)")
         ->check(CLI::Range(1, 20));
     int table7Trials = 8;
+    int calibrationDraws = 6;
+    app.add_option("--calibration-draws", calibrationDraws,
+                   "Perturbed calibrations in the calibration-error experiment")
+        ->check(CLI::Range(1, 50));
     app.add_option("--table7-trials", table7Trials,
                    "Times the Table 7 experiment is repeated for the spread of its sigma")
         ->check(CLI::Range(1, 100));
@@ -512,5 +538,45 @@ int main(int argc, char** argv) {
                     diff(a.ours, b.ours));
     }
     std::printf("\n");
+    // --- Calibration error: cameras that differ from their calibration.
+    std::printf("## Calibration error: cameras off their calibration by Table 3's 1-sigma\n\n");
+    std::printf(
+        "Everything above renders with the calibration the localizer uses. Here the "
+        "simulated cameras differ from it by a random draw of Table 3's 1-sigma "
+        "uncertainties (fx 2.59, fy 2.61, ox 4.12, oy 2.86 px, for both cameras; lens "
+        "distortion and stereo extrinsics exact), %d draws; the localizer keeps the "
+        "nominal calibration. RMS over the draws of the middle LED's position error, %% of "
+        "range; rover on the line, heading 135.\n\n| dist m | thesis pos err %% | ours pos err "
+        "%% | ours pos err %%, exact calibration |\n|---|---|---|---|\n",
+        calibrationDraws);
+    std::vector<scene::Renderer> offCameras;
+    for (int k = 0; k < calibrationDraws; ++k) {
+        offCameras.emplace_back(eval.perturbedCalibration(500 + static_cast<uint64_t>(k)));
+    }
+    for (double d : {1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 10.0, 13.0}) {
+        std::vector<double> et, eo, exact;
+        double range = 0;
+        scene::RoverPose pose;
+        pose.xMm = -1000 * d;
+        pose.headingDeg = 135;
+        for (const scene::Renderer& cameras : offCameras) {
+            const uint64_t s = seed++;
+            const Run r = eval.capture(pose, s, std::nullopt, &cameras);
+            et.push_back(positionError(r, r.thesis));
+            eo.push_back(positionError(r, r.ours));
+            const Run e = eval.capture(pose, s);
+            exact.push_back(positionError(e, e.ours));
+            range = e.rangeMm;
+        }
+        std::printf("| %.1f | %.2f | %.2f | %.3f |\n", d, 100 * rms(et) / range,
+                    100 * rms(eo) / range, 100 * rms(exact) / range);
+    }
+    std::printf(
+        "\nA principal point off by a few pixels is a disparity error of that size (at 7 m "
+        "the disparity is ~43 px), whatever the centroid: with a calibration as uncertain "
+        "as the thesis's, both methods err by ~15 %% at 7 m, the thesis's own figure. The "
+        "0.5 %% target holds for the localizer on an exact calibration; on the real lander "
+        "it needs the disparity right to ~0.2 px at 7 m, i.e. a joint stereo calibration "
+        "(cv::stereoCalibrate) of that reprojection error.\n\n");
     return 0;
 }

@@ -107,7 +107,7 @@ TEST(MarkerProtocol, LedNames) {
     EXPECT_EQ(parseLedName("Middle"), Led::Middle);
     EXPECT_EQ(parseLedName("FRONT"), Led::Front);
     EXPECT_THROW(parseLedName("left"), std::invalid_argument);
-    EXPECT_EQ(ledName(Led::Front), "front");
+    EXPECT_STREQ(ledName(Led::Front), "front");
 }
 
 TEST(MarkerProtocol, ByteTimeIsTenBitsAt2400Baud) {
