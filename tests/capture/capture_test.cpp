@@ -95,17 +95,34 @@ TEST(CaptureSet, WrongImageSizeNamesTheFile) {
     expectReadError(tmp.path() / "s", "left-off.png", "32x24");
 }
 
-TEST(CaptureSet, MalformedManifestsNameTheManifest) {
+namespace {
+
+// A written set whose manifest a test edits, expecting each edit to be refused.
+struct EditedManifest {
     TempDir tmp;
-    writeCaptureSet(tmp.path() / "s", smallSet());
-    const auto manifest = tmp.path() / "s" / "capture.json";
-    const auto good = nlohmann::json::parse(rosa::readFile(manifest));
-    const auto check = [&](nlohmann::json doc, const std::string& words) {
-        writeText(manifest, doc.dump());
-        expectReadError(tmp.path() / "s", "capture.json", words);
+    std::filesystem::path manifest;
+    nlohmann::json good;
+
+    explicit EditedManifest(const CaptureSet& set) {
+        writeCaptureSet(tmp.path() / "s", set);
+        manifest = tmp.path() / "s" / "capture.json";
+        good = nlohmann::json::parse(rosa::readFile(manifest));
+    }
+    void expectRefused(const std::string& text, const std::string& file, const std::string& words) {
+        writeText(manifest, text);
+        expectReadError(tmp.path() / "s", file, words);
+    }
+};
+
+}  // namespace
+
+TEST(CaptureSet, MalformedManifestsNameTheManifest) {
+    EditedManifest m(smallSet());
+    const auto& good = m.good;
+    const auto check = [&](const nlohmann::json& doc, const std::string& words) {
+        m.expectRefused(doc.dump(), "capture.json", words);
     };
-    writeText(manifest, "{ not json");
-    expectReadError(tmp.path() / "s", "capture.json", "not JSON");
+    m.expectRefused("{ not json", "capture.json", "not JSON");
     auto d = good;
     d["format"] = "rosa-capture/2";
     check(d, "format");
@@ -193,13 +210,10 @@ TEST(CaptureSet, ExposuresAndRegionsRoundTrip) {
 }
 
 TEST(CaptureSet, RegionErrorsNameTheFrame) {
-    TempDir tmp;
-    writeCaptureSet(tmp.path() / "s", croppedSetWithExposures());
-    const auto manifest = tmp.path() / "s" / "capture.json";
-    const auto good = nlohmann::json::parse(rosa::readFile(manifest));
-    const auto check = [&](nlohmann::json doc, const std::string& words) {
-        writeText(manifest, doc.dump());
-        expectReadError(tmp.path() / "s", "frames[", words);
+    EditedManifest m(croppedSetWithExposures());
+    const auto& good = m.good;
+    const auto check = [&](const nlohmann::json& doc, const std::string& words) {
+        m.expectRefused(doc.dump(), "frames[", words);
     };
     auto d = good;
     d["frames"][6]["roi"] = {9, 4, 10, 8};  // the second left exposure moved
@@ -213,11 +227,10 @@ TEST(CaptureSet, RegionErrorsNameTheFrame) {
     d = good;
     d["frames"][4]["roi"] = {8, 4, 11, 8};
     d["frames"][6]["roi"] = {8, 4, 11, 8};
-    writeText(manifest, d.dump());
-    expectReadError(tmp.path() / "s", "left-middle-1.png", "the manifest says 11x8 (its roi)");
+    m.expectRefused(d.dump(), "left-middle-1.png", "the manifest says 11x8 (its roi)");
     // The writer checks the images against the regions too.
     CaptureSet wrong = croppedSetWithExposures();
     wrong.images[4] = cv::Mat(24, 32, CV_8U, cv::Scalar(0));
-    EXPECT_THROW(writeCaptureSet(tmp.path() / "w", wrong), CaptureError);
-    EXPECT_FALSE(std::filesystem::exists(tmp.path() / "w" / "capture.json"));
+    EXPECT_THROW(writeCaptureSet(m.tmp.path() / "w", wrong), CaptureError);
+    EXPECT_FALSE(std::filesystem::exists(m.tmp.path() / "w" / "capture.json"));
 }

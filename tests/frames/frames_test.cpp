@@ -1,6 +1,7 @@
 #include "rosa/frames/frames.h"
 #include "rosa/calib/calibration.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -8,10 +9,6 @@ using namespace rosa;
 using frames::PtuAngles;
 
 namespace {
-
-calib::Calibration thesis() {
-    return calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
-}
 
 Eigen::Vector2d seenLeft(const calib::Calibration& c, const frames::LanderFrames& f,
                          const PtuAngles& a, const Eigen::Vector3d& base) {
@@ -29,7 +26,7 @@ TEST(Frames, LeftCameraCentreSitsOnTheBarAboveThePtu) {
     // Erratum 2: with P_w = P_p + T2 and R1, T1 of Table 4 the camera centre is about
     // (14, -152, +71) mm from the rotation centre: half the 400 mm bar to the side, a
     // little in front and above. Tolerance: R1's nearest rotation moves it by ~2 mm.
-    const frames::LanderFrames f(thesis().lander);
+    const frames::LanderFrames f(rosa::testing::thesisCalibration().lander);
     const Eigen::Vector3d c = f.leftCameraCentreInPtu();
     EXPECT_NEAR(c.x(), 14, 3);
     EXPECT_NEAR(c.y(), -152, 3);
@@ -39,7 +36,7 @@ TEST(Frames, LeftCameraCentreSitsOnTheBarAboveThePtu) {
 }
 
 TEST(Frames, GroundBelowTheMast) {
-    const frames::LanderFrames f(thesis().lander);
+    const frames::LanderFrames f(rosa::testing::thesisCalibration().lander);
     // The rotation centre is 1511 mm above the ground, 12.65 mm off the base origin.
     const Eigen::Vector3d centre = f.rotationCentreInBase();
     EXPECT_NEAR(centre.x(), 0, 1e-12);
@@ -50,7 +47,7 @@ TEST(Frames, GroundBelowTheMast) {
     EXPECT_LT((belowPtu - Eigen::Vector3d(0, 0, -1511)).norm(), 1e-12);
     // Looking down steeply (tilt -45, the lowest) the camera sees the ground ~1 m ahead:
     // that point is at the image centre row within the image, and at negative X.
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const Eigen::Vector3d d = viewDirection(f, {0, -45});
     ASSERT_LT(d.z(), 0);
     const Eigen::Vector3d o = f.leftCameraToBase({0, -45}).translation();
@@ -63,7 +60,7 @@ TEST(Frames, GroundBelowTheMast) {
 }
 
 TEST(Frames, AtPanZeroTheCamerasLookAlongMinusX) {
-    const frames::LanderFrames f(thesis().lander);
+    const frames::LanderFrames f(rosa::testing::thesisCalibration().lander);
     const Eigen::Vector3d d = viewDirection(f, {0, 0});
     EXPECT_LT(d.x(), -0.95);
     EXPECT_NEAR(d.y(), 0, 0.05);
@@ -72,7 +69,7 @@ TEST(Frames, AtPanZeroTheCamerasLookAlongMinusX) {
 }
 
 TEST(Frames, SignConventions) {
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const frames::LanderFrames f(c.lander);
     // Positive tilt raises the view.
     EXPECT_GT(viewDirection(f, {0, 5}).z(), viewDirection(f, {0, 0}).z());
@@ -87,7 +84,7 @@ TEST(Frames, SignConventions) {
 }
 
 TEST(Frames, APointSeenFromTwoOrientationsLandsInOnePlace) {
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const frames::LanderFrames f(c.lander);
     const Eigen::Vector3d point(-1800, -200, 250);
     for (const PtuAngles& a : {PtuAngles{0, -30}, PtuAngles{10, -30}, PtuAngles{-35, 12}}) {
@@ -128,7 +125,7 @@ TEST(Frames, HeadingAndInclination) {
 }
 
 TEST(Frames, FieldOfViewEq57) {
-    const auto fov = frames::fieldOfView(thesis().left);
+    const auto fov = frames::fieldOfView(rosa::testing::thesisCalibration().left);
     EXPECT_NEAR(fov.horizontalDeg, 44.8, 0.05);
     EXPECT_NEAR(fov.verticalDeg, 34.4, 0.05);
 }

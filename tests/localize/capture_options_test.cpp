@@ -3,6 +3,7 @@
 #include "rosa/scene/renderer.h"
 #include "rosa/stereo/localizer.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -11,12 +12,6 @@ using capture::Camera;
 using rosa::Led;
 
 namespace {
-
-const calib::Calibration& thesis() {
-    static const calib::Calibration c =
-        calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
-    return c;
-}
 
 struct Scene {
     scene::RoverPose pose;
@@ -30,8 +25,8 @@ Scene sceneAt(double x, double y, double heading) {
     s.pose.yMm = y;
     s.pose.headingDeg = heading;
     const Eigen::Vector3d middle = scene::ledPositionBase(s.pose, Led::Middle);
-    s.angles = scene::aimAt(thesis(), middle);
-    const scene::Renderer renderer(thesis());
+    s.angles = scene::aimAt(rosa::testing::thesisCalibration(), middle);
+    const scene::Renderer renderer(rosa::testing::thesisCalibration());
     const double range =
         (renderer.cameraToBase(Camera::Left, s.angles).translation() - middle).norm();
     s.brightness = renderer.brightnessForPeak(range, 120);
@@ -49,7 +44,7 @@ size_t pixels(const capture::CaptureSet& set) {
 }  // namespace
 
 TEST(CaptureOptions, CroppedSetsLocalizeLikeWholeFrames) {
-    const scene::Renderer renderer(thesis());
+    const scene::Renderer renderer(rosa::testing::thesisCalibration());
     const std::vector<Led> leds(std::begin(rosa::kAllLeds), std::end(rosa::kAllLeds));
     for (const Scene& s :
          {sceneAt(-1000, 0, 135), sceneAt(-2500, 300, 150), sceneAt(-9000, 0, 135)}) {
@@ -69,7 +64,7 @@ TEST(CaptureOptions, CroppedSetsLocalizeLikeWholeFrames) {
             const cv::Rect r = *cropped.manifest.frames[i].roi;
             EXPECT_EQ(cv::norm(cropped.images[i], whole.images[i](r), cv::NORM_INF), 0);
         }
-        const stereo::Localizer localizer(thesis());
+        const stereo::Localizer localizer(rosa::testing::thesisCalibration());
         const auto a = localizer.localize(whole), b = localizer.localize(cropped);
         for (Led led : leds) {
             SCOPED_TRACE(rosa::ledName(led));
@@ -86,7 +81,7 @@ TEST(CaptureOptions, CroppedSetsLocalizeLikeWholeFrames) {
 }
 
 TEST(CaptureOptions, ExposuresAreAveraged) {
-    const scene::Renderer renderer(thesis());
+    const scene::Renderer renderer(rosa::testing::thesisCalibration());
     const Scene s = sceneAt(-2500, 0, 135);
     scene::CaptureOptions options;
     options.exposures = 4;
@@ -102,8 +97,8 @@ TEST(CaptureOptions, ExposuresAreAveraged) {
 
     stereo::LocalizerSettings first;
     first.maxExposures = 1;
-    const auto one = stereo::Localizer(thesis(), first).localize(set);
-    const auto all = stereo::Localizer(thesis()).localize(set);
+    const auto one = stereo::Localizer(rosa::testing::thesisCalibration(), first).localize(set);
+    const auto all = stereo::Localizer(rosa::testing::thesisCalibration()).localize(set);
     ASSERT_TRUE(one.positionOk && all.positionOk);
     EXPECT_EQ(one.leds.at(Led::Middle).exposures, 1);
     EXPECT_EQ(all.leds.at(Led::Middle).exposures, 4);
@@ -114,14 +109,14 @@ TEST(CaptureOptions, ExposuresAreAveraged) {
 }
 
 TEST(CaptureOptions, LitRegionOutsideTheAllOffRegionIsAnError) {
-    const scene::Renderer renderer(thesis());
+    const scene::Renderer renderer(rosa::testing::thesisCalibration());
     const Scene s = sceneAt(-2000, 0, 135);
     scene::CaptureOptions crop;
     crop.cropMarginPx = 8;
     auto set = renderer.renderCaptureSet(s.angles, s.pose, {Led::Middle}, s.brightness, 3, crop);
     // Move the left lit crop off the all-off crop (an in-memory set, not read from disk).
     set.manifest.frames[2].roi->x += 200;
-    const auto result = stereo::Localizer(thesis()).localize(set);
+    const auto result = stereo::Localizer(rosa::testing::thesisCalibration()).localize(set);
     EXPECT_FALSE(result.positionOk);
     EXPECT_NE(result.leds.at(Led::Middle).error.find("not inside"), std::string::npos)
         << result.leds.at(Led::Middle).error;

@@ -15,6 +15,7 @@
 #include "rosa/core/atomic_file.h"
 #include "rosa/stereo/localizer.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -29,12 +30,6 @@ using rosa::Led;
 namespace fs = std::filesystem;
 
 namespace {
-
-const calib::Calibration& thesis() {
-    static const calib::Calibration c =
-        calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
-    return c;
-}
 
 fs::path recordings() {
     return rosa::testing::sourceDir() / "data/recordings";
@@ -69,7 +64,8 @@ double centroidSigma(const nlohmann::json& truth, Led led, Camera camera) {
 
 double depthSigma(const nlohmann::json& truth, Led led) {
     const double z = vec(truth["leds"][rosa::ledName(led)]["left"]["camera_mm"]).norm() / 1000;
-    const double fb = thesis().left.fx * thesis().stereo.T.norm() / 1000;  // px * m
+    const double fb = rosa::testing::thesisCalibration().left.fx *
+                      rosa::testing::thesisCalibration().stereo.T.norm() / 1000;  // px * m
     const double sc =
         std::max(centroidSigma(truth, led, Camera::Left), centroidSigma(truth, led, Camera::Right));
     return z * z / fb * std::sqrt(2.0) * sc * 1000;  // mm
@@ -108,7 +104,7 @@ Shell run(const std::string& args) {
 }  // namespace
 
 TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
-    const stereo::Localizer localizer(thesis());
+    const stereo::Localizer localizer(rosa::testing::thesisCalibration());
     const auto sets = recordedSets();
     ASSERT_EQ(sets.size(), 51u) << "data/recordings is incomplete";
     for (const auto& dir : sets) {
@@ -138,7 +134,7 @@ TEST(LocalizeRecordings, EveryLedWithinTheNoiseBound) {
 }
 
 TEST(LocalizeRecordings, HeadingWithinTheNoiseBound) {
-    const stereo::Localizer localizer(thesis());
+    const stereo::Localizer localizer(rosa::testing::thesisCalibration());
     int checked = 0;
     for (const auto& dir : recordedSets()) {
         const std::string name = dir.filename().string();
@@ -186,7 +182,7 @@ std::pair<double, double> spread(const std::vector<Eigen::Vector3d>& points) {
 }
 
 TEST(LocalizeRecordings, RepeatabilityTable7) {
-    const stereo::Localizer localizer(thesis());
+    const stereo::Localizer localizer(rosa::testing::thesisCalibration());
     for (const char* point : {"1.5", "2.0", "2.5"}) {
         SCOPED_TRACE(point);
         std::vector<Eigen::Vector3d> points;
@@ -211,7 +207,7 @@ TEST(LocalizeRecordings, RepeatabilityTable7) {
 }
 
 TEST(LocalizeRecordings, AppendixAPointLandsInOnePlace) {
-    const stereo::Localizer localizer(thesis());
+    const stereo::Localizer localizer(rosa::testing::thesisCalibration());
     for (const char* point : {"1.7", "2.0", "2.3"}) {
         SCOPED_TRACE(point);
         const std::string name = std::string("appendix-a-") + point + "m-pan";
@@ -230,8 +226,7 @@ TEST(LocalizeRecordings, AppendixAPointLandsInOnePlace) {
 
 TEST(LocalizeCli, RenderThenLocalizeRoundTrips) {
     rosa::testing::TempDir tmp;
-    const std::string calib =
-        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string calib = rosa::testing::thesisCalibrationFile().string();
     const std::string dir = (tmp.path() / "set").string();
     const Shell render =
         run("render --calib " + calib + " --rover -3000,400,120 --aim --seed 9 --out " + dir);
@@ -265,8 +260,7 @@ TEST(LocalizeCli, RenderThenLocalizeRoundTrips) {
 
 TEST(LocalizeCli, MiddleLedFailureExitsOne) {
     rosa::testing::TempDir tmp;
-    const std::string calib =
-        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string calib = rosa::testing::thesisCalibrationFile().string();
     const std::string dir = (tmp.path() / "set").string();
     // The rover is behind the cameras' view: every LED is outside the image.
     ASSERT_EQ(
@@ -287,8 +281,7 @@ TEST(LocalizeCli, MiddleLedFailureExitsOne) {
 
 TEST(LocalizeCli, ExposuresAndCropsThroughTheCommandLine) {
     rosa::testing::TempDir tmp;
-    const std::string calib =
-        (rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml").string();
+    const std::string calib = rosa::testing::thesisCalibrationFile().string();
     const std::string dir = (tmp.path() / "set").string();
     const Shell render = run("render --calib " + calib +
                              " --rover -2200,-200,160 --aim --leds middle,front --exposures 3 "

@@ -3,6 +3,7 @@
 // optics; one noisy pair checks the noise. Image-heavy, so few renders.
 #include "rosa/scene/renderer.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -13,12 +14,6 @@ using capture::Camera;
 using rosa::Led;
 
 namespace {
-
-const calib::Calibration& thesis() {
-    static const calib::Calibration c =
-        calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
-    return c;
-}
 
 scene::Realism noiseFree() {
     scene::Realism r;
@@ -57,12 +52,12 @@ Moments moments(const cv::Mat& off, const cv::Mat& on, const Eigen::Vector2d& ce
 
 TEST(SceneRenderer, SpotSitsAtTheDistortedProjectionWithTheRightSizeAndFlux) {
     const scene::Realism realism = noiseFree();
-    const scene::Renderer renderer(thesis(), realism);
+    const scene::Renderer renderer(rosa::testing::thesisCalibration(), realism);
     scene::RoverPose pose;
     pose.xMm = -2500;
     pose.yMm = -600;  // off-centre in the right image, where the lens distorts
-    const frames::PtuAngles angles =
-        scene::aimAt(thesis(), scene::ledPositionBase(pose, Led::Middle), {120, 90});
+    const frames::PtuAngles angles = scene::aimAt(
+        rosa::testing::thesisCalibration(), scene::ledPositionBase(pose, Led::Middle), {120, 90});
     const double brightness = 0.02;
     const scene::LedStates lit{{Led::Middle, {true, brightness}}};
     for (Camera camera : {Camera::Left, Camera::Right}) {
@@ -85,19 +80,21 @@ TEST(SceneRenderer, SpotSitsAtTheDistortedProjectionWithTheRightSizeAndFlux) {
         EXPECT_NEAR(m.varX, var, 0.15 * var);
         if (camera == Camera::Left) {
             // The ideal pinhole would put it elsewhere by well over the tolerance above.
-            const Eigen::Vector2d ideal = thesis().left.projectIdeal(truth.cameraMm);
+            const Eigen::Vector2d ideal =
+                rosa::testing::thesisCalibration().left.projectIdeal(truth.cameraMm);
             EXPECT_GT((ideal - truth.pixel).norm(), 0.5);
         }
     }
 }
 
 TEST(SceneRenderer, UnresolvedFluxFallsWithTheSquareOfRange) {
-    const scene::Renderer renderer(thesis(), noiseFree());
+    const scene::Renderer renderer(rosa::testing::thesisCalibration(), noiseFree());
     double flux[2];
     for (int i = 0; i < 2; ++i) {
         scene::RoverPose pose;
         pose.xMm = i == 0 ? -5000 : -10000;
-        const auto a = scene::aimAt(thesis(), scene::ledPositionBase(pose, Led::Middle));
+        const auto a = scene::aimAt(rosa::testing::thesisCalibration(),
+                                    scene::ledPositionBase(pose, Led::Middle));
         const auto truth = renderer.truth(Camera::Left, a, pose, Led::Middle);
         const cv::Mat off = renderer.render(Camera::Left, a, pose, {}, 1);
         const cv::Mat on = renderer.render(Camera::Left, a, pose, {{Led::Middle, {true, 0.03}}}, 1);
@@ -114,9 +111,10 @@ TEST(SceneRenderer, UnresolvedFluxFallsWithTheSquareOfRange) {
 TEST(SceneRenderer, NoiseIsWhatTheRealismSays) {
     scene::Realism realism;  // defaults
     realism.ambientChange = 0;
-    const scene::Renderer renderer(thesis(), realism);
+    const scene::Renderer renderer(rosa::testing::thesisCalibration(), realism);
     scene::RoverPose pose;
-    const auto a = scene::aimAt(thesis(), scene::ledPositionBase(pose, Led::Middle));
+    const auto a =
+        scene::aimAt(rosa::testing::thesisCalibration(), scene::ledPositionBase(pose, Led::Middle));
     const cv::Mat f1 = renderer.render(Camera::Left, a, pose, {}, 11);
     const cv::Mat f2 = renderer.render(Camera::Left, a, pose, {}, 12);
     EXPECT_EQ(cv::norm(f1, renderer.render(Camera::Left, a, pose, {}, 11), cv::NORM_INF), 0);

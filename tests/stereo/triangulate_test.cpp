@@ -1,5 +1,6 @@
 #include "rosa/stereo/triangulate.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -10,17 +11,13 @@ using namespace rosa;
 
 namespace {
 
-calib::Calibration thesis() {
-    return calib::loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml");
-}
-
 const Eigen::Vector3d kPoints[] = {
     {-40, -80, 1500}, {300, 200, 2500}, {-500, 120, 4000}, {30, -20, 7000}, {10, 40, 13000}};
 
 }  // namespace
 
 TEST(Triangulation, RefinedRecoversProjectedPointsExactly) {
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const stereo::Triangulator t(c);
     for (const auto& x : kPoints) {
         const auto p = t.triangulate(t.projectLeft(x), t.projectRight(x), stereo::Method::Refined);
@@ -36,7 +33,7 @@ TEST(Triangulation, RefinedRecoversProjectedPointsExactly) {
 TEST(Triangulation, ThesisEquationsAreExactWithoutDistortion) {
     // Eq. 4.12 with T_zs (erratum 5) and the right-hand side's sign from the projection
     // equations: exact on an ideal pinhole pair. The printed sign would not be.
-    calib::Calibration c = thesis();
+    calib::Calibration c = rosa::testing::thesisCalibration();
     c.left.distortion = {0, 0, 0, 0, 0};
     c.right.distortion = {0, 0, 0, 0, 0};
     const stereo::Triangulator t(c);
@@ -49,7 +46,7 @@ TEST(Triangulation, ThesisEquationsAreExactWithoutDistortion) {
 TEST(Triangulation, IgnoringDistortionCostsDepth) {
     // With the thesis's lenses the raw centroids of a point off the image centre give a
     // different depth: the error the thesis accepted (section 5.2).
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const stereo::Triangulator t(c);
     const Eigen::Vector3d x(-700, -500, 2500);
     const auto p = t.triangulate(t.projectLeft(x), t.projectRight(x), stereo::Method::Thesis);
@@ -58,7 +55,7 @@ TEST(Triangulation, IgnoringDistortionCostsDepth) {
 }
 
 TEST(Triangulation, AgreesWithOpenCv) {
-    const calib::Calibration c = thesis();
+    const calib::Calibration c = rosa::testing::thesisCalibration();
     const stereo::Triangulator t(c);
     cv::Matx34d pl, pr;
     cv::Mat r, tr;
@@ -83,7 +80,7 @@ TEST(Triangulation, AgreesWithOpenCv) {
 }
 
 TEST(Triangulation, ResidualRevealsMismatchedBlobs) {
-    const stereo::Triangulator t(thesis());
+    const stereo::Triangulator t(rosa::testing::thesisCalibration());
     const Eigen::Vector3d x(100, 50, 3000);
     // A blob 8 px off the epipolar line cannot be the same LED.
     const auto p = t.triangulate(t.projectLeft(x), t.projectRight(x) + Eigen::Vector2d(0, 8));
