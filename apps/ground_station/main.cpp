@@ -1,51 +1,51 @@
 // Ground Station: the operator's window for driving ROSA through the hub (docs/operator/
-// ground-station.md). Options pre-fill the connection dialog; --connect connects at start.
+// ground-station.md). Options pre-fill the connection dialog over what was remembered;
+// --connect connects at start.
 #include <QApplication>
-#include <QCommandLineParser>
+#include <QScreen>
+#include <QSettings>
+#include <QStandardPaths>
 #include <QTimer>
 
+#include <cstdio>
+
 #include "main_window.h"
+#include "options.h"
 
 int main(int argc, char** argv) {
+    // Taken before QApplication, which removes "--name NAME" from argv under X11.
+    QStringList arguments;
+    for (int i = 0; i < argc; ++i)
+        arguments << QString::fromLocal8Bit(argv[i]);
     QApplication app(argc, argv);
+    QApplication::setOrganizationName("ROSA");
     QApplication::setApplicationName("ground_station");
-    QCommandLineParser parser;
-    parser.setApplicationDescription("ROSA Ground Station: drive the rover through the hub");
-    parser.addHelpOption();
-    parser.addOption({"hub", "The hub, HOST:PORT.", "endpoint", "127.0.0.1:5600"});
-    parser.addOption({"secret-file", "The deployment's hub secret file.", "file"});
-    parser.addOption({"name", "This program's hub module name.", "name", "ground-station"});
-    parser.addOption({"rover", "The rover daemon's hub module name.", "name", "rosad"});
-    parser.addOption({"connect", "Connect (and link to the rover) at start."});
-    parser.process(app);
-
-    rosa::ground_station::ConnectionSettings settings;
-    const QString hub = parser.value("hub");
-    const int colon = hub.lastIndexOf(':');
-    bool portOk = false;
-    const int port = colon > 0 ? hub.mid(colon + 1).toInt(&portOk) : 0;
-    if (!portOk || port < 1 || port > 65535) {
-        fprintf(stderr, "ground_station: --hub must be HOST:PORT, not '%s'\n", qPrintable(hub));
-        return 2;
+    QSettings store(
+        QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) + "/settings.ini",
+        QSettings::IniFormat);
+    QString error;
+    const auto options = rosa::ground_station::parseOptions(
+        arguments, rosa::ground_station::ConnectionSettings::load(store), error);
+    if (!options) {
+        const bool help = arguments.contains("--help") || arguments.contains("-h");
+        std::fprintf(help ? stdout : stderr, "%s%s\n",
+                     help ? "" : "ground_station: ", qPrintable(error));
+        return help ? 0 : 2;
     }
-    settings.host = hub.left(colon);
-    settings.port = static_cast<quint16>(port);
-    settings.secretFile = parser.value("secret-file");
-    settings.name = parser.value("name");
-    settings.rover = parser.value("rover");
 
     rosa::ground_station::Controller controller;
+    controller.rememberIn(&store);
+    controller.setSettings(options->settings);  // pre-fills the connection dialog
     rosa::ground_station::MainWindow window(controller);
-    window.resize(1180, 820);
+    // Fits a 1280x800 screen with its panel and title bar; the controls scroll if need be.
+    const QRect screen = QGuiApplication::primaryScreen()->availableGeometry();
+    window.resize(std::min(1180, screen.width() - 20), std::min(720, screen.height() - 40));
     window.show();
-    if (parser.isSet("connect")) {
-        controller.setSettings(settings);
+    if (options->connect) {
         QTimer::singleShot(0, [&] {
-            if (controller.connectToHub(settings))
+            if (controller.connectToHub(options->settings))
                 controller.linkRover();
         });
-    } else {
-        controller.setSettings(settings);  // pre-fills the connection dialog
     }
     return app.exec();
 }

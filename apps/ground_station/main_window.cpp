@@ -10,8 +10,9 @@
 #include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QLabel>
-#include <QListWidget>
+#include <QPlainTextEdit>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QShortcut>
 #include <QSplitter>
 #include <QStackedWidget>
@@ -42,24 +43,30 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     startButton_->setObjectName("startButton");
     connectionLabel_ = new QLabel("not connected");
     connectionLabel_->setObjectName("connectionLabel");
+    connectionLabel_->setWordWrap(true);
+    connectionLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    lamp_ = new app_widgets::ConnectionLamp;
     auto* linkRow = new QHBoxLayout;
     linkRow->addWidget(connectButton_);
     linkRow->addWidget(linkButton_);
     linkRow->addWidget(startButton_);
+    auto* lampRow = new QHBoxLayout;
+    lampRow->addWidget(lamp_, 0, Qt::AlignTop);
+    lampRow->addWidget(connectionLabel_, 1);
     auto* linkLayout = new QVBoxLayout(linkBox);
     linkLayout->addLayout(linkRow);
-    linkLayout->addWidget(connectionLabel_);
+    linkLayout->addLayout(lampRow);
 
     stopButton_ = new QPushButton("STOP  (Esc)");
     stopButton_->setObjectName("stopButton");
-    stopButton_->setMinimumHeight(56);
+    stopButton_->setMinimumHeight(48);
     stopButton_->setStyleSheet(
         "QPushButton { background: #c62828; color: white; font-size: 20px; font-weight: bold; "
         "border-radius: 6px; } QPushButton:pressed { background: #8e0000; }");
     stopButton_->setFocusPolicy(Qt::NoFocus);
-    // Esc stops from any window of the application, dialogs and input fields included: an
-    // application-wide event filter sees the key before any widget can take it.
-    qApp->installEventFilter(this);
+    // Esc stops from any window of the application, dialogs and input fields included.
+    new app_widgets::StopKey(
+        nullptr, [this] { stopNow(); }, this);
     connect(stopButton_, &QPushButton::clicked, this, &MainWindow::stopNow);
 
     // Drive modes.
@@ -70,8 +77,15 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
                           "3  Drive straight a distance", "4  Turn around", "5  Turn a given angle",
                           "6  Go to a point along an arc", "7  Face point and go"});
     pages_ = static_cast<QStackedWidget*>(buildModePages());
-    connect(modeCombo_, qOverload<int>(&QComboBox::currentIndexChanged), pages_,
-            &QStackedWidget::setCurrentIndex);
+    // The box is as tall as the mode shown, not as the tallest mode.
+    auto showPage = [this](int index) {
+        for (int i = 0; i < pages_->count(); ++i)
+            pages_->widget(i)->setSizePolicy(
+                QSizePolicy::Preferred, i == index ? QSizePolicy::Preferred : QSizePolicy::Ignored);
+        pages_->setCurrentIndex(index);
+    };
+    connect(modeCombo_, qOverload<int>(&QComboBox::currentIndexChanged), this, showPage);
+    showPage(0);
     goButton_ = new QPushButton("Go");
     goButton_->setObjectName("goButton");
     connect(goButton_, &QPushButton::clicked, this, &MainWindow::go);
@@ -114,6 +128,7 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     landerLabel_ = label("landerLabel");
     reasonLabel_ = label("reasonLabel");
     reasonLabel_->setWordWrap(true);
+    stateLabel_->setWordWrap(true);
     grid->addRow("State", stateLabel_);
     grid->addRow("X coordinate", xLabel_);
     grid->addRow("Y coordinate", yLabel_);
@@ -127,13 +142,27 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
 
     auto* left = new QWidget;
     auto* leftLayout = new QVBoxLayout(left);
+    leftLayout->setContentsMargins(0, 0, 4, 0);
     leftLayout->addWidget(linkBox);
-    leftLayout->addWidget(stopButton_);
     leftLayout->addWidget(modeBox);
     leftLayout->addLayout(settingsRow);
-    leftLayout->addWidget(statusBox);
     leftLayout->addStretch();
-    left->setMaximumWidth(440);
+    // The controls scroll when the screen is short (an 800 px netbook): STOP stays above
+    // them, always in view.
+    auto* leftScroll = new QScrollArea;
+    leftScroll->setObjectName("controlsScroll");
+    leftScroll->setWidget(left);
+    leftScroll->setWidgetResizable(true);
+    leftScroll->setFrameShape(QFrame::NoFrame);
+    leftScroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    leftScroll->setMinimumWidth(left->sizeHint().width() + 20);
+    leftScroll->setMaximumWidth(460);
+    auto* leftColumn = new QWidget;
+    auto* leftColumnLayout = new QVBoxLayout(leftColumn);
+    leftColumnLayout->setContentsMargins(0, 0, 0, 0);
+    leftColumnLayout->addWidget(stopButton_);
+    leftColumnLayout->addWidget(leftScroll, 1);
+    leftColumn->setMaximumWidth(460);
 
     map_ = new MapWidget(controller_);
     auto* wholeTether = new QCheckBox("Show the whole tether circle");
@@ -141,9 +170,12 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     connect(wholeTether, &QCheckBox::toggled, map_, &MapWidget::setWholeTether);
     auto* clearTrack = new QPushButton("Clear track");
     connect(clearTrack, &QPushButton::clicked, &controller_, &Controller::clearTrack);
-    log_ = new QListWidget;
+    log_ = new QPlainTextEdit;
     log_->setObjectName("log");
-    log_->setMaximumHeight(130);
+    log_->setReadOnly(true);
+    log_->setLineWrapMode(QPlainTextEdit::WidgetWidth);  // long reasons wrap, never cut
+    log_->setMaximumBlockCount(500);
+    log_->setMinimumWidth(280);
     auto* right = new QWidget;
     auto* rightLayout = new QVBoxLayout(right);
     auto* mapRow = new QHBoxLayout;
@@ -152,11 +184,16 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     mapRow->addWidget(clearTrack);
     rightLayout->addWidget(map_, 1);
     rightLayout->addLayout(mapRow);
-    rightLayout->addWidget(log_);
+    // Status beside the log, under the map: in view whatever the left column scrolls to.
+    auto* bottomRow = new QHBoxLayout;
+    statusBox->setFixedWidth(460);  // a stale value's longer text wraps; nothing shifts
+    bottomRow->addWidget(statusBox);
+    bottomRow->addWidget(log_, 1);
+    rightLayout->addLayout(bottomRow);
 
     auto* central = new QWidget;
     auto* layout = new QHBoxLayout(central);
-    layout->addWidget(left);
+    layout->addWidget(leftColumn);
     layout->addWidget(right, 1);
     setCentralWidget(central);
 
@@ -178,11 +215,13 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     connect(&controller_, &Controller::statusChanged, this, &MainWindow::refreshStatus);
     connect(&controller_, &Controller::connectionChanged, this, &MainWindow::refreshButtons);
     connect(&controller_, &Controller::roverLinkChanged, this, &MainWindow::refreshButtons);
+    connect(&controller_, &Controller::linkStateChanged, this, [this] {
+        refreshButtons();
+        refreshStatus();
+    });
+    connect(&controller_, &Controller::fixesChanged, map_, qOverload<>(&QWidget::update));
     connect(&controller_, &Controller::logMessage, this, [this](const QString& text) {
-        log_->addItem(QTime::currentTime().toString("HH:mm:ss  ") + text);
-        log_->scrollToBottom();
-        while (log_->count() > 500)
-            delete log_->takeItem(0);
+        log_->appendPlainText(QTime::currentTime().toString("HH:mm:ss  ") + text);
     });
     connect(&controller_, &Controller::replyReceived, this,
             [this](const QString& kind, const QString&, const QString& reason) {
@@ -316,9 +355,8 @@ void MainWindow::showConnectDialog() {
     auto* dialog = new ConnectDialog(controller_.settings(), this);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
     connect(dialog, &QDialog::accepted, this, [this, dialog] {
-        if (!controller_.connectToHub(dialog->settings()))
-            statusBar()->showMessage("connect failed: " + controller_.lastError(), 10000);
-        else
+        // A failure stays in the connection line (controller.linkText()) until the next try.
+        if (controller_.connectToHub(dialog->settings()))
             controller_.linkRover();  // set up the link to ROSA straight away
         refreshButtons();
     });
@@ -330,59 +368,104 @@ void MainWindow::go() {
         statusBar()->showMessage(controller_.lastError(), 8000);
 }
 
-bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
-    if (event->type() == QEvent::ShortcutOverride || event->type() == QEvent::KeyPress) {
-        auto* key = static_cast<QKeyEvent*>(event);
-        if (key->key() == Qt::Key_Escape && key->modifiers() == Qt::NoModifier) {
-            if (event->type() == QEvent::KeyPress && !key->isAutoRepeat())
-                stopNow();
-            event->accept();
-            return true;  // Esc means STOP here, never "close the dialog"
-        }
-    }
-    return QMainWindow::eventFilter(watched, event);
-}
-
 void MainWindow::stopNow() {
     if (!controller_.stop())
         statusBar()->showMessage("STOP not sent: " + controller_.lastError(), 8000);
 }
 
 void MainWindow::refreshButtons() {
-    const bool connected = controller_.connected();
-    const bool linked = connected && controller_.roverLinked();
+    using LinkState = Controller::LinkState;
+    const LinkState state = controller_.linkState();
+    const bool connected = state != LinkState::NotConnected && state != LinkState::HubLost;
+    const bool live = state == LinkState::Linked;
     linkButton_->setEnabled(connected);
-    startButton_->setEnabled(linked);
-    goButton_->setEnabled(linked);
-    parametersButton_->setEnabled(linked);
-    accelerationsButton_->setEnabled(linked);
-    const auto& s = controller_.settings();
-    connectionLabel_->setText(
-        !connected ? "not connected"
-        : linked   ? QString("linked to %1 via %2:%3").arg(s.rover, s.host).arg(s.port)
-                   : QString("connected to %1:%2; rover not linked yet").arg(s.host).arg(s.port));
+    // Only a rover that answers can be commanded; STOP is always offered.
+    startButton_->setEnabled(live);
+    goButton_->setEnabled(live);
+    parametersButton_->setEnabled(live);
+    accelerationsButton_->setEnabled(live);
+    const QString text = controller_.linkText();
+    connectionLabel_->setText(text);
+    using Lamp = app_widgets::ConnectionLamp::State;
+    switch (state) {
+        case LinkState::NotConnected:
+            lamp_->setState(controller_.lastError().isEmpty() ? Lamp::Off : Lamp::Alarm, text);
+            break;
+        case LinkState::NotLinked:
+            lamp_->setState(Lamp::Waiting, text);
+            break;
+        case LinkState::Linked:
+            lamp_->setState(Lamp::Live, text);
+            break;
+        case LinkState::HubLost:
+        case LinkState::RoverSilent:
+            lamp_->setState(Lamp::Alarm, text);
+            break;
+    }
+    refreshTitle();
+}
+
+void MainWindow::refreshTitle() {
+    using LinkState = Controller::LinkState;
+    QString state;
+    switch (controller_.linkState()) {
+        case LinkState::NotConnected:
+            state = "not connected";
+            break;
+        case LinkState::HubLost:
+            state = "hub lost";
+            break;
+        case LinkState::NotLinked:
+            state = "not linked";
+            break;
+        case LinkState::Linked:
+            state = controller_.status() ? QString::fromStdString(controller_.status()->state)
+                                         : QString("linked");
+            break;
+        case LinkState::RoverSilent:
+            state = controller_.settings().rover + " NOT RESPONDING";
+            break;
+    }
+    setWindowTitle("ROSA Ground Station — " + state);
 }
 
 void MainWindow::refreshStatus() {
     const auto& st = controller_.status();
     if (st) {
+        // A status older than its limit is greyed with its age: the rover may be elsewhere.
+        const std::optional<Duration> stale = controller_.staleStatusAge();
         auto n = [](double v, const char* unit) { return QString::number(v, 'f', 1) + unit; };
-        stateLabel_->setText(
+        const QString state =
             QString::fromStdString(st->state) +
-            (st->mode.empty() ? "" : " (" + QString::fromStdString(st->mode) + ")"));
-        xLabel_->setText(n(st->pose.x_mm, " mm"));
-        yLabel_->setText(n(st->pose.y_mm, " mm"));
-        headingLabel_->setText(n(mobility::radToDeg(st->pose.heading_rad), " deg"));
-        leftLabel_->setText(n(st->track_speeds.left_mm_s, " mm/s"));
-        rightLabel_->setText(n(st->track_speeds.right_mm_s, " mm/s"));
-        speedLabel_->setText(n(st->speed_mm_s, " mm/s") + "  (average " +
-                             n(st->average_speed_mm_s, " mm/s") + ")");
-        sourceLabel_->setText(QString::fromStdString(st->position_source));
-        landerLabel_->setText(n(st->distance_from_lander_mm / 1000.0, " m") +
-                              QString(" of %1 m").arg(st->geofence.reach_mm / 1000.0));
+            (st->mode.empty() ? "" : " (" + Controller::modeTitle(st->mode) + ")");
+        if (stale) {
+            stateLabel_->setText(QString("NOT RESPONDING — last seen %1, %2 ago")
+                                     .arg(state, QString::fromStdString(formatAge(*stale))));
+            stateLabel_->setStyleSheet("color: #c62828; font-weight: bold;");
+            stateLabel_->setProperty("stale", true);
+        } else {
+            app_widgets::showValue(stateLabel_, state, std::nullopt);
+        }
+        app_widgets::showValue(xLabel_, n(st->pose.x_mm, " mm"), stale);
+        app_widgets::showValue(yLabel_, n(st->pose.y_mm, " mm"), stale);
+        app_widgets::showValue(headingLabel_, n(mobility::radToDeg(st->pose.heading_rad), " deg"),
+                               stale);
+        app_widgets::showValue(leftLabel_, n(st->track_speeds.left_mm_s, " mm/s"), stale);
+        app_widgets::showValue(rightLabel_, n(st->track_speeds.right_mm_s, " mm/s"), stale);
+        app_widgets::showValue(
+            speedLabel_,
+            n(st->speed_mm_s, " mm/s") + "  (average " + n(st->average_speed_mm_s, " mm/s") + ")",
+            stale);
+        app_widgets::showValue(sourceLabel_, QString::fromStdString(st->position_source), stale);
+        app_widgets::showValue(landerLabel_,
+                               n(st->distance_from_lander_mm / 1000.0, " m") +
+                                   QString(" of %1 m").arg(st->geofence.reach_mm / 1000.0),
+                               stale);
         if (!st->last_stop_reason.empty() && st->state != "moving")
             reasonLabel_->setText(QString::fromStdString(st->last_stop_reason));
     }
+    connectionLabel_->setText(controller_.linkText());  // the age in it grows
+    refreshTitle();
     map_->update();
 }
 

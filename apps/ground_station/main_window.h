@@ -7,13 +7,14 @@
 
 #include "dialogs.h"
 #include "map_widget.h"
+#include "rosa/app_widgets/status_widgets.h"
 #include "rosa/ground_station/controller.h"
 
 class QComboBox;
+class QPlainTextEdit;
 class QDoubleSpinBox;
 class QCheckBox;
 class QLabel;
-class QListWidget;
 class QPushButton;
 class QStackedWidget;
 
@@ -29,19 +30,18 @@ class MainWindow : public QMainWindow {
     ParameterDialog* parameterDialog() { return parameterDialog_; }
     AccelerationDialog* accelerationDialog() { return accelerationDialog_; }
     MapWidget* map() { return map_; }
+    app_widgets::ConnectionLamp* lamp() { return lamp_; }
 
   public slots:
     void showConnectDialog();
     void go();
     void stopNow();
 
-  protected:
-    bool eventFilter(QObject* watched, QEvent* event) override;
-
   private:
     QWidget* buildModePages();
     void refreshStatus();
     void refreshButtons();
+    void refreshTitle();
     QDoubleSpinBox* input(const char* name, double lo, double hi, double value,
                           const QString& suffix);
 
@@ -55,7 +55,8 @@ class MainWindow : public QMainWindow {
     QStackedWidget* pages_;
     QLabel *connectionLabel_, *stateLabel_, *xLabel_, *yLabel_, *headingLabel_, *leftLabel_,
         *rightLabel_, *speedLabel_, *sourceLabel_, *landerLabel_, *reasonLabel_;
-    QListWidget* log_;
+    QPlainTextEdit* log_;
+    app_widgets::ConnectionLamp* lamp_;
     // Mode inputs.
     QDoubleSpinBox *basicLeft_, *basicRight_, *straightSpeed_, *distanceSpeed_, *distanceDistance_,
         *turnRadius_, *turnOmega_, *angleRadius_, *angleOmega_, *angleAngle_, *arcX_, *arcY_,

@@ -1,5 +1,6 @@
 #include "map_widget.h"
 
+#include <QFontMetrics>
 #include <QPainter>
 #include <QPainterPath>
 
@@ -36,8 +37,11 @@ void MapWidget::paintEvent(QPaintEvent*) {
         include(lander + QPointF(fence.reach_mm, fence.reach_mm));
     } else {
         include(lander);
-        for (const QPointF& q : controller_.track())
-            include(q);
+        for (const auto& segment : controller_.track())
+            for (const QPointF& q : segment)
+                include(q);
+        for (const StereoFix& f : controller_.fixes())
+            include(f.at);
         if (const auto& s = controller_.status())
             include({s->pose.x_mm, s->pose.y_mm});
         if (auto t = controller_.target())
@@ -95,16 +99,30 @@ void MapWidget::paintEvent(QPaintEvent*) {
         }
     }
 
+    // Stereo fixes from the lander: magenta diamonds, apart from the odometry track.
+    p.setPen(QPen(QColor(150, 20, 150), 1.5));
+    p.setBrush(QColor(210, 40, 210));
+    auto diamond = [&](QPointF at, double r) {
+        const QPointF pts[] = {at + QPointF(0, -r), at + QPointF(r, 0), at + QPointF(0, r),
+                               at + QPointF(-r, 0)};
+        p.drawPolygon(pts, 4);
+    };
+    for (const StereoFix& f : controller_.fixes())
+        diamond(toScreen(f.at), 6);
+
     // The rover: its footprint (340 mm between the tracks, ~400 mm long), heading arrow.
+    // Grey and hollow when its status is stale: it was there, it may not be any more.
+    const bool stale = controller_.staleStatusAge().has_value();
     if (status) {
         p.save();
         p.translate(toScreen({status->pose.x_mm, status->pose.y_mm}));
         p.rotate(-mobility::radToDeg(status->pose.heading_rad));  // screen y points down
         const double len = std::max(400 * scale, 14.0), wid = std::max(340 * scale, 11.0);
-        p.setPen(QPen(Qt::black, 1));
-        p.setBrush(QColor(230, 160, 30));
+        p.setPen(QPen(stale ? QColor(120, 120, 120) : QColor(Qt::black), 1,
+                      stale ? Qt::DashLine : Qt::SolidLine));
+        p.setBrush(stale ? QColor(200, 200, 200, 120) : QColor(230, 160, 30));
         p.drawRect(QRectF(-len / 2, -wid / 2, len, wid));
-        p.setPen(QPen(QColor(180, 20, 20), 3));
+        p.setPen(QPen(stale ? QColor(130, 130, 130) : QColor(180, 20, 20), 3));
         p.drawLine(QPointF(0, 0), QPointF(len, 0));
         p.drawLine(QPointF(len, 0), QPointF(len - 6, -5));
         p.drawLine(QPointF(len, 0), QPointF(len - 6, 5));
@@ -112,13 +130,15 @@ void MapWidget::paintEvent(QPaintEvent*) {
     }
 
     // Track, over the rover so that it never hides under the footprint.
-    const auto& track = controller_.track();
-    if (track.size() > 1) {
-        QPainterPath path(toScreen(track.front()));
-        for (const QPointF& q : track)
+    // Each segment alone: no line joins the points on either side of a gap.
+    p.setPen(QPen(QColor(40, 90, 200), 2));
+    p.setBrush(Qt::NoBrush);
+    for (const auto& segment : controller_.track()) {
+        if (segment.size() < 2)
+            continue;
+        QPainterPath path(toScreen(segment.front()));
+        for (const QPointF& q : segment)
             path.lineTo(toScreen(q));
-        p.setPen(QPen(QColor(40, 90, 200), 2));
-        p.setBrush(Qt::NoBrush);
         p.drawPath(path);
     }
 
@@ -130,6 +150,33 @@ void MapWidget::paintEvent(QPaintEvent*) {
     p.setPen(Qt::darkGray);
     p.drawText(QPointF(12, 18),
                QString("tether reach %1 m  (X right, Y up)").arg(fence.reach_mm / 1000.0));
+
+    // Legend, top right.
+    const QFontMetrics fm(font());
+    const QString entries[] = {"odometry track", "stereo fix (lander)", "rover", "target"};
+    int textWidth = 0;
+    for (const QString& e : entries)
+        textWidth = std::max(textWidth, fm.horizontalAdvance(e));
+    const double lineH = fm.height() + 4;
+    const QRectF box(width() - textWidth - 48, 8, textWidth + 40, lineH * 4 + 8);
+    p.setPen(QPen(QColor(180, 180, 170), 1));
+    p.setBrush(QColor(255, 255, 255, 220));
+    p.drawRect(box);
+    auto row = [&](int i) { return QPointF(box.left() + 16, box.top() + 4 + lineH * (i + 0.5)); };
+    p.setPen(QPen(QColor(40, 90, 200), 2));
+    p.drawLine(row(0) - QPointF(8, 0), row(0) + QPointF(8, 0));
+    p.setPen(QPen(QColor(150, 20, 150), 1.5));
+    p.setBrush(QColor(210, 40, 210));
+    diamond(row(1), 6);
+    p.setPen(QPen(Qt::black, 1));
+    p.setBrush(QColor(230, 160, 30));
+    p.drawRect(QRectF(row(2) - QPointF(7, 5), QSizeF(14, 10)));
+    p.setPen(QPen(QColor(20, 150, 60), 2));
+    p.drawLine(row(3) + QPointF(-5, -5), row(3) + QPointF(5, 5));
+    p.drawLine(row(3) + QPointF(-5, 5), row(3) + QPointF(5, -5));
+    p.setPen(Qt::black);
+    for (int i = 0; i < 4; ++i)
+        p.drawText(row(i) + QPointF(16, fm.ascent() / 2.0 - 1), entries[i]);
 }
 
 }  // namespace rosa::ground_station

@@ -4,7 +4,7 @@ if(NOT ROSA_BUILD_GUI)
 endif()
 add_library(rosa_marker_window STATIC marker_window.cpp marker_window.h)
 target_include_directories(rosa_marker_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rosa_marker_window PUBLIC rosa::marker_control Qt5::Widgets
+target_link_libraries(rosa_marker_window PUBLIC rosa::marker_control rosa_app_widgets Qt5::Widgets
                       PRIVATE rosa::serial rosa::project_options)
 set_target_properties(rosa_marker_window PROPERTIES AUTOMOC ON)
 

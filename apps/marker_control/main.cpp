@@ -3,11 +3,16 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QPushButton>
+#include <QSettings>
+#include <QStandardPaths>
+
+#include <cstdio>
 
 #include "marker_window.h"
 
 int main(int argc, char** argv) {
     QApplication app(argc, argv);
+    QApplication::setOrganizationName("ROSA");
     QApplication::setApplicationName("Marker Control");
     QCommandLineParser parser;
     parser.setApplicationDescription("Marker Control: the ROSA marker board's LEDs");
@@ -20,15 +25,29 @@ int main(int argc, char** argv) {
     parser.process(app);
 
     rosa::marker_control::MarkerController controller;
+    // What worked last time, then the options given now.
+    QSettings store(
+        QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) + "/settings.ini",
+        QSettings::IniFormat);
+    controller.load(store);
+    controller.rememberIn(&store);
     if (parser.isSet(port)) {
+        controller.setMode(rosa::marker_control::MarkerController::Mode::Serial);
         controller.setPort(parser.value(port));
     }
     if (parser.isSet(hub)) {
         const QString value = parser.value(hub);
         const int colon = value.lastIndexOf(':');
+        bool ok = false;
+        const int hubPort = colon > 0 ? value.mid(colon + 1).toInt(&ok) : 0;
+        if (!ok || hubPort < 1 || hubPort > 65535) {
+            std::fprintf(stderr, "marker_control: --hub must be HOST:PORT, not '%s'\n",
+                         qPrintable(value));
+            return 2;
+        }
         controller.setMode(rosa::marker_control::MarkerController::Mode::Hub);
         controller.setHubHost(value.left(colon));
-        controller.setHubPort(value.mid(colon + 1).toInt());
+        controller.setHubPort(hubPort);
     }
     if (parser.isSet(secret)) {
         controller.setSecretFile(parser.value(secret));

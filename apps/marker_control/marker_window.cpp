@@ -16,6 +16,7 @@
 #include <QStackedWidget>
 #include <QVBoxLayout>
 
+#include "rosa/core/freshness.h"
 #include "rosa/serial/byte_stream.h"
 
 namespace rosa::marker_control {
@@ -33,11 +34,21 @@ MarkerWindow::MarkerWindow(MarkerController& controller, QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->addWidget(buildConnection());
     layout->addWidget(buildLeds());
+    // The last failure, in a space kept for it (two lines): texts of any length wrap in
+    // it and the window neither grows nor jumps.
     error_ = new QLabel(this);
+    error_->setObjectName("errorLabel");
     error_->setWordWrap(true);
     error_->setStyleSheet("color: #b00020;");
+    error_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+    error_->setFixedHeight(2 * error_->fontMetrics().lineSpacing() + 4);
+    error_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    error_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     layout->addWidget(error_);
     layout->addStretch(1);
+    // Esc turns every LED off from anywhere in the window.
+    new app_widgets::StopKey(
+        this, [this] { controller_.allOff(); }, this);
 
     connect(&controller_, &MarkerController::stateChanged, this, &MarkerWindow::showState);
     connect(&controller_, &MarkerController::connectionChanged, this, &MarkerWindow::showState);
@@ -102,8 +113,15 @@ QWidget* MarkerWindow::buildConnection() {
     auto* actions = new QHBoxLayout;
     connect_ = new QPushButton("Connect", box);
     connect_->setDefault(true);
+    lamp_ = new app_widgets::ConnectionLamp(box);
     status_ = new QLabel(box);
-    actions->addWidget(connect_);
+    status_->setObjectName("statusLabel");
+    status_->setWordWrap(true);
+    // Long locations wrap instead of widening the window.
+    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+    status_->setMinimumHeight(2 * status_->fontMetrics().lineSpacing() + 4);
+    actions->addWidget(connect_, 0, Qt::AlignTop);
+    actions->addWidget(lamp_, 0, Qt::AlignTop);
     actions->addWidget(status_, 1);
     layout->addLayout(actions);
 
@@ -163,6 +181,16 @@ QWidget* MarkerWindow::buildLeds() {
         ++row;
     }
     grid->setColumnStretch(3, 1);
+    allOff_ = new QPushButton("All off  (Esc)", box);
+    allOff_->setObjectName("allOffButton");
+    allOff_->setToolTip("Turn every LED off; Esc does it from anywhere in the window");
+    allOff_->setStyleSheet(
+        "QPushButton { background: #c62828; color: white; font-weight: bold; "
+        "padding: 6px 14px; border-radius: 4px; }"
+        "QPushButton:disabled { background: #d9a0a0; }");
+    allOff_->setFocusPolicy(Qt::NoFocus);
+    connect(allOff_, &QPushButton::clicked, &controller_, &MarkerController::allOff);
+    grid->addWidget(allOff_, row, 0, 1, 4, Qt::AlignLeft);
     return box;
 }
 
@@ -201,15 +229,23 @@ void MarkerWindow::showState() {
     serialMode_->setEnabled(!connected);
     hubMode_->setEnabled(!connected);
     pages_->setEnabled(!connected);
-    const bool usable = connected && controller_.boardReachable();
+    // Only a board that answers can be driven, and only its fresh state is shown as live.
+    const bool usable = controller_.responding();
+    const std::optional<Duration> stale = controller_.staleAge();
     ledsBox_->setEnabled(usable);
-    if (!connected) {
-        status_->setText("Not connected");
-    } else if (!controller_.boardReachable()) {
-        status_->setText("Connected to " + controller_.location() + " — board not reachable");
-    } else {
-        status_->setText("Connected to " + controller_.location());
-    }
+    status_->setText(controller_.statusText());
+    using Lamp = app_widgets::ConnectionLamp::State;
+    const Lamp lamp = !connected ? (controller_.lastError().isEmpty() ? Lamp::Off : Lamp::Alarm)
+                      : usable   ? Lamp::Live
+                      : stale || !controller_.boardProblem().isEmpty() ? Lamp::Alarm
+                                                                       : Lamp::Waiting;
+    lamp_->setState(lamp, controller_.statusText());
+    status_->setStyleSheet(lamp == Lamp::Alarm && connected ? "color: #b00020; font-weight: bold;"
+                                                            : QString());
+    setWindowTitle("Marker Control — " + QString(!connected ? "not connected"
+                                                 : usable   ? "connected"
+                                                 : stale    ? "NOT RESPONDING"
+                                                            : "board not reachable"));
     for (Led led : rosa::kAllLeds) {
         LedRow& widgets = rows_[static_cast<std::size_t>(led)];
         const LedState state = controller_.led(led);
@@ -231,9 +267,13 @@ void MarkerWindow::showState() {
                 .arg(mix(60, 255))
                 .arg(mix(60, 244))
                 .arg(mix(60, 170)));
-        widgets.lamp->setToolTip(
-            state.on ? QString("on, brightness %1").arg(state.brightness)
-                     : QString("off (brightness %1 remembered)").arg(state.brightness));
+        QString tip = state.on ? QString("on, brightness %1").arg(state.brightness)
+                               : QString("off (brightness %1 remembered)").arg(state.brightness);
+        if (stale)
+            tip = QString("last known %1 ago: %2")
+                      .arg(QString::fromStdString(formatAge(*stale)), tip);
+        widgets.lamp->setToolTip(tip);
+        widgets.lamp->setProperty("stale", stale.has_value());
     }
 }
 

@@ -5,6 +5,7 @@
 
 #include <array>
 
+#include "rosa/app_widgets/status_widgets.h"
 #include "rosa/marker_control/controller.h"
 
 class QCheckBox;
@@ -37,6 +38,9 @@ class MarkerWindow : public QWidget {
     QSpinBox* levelBox(Led led) const { return rows_[static_cast<std::size_t>(led)].spin; }
     QSlider* levelSlider(Led led) const { return rows_[static_cast<std::size_t>(led)].slider; }
     QLabel* statusLabel() const { return status_; }
+    QLabel* errorLabel() const { return error_; }
+    QPushButton* allOffButton() const { return allOff_; }
+    app_widgets::ConnectionLamp* lamp() const { return lamp_; }
 
   private:
     struct LedRow {
@@ -64,6 +68,8 @@ class MarkerWindow : public QWidget {
     QPushButton* connect_ = nullptr;
     QLabel* status_ = nullptr;
     QLabel* error_ = nullptr;
+    QPushButton* allOff_ = nullptr;
+    app_widgets::ConnectionLamp* lamp_ = nullptr;
     QWidget* ledsBox_ = nullptr;
     std::array<LedRow, rosa::kLedCount> rows_{};
 };

@@ -1,7 +1,7 @@
 # `rosa`: one command line, one folder per group of subcommands. Each group is a static
 # library with a register function that main.cpp calls.
 add_subdirectory(common)
-set(groups ptu vision hub marker rover)
+set(groups ptu vision hub marker rover tracking camera calibrate)
 foreach(group IN LISTS groups)
   add_subdirectory(${group})
 endforeach()

@@ -13,5 +13,8 @@ int main(int argc, char** argv) {
     rosa::cli::registerHubCommands(app);
     rosa::cli::registerMarkerCommands(app);
     rosa::cli::registerRoverCommands(app);
+    rosa::cli::registerTrackingCommands(app);
+    rosa::cli::registerCameraCommands(app);
+    rosa::cli::registerCalibrateCommands(app);
     return rosa::cli::runApp(app, argc, argv);
 }

@@ -7,3 +7,8 @@ if(TARGET rosa_rosad_mobility)
   target_link_libraries(rosad PRIVATE rosa_rosad_mobility)
   target_compile_definitions(rosad PRIVATE ROSAD_WITH_MOBILITY)
 endif()
+# The camera module (libs/rosad_camera) likewise.
+if(TARGET rosa_rosad_camera)
+  target_link_libraries(rosad PRIVATE rosa_rosad_camera)
+  target_compile_definitions(rosad PRIVATE ROSAD_WITH_CAMERA)
+endif()

@@ -16,6 +16,9 @@
 #ifdef ROSAD_WITH_MOBILITY
 #include "rosa/rosad/mobility_module.h"
 #endif
+#ifdef ROSAD_WITH_CAMERA
+#include "rosa/rosad_camera/camera_module.h"
+#endif
 
 namespace {
 
@@ -32,12 +35,22 @@ void addModules(rosa::rosad::Daemon& daemon) {
         daemon.addModule(rosa::rosad::makeMobilityModule());
     }
 #endif
+#ifdef ROSAD_WITH_CAMERA
+    if (config.moduleEnabled("camera")) {
+        // Its odometry comes from rosad's own MobilityStatus, on a second hub connection.
+        daemon.addModule(rosa::rosad_camera::makeCameraModule(
+            {config.hub, rosa::hub::readSecretFile(config.secretFile), config.name, {}}));
+    }
+#endif
 }
 
 std::string builtModules() {
     std::string modules = "marker";
 #ifdef ROSAD_WITH_MOBILITY
     modules += ", mobility";
+#endif
+#ifdef ROSAD_WITH_CAMERA
+    modules += ", camera";
 #endif
     return modules;
 }

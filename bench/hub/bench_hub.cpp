@@ -1,10 +1,11 @@
 // bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (libzmq), in one run on loopback.
-// Each broker runs in its own child process (so its memory can be read alone); the
-// clients run here. Figures: round-trip latency of small messages (p50/p99), messages
+// Each broker runs in its own child process (so its memory can be read alone): the hub
+// is the deployed rosa-hub program; the clients run here. Figures: round-trip latency of small messages (p50/p99), messages
 // per second, 640x480 JPEG frames per second to four subscribers while a fifth is
 // stalled, command latency during that image stream, and broker memory with 20 clients.
 //
 //   bench_hub [--seconds S] [--rtt-samples N] [--throughput-messages N] [--fps F]
+//             [--hub-program PATH]
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -139,41 +140,42 @@ struct Child {
     }
 };
 
-sigset_t terminationSignals() {
-    sigset_t s;
-    sigemptyset(&s);
-    sigaddset(&s, SIGTERM);
-    return s;
-}
-
-Child forkHub() {
+// The hub as deployed: the rosa-hub program, so its memory is the program's own.
+Child startHub(const std::string& program, const std::string& secretFile) {
     int fds[2];
     if (pipe(fds) != 0)
         throw std::runtime_error("pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
+        dup2(fds[1], 1);
         ::close(fds[0]);
-        sigset_t s = terminationSignals();
-        pthread_sigmask(SIG_BLOCK, &s, nullptr);
-        spdlog::set_level(spdlog::level::warn);
-        rosa::hub::ServerOptions options;
-        options.secret = kSecret;
-        options.listen = {"127.0.0.1", 0};
-        rosa::hub::Server server(options);
-        server.start();
-        const int port = server.port();
-        (void)!::write(fds[1], &port, sizeof port);
-        int signal = 0;
-        sigwait(&s, &signal);
-        server.stop();
-        _exit(0);
+        ::close(fds[1]);
+        execl(program.c_str(), program.c_str(), "--listen", "127.0.0.1:0", "--secret-file",
+              secretFile.c_str(), "--log-level", "warn", nullptr);
+        _exit(127);
     }
     ::close(fds[1]);
-    int port = 0;
-    if (::read(fds[0], &port, sizeof port) != sizeof port)
-        throw std::runtime_error("hub child died");
+    // "rosa-hub: listening on 127.0.0.1:PORT"
+    std::string line;
+    char c = 0;
+    while (::read(fds[0], &c, 1) == 1 && c != '\n')
+        line += c;
     ::close(fds[0]);
-    return Child{pid, {port}};
+    const auto colon = line.rfind(':');
+    if (colon == std::string::npos)
+        throw std::runtime_error(program + " did not start");
+    return Child{pid, {std::stoi(line.substr(colon + 1))}};
+}
+
+// A secret file for the hub (mode 600, as it demands).
+std::string writeSecretFile() {
+    char path[] = "/tmp/bench_hub_secret_XXXXXX";
+    const int fd = mkstemp(path);
+    if (fd < 0 || ::write(fd, kSecret.data(), kSecret.size()) !=
+                      static_cast<ssize_t>(kSecret.size()))
+        throw std::runtime_error("cannot write a secret file in /tmp");
+    ::close(fd);
+    return path;
 }
 
 int endpointPort(void* socket) {
@@ -599,11 +601,16 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--fps", settings.fps, "Frames per second the camera offers")
         ->capture_default_str();
+    std::string hubProgram = ROSA_HUB_PROGRAM;
+    app.add_option("--hub-program", hubProgram, "The hub program to measure")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
     spdlog::set_level(spdlog::level::warn);
 
     // Brokers first, before this process starts any thread.
-    Child hub = forkHub();
+    const std::string secretFile = writeSecretFile();
+    Child hub = startHub(hubProgram, secretFile);
+    ::unlink(secretFile.c_str());  // read at start-up
     Child proxy = forkZmqProxy();
     const Bytes jpeg = makeJpeg();
     std::cout << "bench_hub: loopback, " << std::thread::hardware_concurrency() << " cores; JPEG "

@@ -3,5 +3,5 @@
 rosa_library(NAME mobility
   SOURCES src/parameters.cpp src/kinematics.cpp src/odometry.cpp src/drive_modes.cpp
           src/engine.cpp src/simulated_track_drive.cpp src/can_frames.cpp
-          src/socketcan_track_drive.cpp src/protocol.cpp
+          src/socketcan_track_drive.cpp src/protocol.cpp src/limits.cpp
   PUBLIC rosa::core nlohmann_json::nlohmann_json)

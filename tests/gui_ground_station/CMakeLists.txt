@@ -10,3 +10,6 @@ endif()
 if(TARGET test_gui_ground_station AND TARGET rosad)
   add_dependencies(test_gui_ground_station rosad)
 endif()
+if(TARGET test_gui_ground_station AND TARGET ground_station)
+  add_dependencies(test_gui_ground_station ground_station)  # run under Xvfb by one test
+endif()

@@ -6,10 +6,16 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QFile>
 #include <QImage>
 #include <QLabel>
+#include <QPlainTextEdit>
 #include <QProcess>
 #include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
+#include <QStandardPaths>
 #include <QTest>
 
 #include <cstdlib>
@@ -18,8 +24,10 @@
 #include <memory>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "main_window.h"
+#include "options.h"
 #include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
@@ -35,6 +43,7 @@ const std::string kSecret = "ground-station-test-secret-42";
 class GroundStationTest : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
+        QStandardPaths::setTestModeEnabled(true);
         dir = new rosa::testing::TempDir("rosa-gs");
         secretPath = (dir->path() / "secret").string();
         std::ofstream(secretPath) << kSecret;
@@ -47,19 +56,26 @@ class GroundStationTest : public ::testing::Test {
         const auto config = dir->path() / "rosad.json";
         std::ofstream(config) << R"({"modules": {"marker": {"enabled": false},
             "mobility": {"watchdog_timeout_ms": 600, "tether_reach_mm": 5000}}})";
-        daemon = new QProcess;
-        daemon->setProcessChannelMode(QProcess::ForwardedErrorChannel);
+        daemon = startRosad("rosad");
+    }
+
+    // The real daemon as a child process, named `name` on the hub.
+    static QProcess* startRosad(const QString& name) {
+        auto* process = new QProcess;
+        process->setProcessChannelMode(QProcess::ForwardedErrorChannel);
         // ROSA_BINARY_DIR from ctest when it arrives; the build tree this test was built in
         // otherwise (ctest's ENVIRONMENT list does not always reach discovered tests).
         const std::filesystem::path build = std::getenv("ROSA_BINARY_DIR")
                                                 ? rosa::testing::binaryDir()
                                                 : std::filesystem::path(ROSA_GS_TEST_BUILD_DIR);
         const auto rosad = build / "apps/rosad/rosad";
-        daemon->start(QString::fromStdString(rosad.string()),
-                      {"--hub", QString("127.0.0.1:%1").arg(server->port()), "--secret-file",
-                       QString::fromStdString(secretPath), "--sim", "--config",
-                       QString::fromStdString(config.string())});
-        ASSERT_TRUE(daemon->waitForStarted(5000)) << rosad;
+        const auto config = dir->path() / "rosad.json";
+        process->start(QString::fromStdString(rosad.string()),
+                       {"--hub", QString("127.0.0.1:%1").arg(server->port()), "--secret-file",
+                        QString::fromStdString(secretPath), "--sim", "--config",
+                        QString::fromStdString(config.string()), "--name", name});
+        EXPECT_TRUE(process->waitForStarted(5000)) << rosad;
+        return process;
     }
 
     static void TearDownTestSuite() {
@@ -72,18 +88,19 @@ class GroundStationTest : public ::testing::Test {
         delete dir;
     }
 
-    ConnectionSettings settings(const QString& name) const {
+    ConnectionSettings settings(const QString& name, const QString& rover = "rosad") const {
         ConnectionSettings s;
         s.host = "127.0.0.1";
         s.port = server->port();
         s.name = name;
         s.secretFile = QString::fromStdString(secretPath);
+        s.rover = rover;
         return s;
     }
 
     // Connects and links; the daemon may still be starting, so retry the link request.
-    void connectAndLink(Controller& c, const QString& name) {
-        ASSERT_TRUE(c.connectToHub(settings(name))) << c.lastError().toStdString();
+    void connectAndLink(Controller& c, const QString& name, const QString& rover = "rosad") {
+        ASSERT_TRUE(c.connectToHub(settings(name, rover))) << c.lastError().toStdString();
         for (int i = 0; i < 20 && !c.roverLinked(); ++i) {
             c.linkRover();
             (void)QTest::qWaitFor([&] { return c.roverLinked(); }, 500);
@@ -139,7 +156,7 @@ TEST_F(GroundStationTest, ControllerDrivesTheRoverAndFollowsItsStatus) {
     const double dy = c.status()->pose.y_mm - y0;
     const double dx = c.status()->pose.x_mm;
     EXPECT_NEAR(std::hypot(dx, dy), 300, 5);  // whichever way it faced
-    EXPECT_GE(c.track().size(), 3);
+    EXPECT_GE(c.trackPointCount(), 3);
     // Refusals come back with their reason.
     d.mode = mobility::DriveMode::StraightDistance;
     d.distance_mm = 8000;  // beyond the 5 m tether reach of this daemon
@@ -169,7 +186,8 @@ TEST_F(GroundStationTest, WindowGoStopShortcutAndDialogs) {
     w.findChild<QDoubleSpinBox*>("straightSpeed")->setValue(250);
     QTest::mouseClick(go, Qt::LeftButton);
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
-    EXPECT_EQ(w.findChild<QLabel*>("stateLabel")->text(), "moving (straight)");
+    // The operator's name for the mode, never the JSON one.
+    EXPECT_EQ(w.findChild<QLabel*>("stateLabel")->text(), "moving (drive straight)");
     const auto from = c.status()->pose;
     ASSERT_TRUE(QTest::qWaitFor(
         [&] {
@@ -278,6 +296,251 @@ TEST_F(GroundStationTest, ClosingTheGroundStationStopsTheRoverByWatchdog) {
     EXPECT_EQ(last->state, "idle");
     EXPECT_TRUE(QString::fromStdString(last->last_stop_reason).contains("watchdog"))
         << last->last_stop_reason;
+}
+
+// Issue 11: rosad killed mid-drive. Within a second or two the controller says the rover
+// is not responding, the window greys the values and refuses Go; when rosad is back the
+// track does not join the old position to the new one.
+TEST_F(GroundStationTest, RosadKilledMidDriveShowsNotRespondingAndCutsTheTrack) {
+    QProcess* victim = startRosad("rosad-victim");
+    Controller c;
+    MainWindow w(c);
+    w.show();
+    connectAndLink(c, "gs-victim-watch", "rosad-victim");
+    ASSERT_TRUE(c.start());
+    mobility::DriveCommand d;
+    d.mode = mobility::DriveMode::Turn;
+    d.radius_mm = 500;
+    d.omega_deg_s = -20;
+    ASSERT_TRUE(c.drive(d));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return c.linkState() == Controller::LinkState::Linked; }, 2000));
+    auto* go = w.findChild<QPushButton*>("goButton");
+    EXPECT_TRUE(go->isEnabled());
+    EXPECT_EQ(w.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
+    const int segmentsBefore = c.track().size();
+
+    victim->kill();
+    victim->waitForFinished(3000);
+    QElapsedTimer since;
+    since.start();
+    // What the operator sees, not only the controller: the lamp turns red.
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return w.lamp()->state() == app_widgets::ConnectionLamp::State::Alarm; }, 2000));
+    EXPECT_LT(since.elapsed(), 2000);
+    EXPECT_EQ(c.linkState(), Controller::LinkState::RoverSilent);
+    EXPECT_TRUE(c.linkText().contains("rosad-victim not responding")) << c.linkText().toStdString();
+    EXPECT_FALSE(go->isEnabled());
+    EXPECT_TRUE(w.windowTitle().contains("NOT RESPONDING")) << w.windowTitle().toStdString();
+    auto* state = w.findChild<QLabel*>("stateLabel");
+    EXPECT_TRUE(state->text().startsWith("NOT RESPONDING")) << state->text().toStdString();
+    auto* left = w.findChild<QLabel*>("leftLabel");
+    EXPECT_TRUE(left->property("stale").toBool());
+    EXPECT_TRUE(left->text().contains("old")) << left->text().toStdString();
+
+    // rosad back (a fresh start, at the lander again): live again, in a new track segment.
+    delete victim;
+    victim = startRosad("rosad-victim");
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return c.linkState() == Controller::LinkState::Linked; }, 8000));
+    EXPECT_GT(c.track().size(), segmentsBefore);
+    EXPECT_FALSE(left->property("stale").toBool());
+    EXPECT_TRUE(QTest::qWaitFor([&] { return go->isEnabled(); }, 2000));
+    victim->terminate();
+    victim->waitForFinished(5000);
+    delete victim;
+}
+
+// The same staleness on an injected clock: exactly when the status turns stale.
+TEST_F(GroundStationTest, StatusFreshnessFollowsTheInjectedClock) {
+    ManualClock clock;
+    Controller c(nullptr, &clock);
+    connectAndLink(c, "gs-manual-clock");
+    ASSERT_TRUE(QTest::qWaitFor([&] { return c.status().has_value(); }, 3000));
+    c.checkFreshness();
+    EXPECT_EQ(c.linkState(), Controller::LinkState::Linked);
+    EXPECT_EQ(c.statusFreshness().limit(), std::chrono::milliseconds(400));
+    clock.advance(std::chrono::milliseconds(390));
+    c.checkFreshness();  // no event processed in between: no newer status can arrive
+    EXPECT_EQ(c.linkState(), Controller::LinkState::Linked);
+    EXPECT_FALSE(c.staleStatusAge());
+    clock.advance(std::chrono::milliseconds(20));
+    c.checkFreshness();
+    EXPECT_EQ(c.linkState(), Controller::LinkState::RoverSilent);
+    ASSERT_TRUE(c.staleStatusAge());
+    EXPECT_EQ(*c.staleStatusAge(), std::chrono::milliseconds(410));
+    const int segments = c.track().size();
+    // The next status (rosad is alive) makes it live again, in a segment of its own.
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return c.linkState() == Controller::LinkState::Linked; }, 2000));
+    EXPECT_EQ(c.track().size(), segments + 1);
+}
+
+TEST_F(GroundStationTest, ARefusedNameShowsTheReasonInTheWindow) {
+    Controller first, second;
+    ASSERT_TRUE(first.connectToHub(settings("gs-same-name")));
+    MainWindow w(second);
+    EXPECT_FALSE(second.connectToHub(settings("gs-same-name")));
+    const QString text = w.findChild<QLabel*>("connectionLabel")->text();
+    EXPECT_TRUE(text.startsWith("not connected: ")) << text.toStdString();
+    EXPECT_GT(text.size(), QString("not connected: ").size() + 5) << text.toStdString();
+    EXPECT_EQ(w.lamp()->state(), app_widgets::ConnectionLamp::State::Alarm);
+}
+
+TEST_F(GroundStationTest, ADriveFromAnotherProgramIsLogged) {
+    Controller driver, watcher;
+    QStringList log;
+    QObject::connect(&watcher, &Controller::logMessage, [&](const QString& l) { log << l; });
+    connectAndLink(driver, "gs-other-driver");
+    connectAndLink(watcher, "gs-other-watcher");
+    ASSERT_TRUE(driver.start());
+    mobility::DriveCommand d;
+    d.mode = mobility::DriveMode::StraightDistance;
+    d.speed_mm_s = 200;
+    d.distance_mm = 50;
+    ASSERT_TRUE(driver.drive(d));
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return log.join("\n").contains("gs-other-driver's drive: accepted"); }, 3000))
+        << log.join("\n").toStdString();
+}
+
+TEST_F(GroundStationTest, StereoFixesAreKeptAndDrawnApartFromTheTrack) {
+    Controller c;
+    MainWindow w(c);
+    w.resize(1180, 720);
+    w.show();
+    connectAndLink(c, "gs-fixes");
+    hub::ClientOptions o;
+    o.hub = {"127.0.0.1", server->port()};
+    o.secret = kSecret;
+    o.moduleName = "led-tracker-test";
+    hub::Client tracker(o);
+    tracker.connect();
+    const std::string fix =
+        R"({"frame":"site","x_mm":400,"y_mm":-300,"z_mm":45,"time_ms":1234,"residual_px":0.4})";
+    ASSERT_TRUE(
+        tracker.publish(msg::Localization, 1, hub::Message::bytes(fix), hub::Delivery::Reliable));
+    // A fix that is not finite is refused, not drawn.
+    tracker.publish(msg::Localization, 1,
+                    hub::Message::bytes(R"({"frame":"site","x_mm":-1e308,"y_mm":0,"z_mm":0,)"
+                                        R"("time_ms":1,"residual_px":0})"),
+                    hub::Delivery::Reliable);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !c.fixes().isEmpty(); }, 3000));
+    QTest::qWait(200);
+    ASSERT_EQ(c.fixes().size(), 1);
+    EXPECT_EQ(c.fixes()[0].at, QPointF(400, -300));
+    EXPECT_FALSE(c.fixes()[0].heading_deg);
+    EXPECT_EQ(c.fixes()[0].sender, "led-tracker-test");
+    EXPECT_THROW(stereoFixFromJson(nlohmann::json::parse(R"({"frame":"camera","x_mm":1})")),
+                 std::invalid_argument);
+    // Magenta marks (the fix, and its legend entry) beside the blue track.
+    const QImage image = w.map()->grab().toImage();
+    int magenta = 0;
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x) {
+            const QColor px = image.pixelColor(x, y);
+            if (px.red() > 180 && px.blue() > 180 && px.green() < 120)
+                ++magenta;
+        }
+    EXPECT_GT(magenta, 40);
+}
+
+TEST_F(GroundStationTest, TheWindowFitsA1280x800ScreenAndTheLogWraps) {
+    Controller c;
+    MainWindow w(c);
+    const QSize min = w.minimumSizeHint();
+    EXPECT_LE(min.height(), 740) << min.height();  // 800 less a title bar and a panel
+    EXPECT_LE(min.width(), 1280) << min.width();
+    w.resize(1180, 720);
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+    EXPECT_LE(w.frameGeometry().height(), 800);
+    auto* stop = w.findChild<QPushButton*>("stopButton");
+    EXPECT_TRUE(stop->isVisible());
+    EXPECT_LE(stop->mapTo(&w, QPoint(0, stop->height())).y(), 720);
+    auto* log = w.findChild<QPlainTextEdit*>("log");
+    ASSERT_TRUE(log);
+    EXPECT_EQ(log->lineWrapMode(), QPlainTextEdit::WidgetWidth);
+}
+
+TEST_F(GroundStationTest, NameWithASpaceAndRememberedSettings) {
+    QString error;
+    ConnectionSettings remembered;
+    remembered.host = "10.0.0.7";
+    remembered.port = 5601;
+    remembered.name = "gs-remembered";
+    const auto o =
+        parseOptions({"ground_station", "--name", "gs two", "--connect"}, remembered, error);
+    ASSERT_TRUE(o) << error.toStdString();
+    EXPECT_EQ(o->settings.name, "gs two");
+    EXPECT_EQ(o->settings.host, "10.0.0.7");  // not given: the remembered one
+    EXPECT_TRUE(o->connect);
+    EXPECT_FALSE(parseOptions({"ground_station", "--hub", "nohost"}, remembered, error));
+    EXPECT_TRUE(error.contains("HOST:PORT"));
+
+    // A connection that worked is remembered (in the test-mode settings location).
+    const QString file =
+        QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) + "/gs-test.ini";
+    QFile::remove(file);
+    {
+        QSettings store(file, QSettings::IniFormat);
+        Controller c;
+        c.rememberIn(&store);
+        ASSERT_TRUE(c.connectToHub(settings("gs-remember-me")));
+    }
+    QSettings again(file, QSettings::IniFormat);
+    const ConnectionSettings back = ConnectionSettings::load(again);
+    EXPECT_EQ(back.name, "gs-remember-me");
+    EXPECT_EQ(back.port, server->port());
+    EXPECT_EQ(back.secretFile, QString::fromStdString(secretPath));
+    QFile::remove(file);
+}
+
+// Under X11 Qt takes "--name NAME" out of argv for itself (the X instance name): the
+// program, run on a real X server (Xvfb), must still join the hub under that name.
+TEST_F(GroundStationTest, NameOptionWithASpaceReachesTheHubUnderX11) {
+    const QString xvfb = QStandardPaths::findExecutable("Xvfb");
+    if (xvfb.isEmpty())
+        GTEST_SKIP() << "Xvfb is not installed (scripts/setup.sh installs it)";
+    const QString display = QString(":%1").arg(90 + ::getpid() % 400);
+    QProcess x;
+    x.start(xvfb, {display, "-screen", "0", "1280x800x24", "-nolisten", "tcp"});
+    ASSERT_TRUE(x.waitForStarted(5000));
+    QProcess gs;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert("QT_QPA_PLATFORM", "xcb");
+    env.insert("DISPLAY", display);
+    env.insert("XDG_CONFIG_HOME", QString::fromStdString((dir->path() / "xdg").string()));
+    gs.setProcessEnvironment(env);
+    gs.setProcessChannelMode(QProcess::ForwardedChannels);
+    const std::filesystem::path build = std::getenv("ROSA_BINARY_DIR")
+                                            ? rosa::testing::binaryDir()
+                                            : std::filesystem::path(ROSA_GS_TEST_BUILD_DIR);
+    hub::ClientOptions o;
+    o.hub = {"127.0.0.1", server->port()};
+    o.secret = kSecret;
+    o.moduleName = "name-watcher";
+    hub::Client watcher(o);
+    watcher.connect();
+    bool found = false;
+    // The X server may take a moment to accept clients: start again if the program quits.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    while (!found && std::chrono::steady_clock::now() < deadline) {
+        if (gs.state() == QProcess::NotRunning)
+            gs.start(
+                QString::fromStdString((build / "apps/ground_station/ground_station").string()),
+                {"--hub", QString("127.0.0.1:%1").arg(server->port()), "--secret-file",
+                 QString::fromStdString(secretPath), "--name", "gs-x11-name", "--connect"});
+        QTest::qWait(200);
+        for (const auto& m : watcher.listModules())
+            found = found || m.name == "gs-x11-name";
+    }
+    gs.terminate();
+    gs.waitForFinished(5000);
+    x.terminate();
+    x.waitForFinished(5000);
+    EXPECT_TRUE(found) << "ground_station did not register as gs-x11-name";
 }
 
 }  // namespace

@@ -4,12 +4,16 @@
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QElapsedTimer>
+#include <QFile>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QSettings>
 #include <QSlider>
 #include <QSpinBox>
+#include <QStandardPaths>
 #include <QTest>
 
 #include <sys/stat.h>
@@ -75,6 +79,100 @@ TEST(MarkerControlSerial, TheWindowDrivesTheBoardAndShowsItsReplies) {
     EXPECT_FALSE(window.onBox(Led::Middle)->isEnabled());
 }
 
+TEST(MarkerControlSerial, AllOffAndEscTurnEveryLedOff) {
+    marker::PtyBoardSimulator board;
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    controller.setPort(QString::fromStdString(board.devicePath()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    auto lightTwo = [&] {
+        controller.setLedOn(Led::Front, true);
+        controller.setLedOn(Led::Rear, true);
+        ASSERT_TRUE(eventually(
+            [&] { return board.state()[Led::Front].on && board.state()[Led::Rear].on; }));
+    };
+    lightTwo();
+    QTest::mouseClick(window.allOffButton(), Qt::LeftButton);
+    ASSERT_TRUE(eventually([&] {
+        return !board.state()[Led::Front].on && !board.state()[Led::Middle].on &&
+               !board.state()[Led::Rear].on;
+    }));
+    // Esc, with the keyboard focus in a spin box that would otherwise take the key.
+    lightTwo();
+    ASSERT_TRUE(eventually([&] { return controller.pendingRequests() == 0; }));
+    window.levelBox(Led::Middle)->setFocus();
+    QTest::keyClick(window.levelBox(Led::Middle), Qt::Key_Escape);
+    ASSERT_TRUE(
+        eventually([&] { return !board.state()[Led::Front].on && !board.state()[Led::Rear].on; }));
+}
+
+TEST(MarkerControlSerial, ALostBoardsReasonIsShownInTheWindow) {
+    auto board = std::make_unique<marker::PtyBoardSimulator>();
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    controller.setPort(QString::fromStdString(board->devicePath()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
+    board.reset();  // unplugged
+    ASSERT_TRUE(eventually([&] { return !controller.boardReachable(); }, 5000));
+    EXPECT_TRUE(window.errorLabel()->text().contains("lost"))
+        << window.errorLabel()->text().toStdString();
+    EXPECT_FALSE(controller.boardProblem().isEmpty());
+    EXPECT_TRUE(window.statusLabel()->text().contains(controller.boardProblem()))
+        << window.statusLabel()->text().toStdString();
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Alarm);
+    EXPECT_FALSE(window.onBox(Led::Front)->isEnabled());
+}
+
+TEST(MarkerControlSerial, TheWindowKeepsItsSizeWhateverTheTexts) {
+    rosa::testing::TempDir dir;
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+    const QSize before = window.size();
+    for (int i = 1; i <= 4; ++i) {
+        const std::string longPath =
+            (dir.path() / std::string(static_cast<std::size_t>(60 * i), 'x')).string();
+        window.portBox()->setCurrentText(QString::fromStdString(longPath));
+        QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+        ASSERT_FALSE(controller.isConnected());
+        QTest::qWait(20);
+        EXPECT_EQ(window.size(), before) << "after error " << i;
+    }
+    EXPECT_TRUE(window.errorLabel()->text().contains("xxx"));
+    EXPECT_TRUE(window.statusLabel()->text().startsWith("Not connected"));
+    EXPECT_LE(window.frameGeometry().height(), 800);
+    EXPECT_LE(window.frameGeometry().width(), 1280);
+}
+
+TEST(MarkerControlSerial, TheConnectionIsRememberedBetweenRuns) {
+    QStandardPaths::setTestModeEnabled(true);
+    const QString file =
+        QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) + "/marker-test.ini";
+    QFile::remove(file);
+    marker::PtyBoardSimulator board;
+    {
+        QSettings store(file, QSettings::IniFormat);
+        MarkerController controller;
+        controller.rememberIn(&store);
+        controller.setPort(QString::fromStdString(board.devicePath()));
+        controller.setHubPort(5999);
+        ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    }
+    QSettings store(file, QSettings::IniFormat);
+    MarkerController next;
+    next.load(store);
+    EXPECT_EQ(next.port(), QString::fromStdString(board.devicePath()));
+    EXPECT_EQ(next.hubPort(), 5999);
+    EXPECT_EQ(next.mode(), MarkerController::Mode::Serial);
+    MarkerWindow window(next);  // and the window offers it
+    EXPECT_EQ(window.portBox()->currentText(), QString::fromStdString(board.devicePath()));
+    QFile::remove(file);
+}
+
 TEST(MarkerControlSerial, AWrongPortIsShownAndNothingIsConnected) {
     rosa::testing::TempDir dir;
     MarkerController controller;
@@ -106,7 +204,11 @@ class MarkerControlThroughHub : public ::testing::Test {
         loop_ = std::thread([this] { daemon_->run(); });
         ASSERT_TRUE(eventually([&] { return daemon_->running(); }));
     }
-    void TearDown() override {
+    void TearDown() override { stopDaemon(); }
+    void stopDaemon() {
+        if (!loop_.joinable()) {
+            return;
+        }
         daemon_->requestStop();
         loop_.join();
     }
@@ -157,6 +259,56 @@ TEST_F(MarkerControlThroughHub, TheSameBoardThroughRosad) {
     EXPECT_TRUE(window.onBox(Led::Rear)->isChecked());
     EXPECT_FALSE(window.onBox(Led::Front)->isChecked());
     EXPECT_EQ(window.levelBox(Led::Rear)->value(), 60);
+}
+
+// Issue 11: rosad gone, the window must not keep "Connected" and the old LED states live.
+TEST_F(MarkerControlThroughHub, RosadGoneShowsNotRespondingAndDisablesTheLeds) {
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    fillHub(window, secretPath_.string());
+    QTest::mouseClick(window.connectButton(), Qt::LeftButton);
+    ASSERT_TRUE(controller.isConnected()) << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] { return controller.responding(); }));
+    controller.setLedOn(Led::Front, true);
+    ASSERT_TRUE(eventually([&] { return controller.led(Led::Front).on; }));
+    EXPECT_TRUE(window.onBox(Led::Front)->isEnabled());
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
+
+    stopDaemon();
+    QElapsedTimer since;
+    since.start();
+    ASSERT_TRUE(eventually([&] { return !window.onBox(Led::Front)->isEnabled(); }, 3000));
+    EXPECT_LT(since.elapsed(), 2500);  // the 1 s period plus its 0.5 s grace, and a tick
+    EXPECT_TRUE(window.statusLabel()->text().contains("rosad not responding"))
+        << window.statusLabel()->text().toStdString();
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Alarm);
+    EXPECT_TRUE(window.windowTitle().contains("NOT RESPONDING"));
+    EXPECT_FALSE(controller.responding());
+    EXPECT_TRUE(window.errorLabel()->text().contains("is rosad running"))
+        << window.errorLabel()->text().toStdString();
+}
+
+TEST_F(MarkerControlThroughHub, StalenessFollowsTheInjectedClock) {
+    ManualClock clock;
+    MarkerController controller(nullptr, &clock);
+    controller.setMode(MarkerController::Mode::Hub);
+    controller.setHubPort(server_->port());
+    controller.setSecretFile(QString::fromStdString(secretPath_.string()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] { return controller.boardReachable(); }));
+    EXPECT_EQ(controller.stateFreshness().limit(), std::chrono::milliseconds(1500));
+    clock.advance(std::chrono::milliseconds(1400));
+    controller.checkFreshness();
+    EXPECT_TRUE(controller.responding());
+    clock.advance(std::chrono::milliseconds(200));
+    controller.checkFreshness();
+    EXPECT_FALSE(controller.responding());
+    ASSERT_TRUE(controller.staleAge());
+    EXPECT_EQ(*controller.staleAge(), std::chrono::milliseconds(1600));
+    EXPECT_TRUE(controller.statusText().contains("1.6 s")) << controller.statusText().toStdString();
+    // rosad publishes again within its period: live again.
+    ASSERT_TRUE(eventually([&] { return controller.responding(); }, 3000));
 }
 
 TEST_F(MarkerControlThroughHub, FindsRosadByItsServiceWhenNoNameIsGiven) {

@@ -15,6 +15,7 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include "rosa/app_widgets/status_widgets.h"
 #include "rosa/core/clock.h"
 #include "rosa/ptu/ptu_controller.h"
 #include "rosa/ptu/simulator.h"
@@ -169,6 +170,78 @@ TEST_F(PtuGui, PanelOffersTheLastPort) {
     PtuController controller(nullptr, &settings_);
     PtuPanel panel(&controller);
     EXPECT_EQ(panel.portBox()->currentText(), "/dev/ttyUSB7");
+}
+
+// Issue 11: Halt is the red button of the window, and Esc halts from any widget of it.
+TEST_F(PtuGui, EscHaltsFromAFocusedSpinBoxAndHaltIsTheRedButton) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    PtuPanel panel(&controller);
+    panel.show();
+    EXPECT_GE(panel.haltButton()->minimumHeight(), 40);
+    EXPECT_THAT(panel.haltButton()->styleSheet().toStdString(), ::testing::HasSubstr("#c62828"));
+    EXPECT_THAT(panel.haltButton()->text().toStdString(), ::testing::HasSubstr("Esc"));
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    const long served = sim_->state().commandsServed;
+    panel.tiltSpin()->setFocus();
+    QTest::keyClick(panel.tiltSpin(), Qt::Key_Escape);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("> H  (halt)"), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(sim_->state().commandsServed > served, kWaitMs);
+    EXPECT_TRUE(panel.errorLabel()->text().isEmpty()) << panel.errorLabel()->text().toStdString();
+}
+
+TEST_F(PtuGui, TheLostLinkNamesThePortOnceAndTheLampTurnsRed) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    PtuPanel panel(&controller);
+    panel.show();
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    EXPECT_EQ(panel.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
+    sim_.reset();  // unplugged
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Lost, kWaitMs);
+    const QString message = panel.errorLabel()->text();
+    EXPECT_EQ(message.count(link()), 1) << message.toStdString();
+    EXPECT_THAT(message.toStdString(), ::testing::HasSubstr("retrying every second"));
+    EXPECT_EQ(panel.lamp()->state(), app_widgets::ConnectionLamp::State::Alarm);
+}
+
+TEST_F(PtuGui, AnErrorLineMovesNothing) {
+    PtuController controller(nullptr, &settings_);
+    PtuPanel panel(&controller);
+    panel.resize(940, 600);
+    panel.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&panel));
+    const QPoint halt = panel.haltButton()->mapTo(&panel, QPoint());
+    const QPoint pan = panel.panSpin()->mapTo(&panel, QPoint());
+    controller.moveTo(1.0, 1.0);  // not connected: an error line
+    QTRY_VERIFY_WITH_TIMEOUT(!panel.errorLabel()->text().isEmpty(), kWaitMs);
+    QTest::qWait(20);
+    EXPECT_EQ(panel.haltButton()->mapTo(&panel, QPoint()), halt);
+    EXPECT_EQ(panel.panSpin()->mapTo(&panel, QPoint()), pan);
+}
+
+TEST_F(PtuGui, AStalePositionIsGreyedWithItsAge) {
+    ManualClock clock;
+    PtuController controller(nullptr, &settings_, {}, &clock);
+    PtuPanel panel(&controller);
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.panReadback()->text() == "0.00°", kWaitMs);
+    EXPECT_EQ(controller.positionFreshness().limit(), std::chrono::milliseconds(550));
+    clock.advance(std::chrono::milliseconds(500));
+    controller.checkFreshness();  // no event in between: no newer read-back
+    EXPECT_FALSE(controller.positionStaleAge());
+    clock.advance(std::chrono::milliseconds(500));
+    controller.checkFreshness();
+    ASSERT_TRUE(controller.positionStaleAge());
+    EXPECT_TRUE(panel.panReadback()->property("stale").toBool());
+    EXPECT_EQ(panel.panReadback()->text(), "0.00°");
+    EXPECT_EQ(panel.panNote()->text(), "1.0 s old");
+    // The next poll (250 ms of real time) makes it live again.
+    QTRY_VERIFY_WITH_TIMEOUT(!panel.panReadback()->property("stale").toBool(), kWaitMs);
+    EXPECT_EQ(panel.panNote()->text(), "");
 }
 
 }  // namespace

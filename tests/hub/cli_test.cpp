@@ -145,6 +145,55 @@ TEST_F(HubCli, SubscribePrintsOneJsonObjectPerMessage) {
     EXPECT_FALSE(b.contains("data"));
 }
 
+TEST_F(HubCli, SubscribeResubscribesWhenTheHubRestarts) {
+    const std::uint16_t port = server_->port();
+    auto rover = connectClient(port, "rosad");
+    const std::string out = (dir_.path() / "sub.out").string();
+    const std::string err = (dir_.path() / "sub.err").string();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        const std::string command = ctl_ + " --name watcher subscribe --major 101 --count 2 " +
+                                    "--wait 20 > " + out + " 2> " + err;
+        execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+        _exit(127);
+    }
+    auto watcherSubscribed = [](const Server& hub) {
+        const auto stats = hub.stats();
+        for (const auto& m : stats["per_module"]) {
+            if (m["name"] == "watcher" && !m["subscriptions"].empty())
+                return true;
+        }
+        return false;
+    };
+    auto errors = [&] {
+        std::ifstream in(err);
+        return std::string((std::istreambuf_iterator<char>(in)), {});
+    };
+    ASSERT_TRUE(eventually([&] { return watcherSubscribed(*server_); })) << errors();
+    ASSERT_TRUE(rover->publish(101, 0, Message::bytes("before"), Delivery::Reliable));
+    ASSERT_TRUE(eventually([&] { return std::ifstream(out).peek() != EOF; }));
+
+    server_->stop();
+    ServerOptions again = fastServerOptions();
+    again.listen.port = port;
+    server_ = std::make_unique<Server>(again);
+    server_->start();
+    ASSERT_TRUE(eventually([&] { return watcherSubscribed(*server_) && rover->connected(); }, 10s));
+    ASSERT_TRUE(rover->publish(101, 0, Message::bytes("after"), Delivery::Reliable));
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    std::ifstream in(out);
+    std::string first, second;
+    std::getline(in, first);
+    std::getline(in, second);
+    EXPECT_EQ(nlohmann::json::parse(first)["data"], "before");
+    EXPECT_EQ(nlohmann::json::parse(second)["data"], "after");
+    const std::string said = errors();
+    EXPECT_NE(said.find("resubscribed"), std::string::npos) << said;
+}
+
 TEST_F(HubCli, TheHubRefusesABadSecretFileAndStopsOnSigterm) {
     const std::string loose = (dir_.path() / "loose").string();
     std::ofstream(loose) << "a-long-enough-deployment-secret\n";

@@ -129,12 +129,39 @@ TEST(LedDetector, TwoComparableBlobsAreAmbiguous) {
     EXPECT_NEAR(f.centroid.x, 40, 0.1);
 }
 
-TEST(LedDetector, SaturatedSpot) {
+TEST(LedDetector, SaturatedSpotIsFoundFromItsRim) {
+    // A spot four times brighter than the sensor's range (a close LED at full brightness):
+    // the plateau clips, yet the unclipped rim puts the centre where it is. The plain mean
+    // of the clipped blob would also be near, but a fit of the clipped data would not.
     const cv::Mat g = ground();
-    const Detection d =
-        detectLed(expose(g, 1.0, 9), expose(withSpot(g, 40, 30, 1.5, 400), 1.0, 10));
-    EXPECT_EQ(d.status, DetectionStatus::Saturated);
-    EXPECT_FALSE(d.ok());
+    for (const auto& [x, y] : {std::pair{40.3, 30.6}, std::pair{100.8, 70.2}}) {
+        const Detection d =
+            detectLed(expose(g, 1.0, 9), expose(withSpot(g, x, y, 1.5, 800), 1.0, 10));
+        ASSERT_EQ(d.status, DetectionStatus::Ok) << d.message;
+        EXPECT_TRUE(d.saturated);
+        EXPECT_GE(d.saturatedPixels, 5);
+        EXPECT_NE(d.message.find("saturated"), std::string::npos);
+        EXPECT_NEAR(d.centroid.x, x, 0.05);
+        EXPECT_NEAR(d.centroid.y, y, 0.05);
+    }
+    // Below clipping the flag stays down.
+    const Detection fine =
+        detectLed(expose(g, 1.0, 9), expose(withSpot(g, 40, 30, 1.5, 120), 1.0, 10));
+    ASSERT_TRUE(fine.ok());
+    EXPECT_FALSE(fine.saturated);
+    EXPECT_EQ(fine.saturatedPixels, 0);
+}
+
+TEST(LedDetector, AmbiguousKeepsEachCandidateWithItsCentroid) {
+    const cv::Mat g = ground();
+    const cv::Mat on = withSpot(withSpot(g, 40.2, 30.4, 1.0, 80), 120.7, 90.1, 1.0, 60);
+    const Detection d = detectLed(expose(g, 1.0, 7), expose(on, 1.0, 8));
+    ASSERT_EQ(d.status, DetectionStatus::Ambiguous);
+    ASSERT_EQ(d.candidates.size(), 2u);
+    EXPECT_NEAR(d.candidates[0].centroid.x, 40.2, 0.1);  // strongest first
+    EXPECT_NEAR(d.candidates[0].centroid.y, 30.4, 0.1);
+    EXPECT_NEAR(d.candidates[1].centroid.x, 120.7, 0.1);
+    EXPECT_GT(d.candidates[0].signal, d.candidates[1].signal);
 }
 
 TEST(LedDetector, ImageFillingBlob) {
@@ -208,7 +235,7 @@ TEST(LedDetector, OneExposureEachIsTheTwoFrameCall) {
     EXPECT_EQ(pair.area, stack.area);
 }
 
-TEST(LedDetector, SaturationInAnyExposureIsSaturated) {
+TEST(LedDetector, SaturationInAnyExposureIsFlagged) {
     // Three exposures below clipping and one that clips: the average would not reach 255,
     // but its centroid would still be biased.
     const cv::Mat g = ground();
@@ -217,9 +244,14 @@ TEST(LedDetector, SaturationInAnyExposureIsSaturated) {
         off.push_back(expose(g, 1.0, 30 + k));
         on.push_back(expose(withSpot(g, 40, 30, 1.2, k == 2 ? 400 : 150), 1.0, 40 + k));
     }
-    EXPECT_EQ(detectLed(off, on).status, DetectionStatus::Saturated);
+    const Detection clipped = detectLed(off, on);
+    ASSERT_EQ(clipped.status, DetectionStatus::Ok) << clipped.message;
+    EXPECT_TRUE(clipped.saturated);
+    EXPECT_NEAR(clipped.centroid.x, 40, 0.1);
     on[2] = expose(withSpot(g, 40, 30, 1.2, 150), 1.0, 50);
-    EXPECT_EQ(detectLed(off, on).status, DetectionStatus::Ok);
+    const Detection clean = detectLed(off, on);
+    ASSERT_EQ(clean.status, DetectionStatus::Ok);
+    EXPECT_FALSE(clean.saturated);
 }
 
 TEST(LedDetector, ExposureStacksMustMatch) {

@@ -9,9 +9,13 @@
 #include <fcntl.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "rosa/core/clock.h"
+#include "rosa/ptu/simulator.h"
 #include "rosa/testing/paths.h"
 #include "sim_helpers.h"
 
@@ -55,6 +59,35 @@ Outcome run(const std::string& args) {
     const int status = pclose(pipe);
     r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
+}
+
+// Runs the program with stderr kept too (in `err`).
+struct FullOutcome {
+    int status = -1;
+    std::string out, err;
+};
+
+FullOutcome runFull(const std::string& args, const fs::path& scratch) {
+    const fs::path errFile = scratch / "stderr.txt";
+    Outcome r;
+    const std::string command = rosaProgram() + " " + args + " 2>" + errFile.string();
+    FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr)
+        return {};
+    char buf[4096];
+    std::size_t n;
+    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0)
+        r.out.append(buf, n);
+    const int status = pclose(pipe);
+    FullOutcome full;
+    full.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    full.out = r.out;
+    if (std::FILE* f = std::fopen(errFile.c_str(), "r")) {
+        while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+            full.err.append(buf, n);
+        std::fclose(f);
+    }
+    return full;
 }
 
 class SimProcess {
@@ -135,6 +168,47 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
 
     EXPECT_EQ(sim.stop(SIGTERM), 0);
     EXPECT_FALSE(fs::exists(fs::symlink_status(link)));  // the link went with it
+}
+
+// Issue 11: with bytes dropped on the line a reply can lose a digit ("* 1555" for
+// "* 15555") and still parse. `move --wait` must then either report where the PTU really
+// is (the simulator's own state) or fail; never "arrived" at an angle it is not at.
+TEST(PtuCli, MoveWaitNeverReportsAWrongArrivalWhenBytesAreDropped) {
+    rosa::testing::TempDir dir;
+    int arrived = 0, failed = 0;
+    std::vector<int> list = {61, 67, 71, 73, 79, 83, 89, 97};
+    if (const char* e = std::getenv("H2_DROPS")) { list.clear(); std::stringstream ss(e); int v; while (ss >> v) list.push_back(v); }
+    for (const int every : list) {
+        ScaledClock clock(20.0);
+        SimulatorConfig config;
+        config.faults = serial::parseFaults("drop=" + std::to_string(every));
+        const fs::path link = dir.path() / ("ptu" + std::to_string(every));
+        Simulator sim(config, clock, link);
+        const FullOutcome r = runFull("ptu --port " + link.string() +
+                                          " --timeout 0.4 move --pan 20 --tilt -5 --wait --json",
+                                      dir.path());
+        const SimulatorState s = sim.state();
+        if (r.status == 0) {
+            ++arrived;
+            const auto m = nlohmann::json::parse(r.out);
+            const double degPerPos = 46.2857 / 3600;
+            EXPECT_NEAR(m["pan_deg"].get<double>(), s.panPosition * degPerPos, 1e-6)
+                << "drop=" << every << ": reported an arrival the PTU is not at";
+            EXPECT_NEAR(m["tilt_deg"].get<double>(), s.tiltPosition * degPerPos, 1e-6)
+                << "drop=" << every;
+            EXPECT_NEAR(s.panPosition * degPerPos, 20.0, 0.0065) << "drop=" << every;
+            EXPECT_NEAR(s.tiltPosition * degPerPos, -5.0, 0.0065) << "drop=" << every;
+        } else {
+            ++failed;
+            EXPECT_EQ(r.status, 1) << r.err;
+            EXPECT_FALSE(r.err.empty());
+            // A move that was sent (the simulator has a target) says the PTU may be moving.
+            if (s.panTarget != 0 || s.tiltTarget != 0) {
+                EXPECT_THAT(r.err, ::testing::HasSubstr("may be moving")) << "drop=" << every;
+            }
+        }
+    }
+    std::printf("drop runs: %d arrived, %d failed\n", arrived, failed);
 }
 
 TEST(PtuCli, SimulatorRefusesToReplaceAFile) {

@@ -25,7 +25,8 @@ inline const std::string kTestSecret = "mobility-test-secret-0123456789";
 
 class MobilityDaemon {
   public:
-    MobilityDaemon(Clock& clock, const nlohmann::json& config, const std::string& name = "rosad")
+    MobilityDaemon(Clock& clock, const nlohmann::json& config, const std::string& name = "rosad",
+                   rosad::SimulatedRover* world = nullptr)
         : clock_(clock), config_(config) {
         hub::ServerOptions so;
         so.secret = kTestSecret;
@@ -35,7 +36,7 @@ class MobilityDaemon {
         client_->connect();
         module_ = rosad::makeMobilityModule();
         context_ = std::make_unique<rosad::ModuleContext>(
-            rosad::ModuleContext{*client_, clock_, config_, true});
+            rosad::ModuleContext{*client_, clock_, config_, true, world});
         module_->start(*context_);
     }
 

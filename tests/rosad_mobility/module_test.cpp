@@ -1,8 +1,13 @@
 // The mobility module over a real in-process hub, on a ManualClock stepped by the test.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
+#include <functional>
+
 #include "module_harness.h"
 #include "rosa/mobility/protocol.h"
+#include "rosa/testing/paths.h"
 
 using namespace rosa;
 using namespace std::chrono_literals;
@@ -15,10 +20,10 @@ class MobilityModuleTest : public ::testing::Test {
   protected:
     void SetUp() override { start(json::object()); }
 
-    void start(const json& config) {
+    void start(const json& config, rosad::SimulatedRover* world = nullptr) {
         ground.reset();
         daemon.reset();
-        daemon = std::make_unique<rosa::testing::MobilityDaemon>(clock, config);
+        daemon = std::make_unique<rosa::testing::MobilityDaemon>(clock, config, "rosad", world);
         ground = std::make_unique<hub::Client>(daemon->options("ground"));
         ground->connect();
         ASSERT_TRUE(ground->subscribe({msg::MobilityStatus, std::nullopt, ""}));
@@ -35,13 +40,17 @@ class MobilityModuleTest : public ::testing::Test {
 
     // Steps 20 ms at a time (sending keep-alives when asked) until a reply for `id` with one
     // of `minors` arrives; bounded in real time and simulated time.
+    // `eachTick` runs before every step (another module's traffic, say).
     std::optional<proto::Reply> waitReply(std::uint64_t id, std::vector<std::uint16_t> minors,
-                                          double maxSimSeconds = 60, bool keepAlive = true) {
+                                          double maxSimSeconds = 60, bool keepAlive = true,
+                                          const std::function<void()>& eachTick = {}) {
         const auto deadline = std::chrono::steady_clock::now() + 10s;
         for (double t = 0; t < maxSimSeconds && std::chrono::steady_clock::now() < deadline;
              t += 0.02) {
             if (keepAlive && static_cast<int>(t * 50) % 10 == 0)
                 ground->send("rosad", msg::KeepAlive, proto::Alive, {});
+            if (eachTick)
+                eachTick();
             daemon->step(2ms);
             while (auto m = ground->tryReceive({msg::MobilityReply, std::nullopt, ""})) {
                 const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
@@ -223,6 +232,166 @@ TEST_F(MobilityModuleTest, LocalizationFixesBecomeThePose) {
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, 1200, 1e-6);
     EXPECT_NEAR(s.distance_from_lander_mm, std::hypot(1200, 300), 0.01);
+}
+
+TEST_F(MobilityModuleTest, OnlyTheDriversKeepAlivesFeedTheWatchdog) {
+    hub::Client other(daemon->options("intruder"));
+    other.connect();
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    const std::uint64_t driveId = lastId;
+    ASSERT_TRUE(waitReply(driveId, {proto::Accepted}));
+    // The driver's own keep-alives keep it going ...
+    EXPECT_FALSE(waitReply(driveId, {proto::Stopped}, 3.0));
+    // ... another module's, sent every tick, prove nothing about the driver's link.
+    const auto stopped = waitReply(driveId, {proto::Stopped}, 1.5, /*keepAlive=*/false,
+                                   [&] { other.send("rosad", msg::KeepAlive, proto::Alive, {}); });
+    ASSERT_TRUE(stopped);
+    EXPECT_NE(stopped->reason.find("watchdog"), std::string::npos) << stopped->reason;
+}
+
+TEST_F(MobilityModuleTest, RefusedOrMalformedCommandsAndKeepAlivesDoNotFeedTheWatchdog) {
+    startRover();
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    const std::uint64_t driveId = lastId;
+    ASSERT_TRUE(waitReply(driveId, {proto::Accepted}));
+    int tick = 0;
+    auto send = [&](std::uint16_t major, std::uint16_t minor, const std::string& payload) {
+        ground->send("rosad", major, minor, hub::Message::bytes(payload));
+    };
+    const auto stopped = waitReply(driveId, {proto::Stopped}, 1.5, /*keepAlive=*/false, [&] {
+        switch (++tick % 4) {
+            case 0:  // refused: parameters while moving
+                send(msg::MobilityCommand, proto::SetParameters,
+                     R"({"parameters":{"left_slip":0.1}})");
+                break;
+            case 1:  // malformed
+                send(msg::MobilityCommand, proto::Drive, "{oops");
+                break;
+            case 2:  // a keep-alive of an unknown minor
+                send(msg::KeepAlive, 7, "");
+                break;
+            default:  // a keep-alive with a payload it should not have
+                send(msg::KeepAlive, proto::Alive, "x");
+        }
+    });
+    ASSERT_TRUE(stopped);
+    EXPECT_NE(stopped->reason.find("watchdog"), std::string::npos) << stopped->reason;
+}
+
+TEST_F(MobilityModuleTest, FixesOutOfRangeOrInAnotherFrameAreNeverApplied) {
+    startRover();
+    const json bad[] = {
+        {{"frame", "site"}, {"x_mm", -1e308}, {"y_mm", 0}, {"z_mm", 0}, {"time_ms", 5}},
+        {{"frame", "site"}, {"x_mm", 100}, {"y_mm", 100001}, {"z_mm", 0}},
+        {{"frame", "site"}, {"x_mm", 100}, {"y_mm", 100}, {"z_mm", 1e9}},
+        {{"frame", "lander"}, {"x_mm", 100}, {"y_mm", 100}},
+        {{"frame", "site"}, {"x_mm", 100}, {"y_mm", 100}, {"heading_deg", 1e300}},
+        {{"frame", "site"}, {"x_mm", 100}, {"y_mm", 100}, {"residual_px", -1}},
+        {{"frame", "site"}, {"x_mm", "100"}, {"y_mm", 100}},
+        {{"rover", {{"base_mm", {1e308, 0, 0}}, {"heading_deg", 0}}}},
+        {{"x_mm", 1e308}, {"y_mm", 0}, {"heading_deg", 0}},
+    };
+    for (const auto& fix : bad)
+        ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                    hub::Delivery::Reliable));
+    waitReply(999, {}, 0.5);
+    auto s = latestStatus();
+    EXPECT_EQ(s.position_source, "odometry");
+    EXPECT_NEAR(s.pose.x_mm, 0, 1e-6);
+    EXPECT_NEAR(s.pose.y_mm, 0, 1e-6);
+    // The geofence holds as before.
+    command(proto::Drive,
+            {{"mode", "straight_distance"}, {"speed_mm_s", 100}, {"distance_mm", 16000}});
+    auto r = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->minor, proto::Refused);
+    // A fix of one LED (no heading) moves the position and keeps the heading.
+    const json one{{"frame", "site"}, {"x_mm", -1500.0}, {"y_mm", 20.0},
+                   {"z_mm", 5.0},     {"time_ms", 1234}, {"residual_px", 0.4}};
+    ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(one.dump()),
+                                hub::Delivery::Reliable));
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
+        s = latestStatus();
+    EXPECT_EQ(s.position_source, "localization");
+    EXPECT_NEAR(s.pose.x_mm, -1500, 1e-6);
+    EXPECT_NEAR(s.pose.y_mm, 20, 1e-6);
+    EXPECT_NEAR(s.pose.heading_rad, mobility::kPi / 2, 1e-4);
+}
+
+TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnTheLander) {
+    rosad::SimulatedRover world;
+    start({{"start_pose", {{"x_mm", -1000}, {"y_mm", 0}, {"heading_deg", 180}}},
+           {"tether_reach_mm", 2000}},
+          &world);
+    const auto truth = world.truePose();
+    ASSERT_TRUE(truth);
+    EXPECT_NEAR(truth->xMm, -1000, 1e-9);
+    EXPECT_NEAR(truth->yMm, 0, 1e-9);
+    EXPECT_NEAR(std::abs(truth->headingDeg), 180, 1e-9);
+    auto s = latestStatus();
+    EXPECT_NEAR(s.pose.x_mm, -1000, 1e-6);
+    EXPECT_NEAR(std::abs(mobility::radToDeg(s.pose.heading_rad)), 180, 1e-6);
+    EXPECT_NEAR(s.distance_from_lander_mm, 1000, 1e-6);
+    EXPECT_EQ(s.geofence.centre_x_mm, 0.0);
+    startRover();
+    // Straight ahead is -X, away from the lander: 1500 mm would end 2500 mm from it.
+    command(proto::Drive,
+            {{"mode", "straight_distance"}, {"speed_mm_s", 100}, {"distance_mm", 1500}});
+    auto r = waitReply(lastId, {proto::Accepted, proto::Refused});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->minor, proto::Refused);
+    EXPECT_NE(r->reason.find("tether reach of 2000 mm"), std::string::npos) << r->reason;
+    command(proto::Drive,
+            {{"mode", "straight_distance"}, {"speed_mm_s", 150}, {"distance_mm", 500}});
+    ASSERT_TRUE(waitReply(lastId, {proto::Done}));
+    waitReply(999, {}, 1.0);  // at rest
+    EXPECT_NEAR(world.truePose()->xMm, -1500, 5);
+    EXPECT_NEAR(latestStatus().pose.x_mm, -1500, 5);
+    // A fix in the site frame applies as it is.
+    const json fix{{"frame", "site"},    {"x_mm", -1480.0}, {"y_mm", 12.0},      {"z_mm", 40.0},
+                   {"heading_deg", 179}, {"time_ms", 5},    {"residual_px", 0.4}};
+    ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
+        s = latestStatus();
+    EXPECT_NEAR(s.pose.x_mm, -1480, 1e-6);
+    EXPECT_NEAR(mobility::radToDeg(s.pose.heading_rad), 179, 1e-6);
+}
+
+TEST(MobilityModuleConfig, TheStartPoseIsValidated) {
+    auto refused = [](const json& config, const std::string& words) {
+        try {
+            rosad::parseMobilityConfig(config);
+            ADD_FAILURE() << "accepted " << config.dump();
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+        }
+    };
+    refused({{"start_pose", {{"x_mm", -16000}, {"y_mm", 0}, {"heading_deg", 0}}}},
+            "beyond the tether reach of 15000 mm");
+    refused({{"start_pose", {{"x_mm", -1000}, {"y_mm", 0}}}}, "start_pose needs heading_deg");
+    refused({{"start_pose", {{"x_mm", 1e300}, {"y_mm", 0}, {"heading_deg", 0}}}}, "x_mm is 1e+300");
+    refused({{"start_pose", {{"x_mm", 0}, {"y_mm", 0}, {"heading_deg", 7200}}}}, "heading_deg");
+    refused({{"lander_x_mm", 10}}, "site frame");
+    refused({{"start", {{"x_mm", 0}}}}, "start_pose");
+    refused({{"localization_max_age_ms", -5}}, "localization_max_age_ms is -5");
+    refused({{"arrival_tolerance_mm", 1e300}}, "arrival_tolerance_mm");
+    refused({{"can", {{"max_belt_speed_mm_s", 5000}}}}, "3276.7");
+    const auto c = rosad::parseMobilityConfig(
+        {{"start_pose", {{"x_mm", -1000}, {"y_mm", 250}, {"heading_deg", 180}}}});
+    EXPECT_EQ(c.engine.start.x_mm, -1000);
+    EXPECT_EQ(c.simulation.start.y_mm, 250);  // the simulated truth starts there too
+    EXPECT_EQ(c.engine.geofence.centre_x_mm, 0.0);
+    // The packaged example starts 1 m ahead of the lander, facing away from it.
+    std::ifstream example(rosa::testing::sourceDir() / "packaging/rosad.json");
+    const auto packaged = rosad::parseMobilityConfig(json::parse(example)["modules"]["mobility"]);
+    EXPECT_EQ(packaged.engine.start.x_mm, -1000);
+    EXPECT_NEAR(packaged.engine.start.heading_rad, mobility::kPi, 1e-12);
+    // The default: at the site origin facing +Y, as before.
+    const auto d = rosad::parseMobilityConfig(json::object());
+    EXPECT_EQ(d.engine.start.x_mm, 0.0);
+    EXPECT_NEAR(d.engine.start.heading_rad, mobility::kPi / 2, 1e-12);
 }
 
 TEST(MobilityModuleConfig, ClearErrors) {

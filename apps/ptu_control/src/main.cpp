@@ -26,14 +26,23 @@ int main(int argc, char** argv) {
 
     rosa::ptu::PtuController controller;
     QWidget window;
-    window.setWindowTitle(QStringLiteral("PTU Control — PTU-46"));
     auto* panel = new rosa::ptu::PtuPanel(&controller);
     auto* close = new QPushButton(QStringLiteral("Close"));
     QObject::connect(close, &QPushButton::clicked, &window, &QWidget::close);
     panel->buttonRow()->addWidget(close);
     auto* layout = new QVBoxLayout(&window);
     layout->addWidget(panel);
-    window.resize(940, 560);
+    // The state in the title, so that it shows in the task bar too.
+    auto title = [&] {
+        QString text = QStringLiteral("PTU Control — ") +
+                       rosa::ptu::PtuController::stateText(controller.state());
+        if (controller.state() != rosa::ptu::PtuController::State::Disconnected)
+            text += QStringLiteral(" — ") + controller.portPath();
+        window.setWindowTitle(text);
+    };
+    QObject::connect(&controller, &rosa::ptu::PtuController::stateChanged, &window, title);
+    title();
+    window.resize(940, 600);
     window.show();
     if (parser.isSet(portOption)) {
         panel->portBox()->setCurrentText(parser.value(portOption));

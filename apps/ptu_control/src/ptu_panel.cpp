@@ -17,6 +17,8 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "rosa/app_widgets/status_widgets.h"
+#include "rosa/core/freshness.h"
 #include "rosa/ptu/ptu_controller.h"
 
 namespace rosa::ptu {
@@ -38,8 +40,7 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     refreshButton_->setToolTip(tr("List the serial ports again"));
     connectButton_ = new QPushButton(tr("Connect"));
     connectButton_->setDefault(false);
-    stateLamp_ = new QLabel;
-    stateLamp_->setFixedSize(14, 14);
+    stateLamp_ = new app_widgets::ConnectionLamp;
     stateText_ = new QLabel;
     stateText_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     auto* portRow = new QHBoxLayout;
@@ -94,22 +95,37 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     axes->addWidget(unitGroup);
     axes->addStretch(1);
 
+    // The last failure, in a space always kept for it (two lines), so that nothing moves
+    // when one appears.
     errorLabel_ = new QLabel;
+    errorLabel_->setObjectName(QStringLiteral("errorLabel"));
     errorLabel_->setWordWrap(true);
     errorLabel_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
-    errorLabel_->hide();
+    errorLabel_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+    errorLabel_->setFixedHeight(2 * errorLabel_->fontMetrics().lineSpacing() + 4);
+    errorLabel_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    errorLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
 
     flushButton_ = new QPushButton(tr("Flush"));
     flushButton_->setToolTip(tr("Discard whatever waits in the serial input"));
     resetButton_ = new QPushButton(tr("Reset"));
     resetButton_->setToolTip(
         tr("Calibrate: both axes run to their stops and back home (tens of seconds)"));
-    haltButton_ = new QPushButton(tr("Halt"));
-    haltButton_->setToolTip(tr("Stop both axes now"));
+    haltButton_ = new QPushButton(tr("HALT  (Esc)"));
+    haltButton_->setObjectName(QStringLiteral("haltButton"));
+    haltButton_->setToolTip(tr("Stop both axes now; Esc does it from anywhere in the window"));
+    haltButton_->setMinimumSize(180, 44);
+    haltButton_->setFocusPolicy(Qt::NoFocus);
+    haltButton_->setStyleSheet(QStringLiteral(
+        "QPushButton { background: #c62828; color: white; font-size: 16px; font-weight: bold; "
+        "border-radius: 6px; } QPushButton:pressed { background: #8e0000; } "
+        "QPushButton:disabled { background: #d9a0a0; }"));
+    new app_widgets::StopKey(
+        this, [this] { controller_->halt(); }, this);
     buttonRow_ = new QHBoxLayout;
+    buttonRow_->addWidget(haltButton_);
     buttonRow_->addWidget(flushButton_);
     buttonRow_->addWidget(resetButton_);
-    buttonRow_->addWidget(haltButton_);
     buttonRow_->addStretch(1);
 
     auto* left = new QVBoxLayout;
@@ -127,7 +143,7 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     connect(refreshButton_, &QPushButton::clicked, this, &PtuPanel::refreshPorts);
     connect(connectButton_, &QPushButton::clicked, this, [this] {
         if (controller_->state() == State::Disconnected) {
-            errorLabel_->hide();
+            clearError();
             controller_->connectTo(portBox_->currentText());
         } else {
             controller_->disconnectPtu();
@@ -145,14 +161,14 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
                 [this, spin, dial, pan](double v) {
                     const QSignalBlocker block(dial);
                     dial->setValue(static_cast<int>(std::lround(v)));
-                    errorLabel_->hide();
+                    clearError();
                     command(pan, v);
                     (void)spin;
                 });
         auto fromDial = [this, spin, dial] {
             const QSignalBlocker block(spin);
             spin->setValue(dial->value());
-            errorLabel_->hide();
+            clearError();
         };
         connect(dial, &QDial::valueChanged, this, [this, dial, fromDial, pan](int v) {
             fromDial();
@@ -168,8 +184,9 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     connect(controller_, &PtuController::stateChanged, this, [this] {
         updateState();
         if (controller_->state() == State::Connected)
-            errorLabel_->hide();
+            clearError();
     });
+    connect(controller_, &PtuController::freshnessChanged, this, &PtuPanel::updatePosition);
     connect(controller_, &PtuController::infoChanged, this, &PtuPanel::updateInfo);
     connect(controller_, &PtuController::positionChanged, this, &PtuPanel::updatePosition);
     connect(controller_, &PtuController::busyChanged, this, [this] { updateState(); });
@@ -190,8 +207,6 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     updateState();
     updateInfo();
     updatePosition();
-    panReadback_->setText(tr("—"));
-    tiltReadback_->setText(tr("—"));
 }
 
 QGroupBox* PtuPanel::makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial,
@@ -249,29 +264,29 @@ void PtuPanel::refreshPorts() {
 void PtuPanel::updateState() {
     const State state = controller_->state();
     const bool connected = state == State::Connected;
-    QString colour;
+    using Lamp = app_widgets::ConnectionLamp::State;
+    Lamp lamp = Lamp::Off;
     switch (state) {
         case State::Disconnected:
-            colour = QStringLiteral("#9e9e9e");
+            lamp = controller_->lastError().isEmpty() ? Lamp::Off : Lamp::Alarm;
             break;
         case State::Connecting:
-            colour = QStringLiteral("#f0a000");
+            lamp = Lamp::Waiting;
             break;
         case State::Connected:
-            colour = QStringLiteral("#2e9d3a");
+            lamp = Lamp::Live;
             break;
         case State::Lost:
-            colour = QStringLiteral("#d32f2f");
+            lamp = Lamp::Alarm;
             break;
     }
-    stateLamp_->setStyleSheet(
-        QStringLiteral("background: %1; border-radius: 7px; border: 1px solid #555;").arg(colour));
     QString text = PtuController::stateText(state);
     if (state != State::Disconnected)
         text += QStringLiteral(" — ") + controller_->portPath();
     if (connected && controller_->busy())
         text += tr("  (busy)");
     stateText_->setText(text);
+    stateLamp_->setState(lamp, text);
     connectButton_->setText(state == State::Disconnected ? tr("Connect") : tr("Disconnect"));
     connectButton_->setEnabled(state != State::Connecting);
     portBox_->setEnabled(state == State::Disconnected);
@@ -320,10 +335,26 @@ void PtuPanel::updateInfo() {
 }
 
 void PtuPanel::updatePosition() {
-    panReadback_->setText(QStringLiteral("%1°").arg(controller_->panDeg(), 0, 'f', 2));
-    tiltReadback_->setText(QStringLiteral("%1°").arg(controller_->tiltDeg(), 0, 'f', 2));
-    panMovingLabel_->setText(controller_->panMoving() ? tr("moving") : QString());
-    tiltMovingLabel_->setText(controller_->tiltMoving() ? tr("moving") : QString());
+    if (!controller_->positionFreshness().known()) {
+        panReadback_->setText(tr("—"));
+        tiltReadback_->setText(tr("—"));
+        return;
+    }
+    // Greyed when no read-back came for longer than the poll's limit; its age takes the
+    // place of "moving" (which is just as old).
+    const std::optional<Duration> stale = controller_->positionStaleAge();
+    const QString age =
+        stale ? QStringLiteral("%1 old").arg(QString::fromStdString(formatAge(*stale))) : QString();
+    auto show = [&](QLabel* readback, QLabel* moving, double deg, bool isMoving) {
+        readback->setText(QStringLiteral("%1°").arg(deg, 0, 'f', 2));
+        readback->setStyleSheet(stale ? QStringLiteral("color: #9a9a9a;") : QString());
+        readback->setProperty("stale", stale.has_value());
+        moving->setText(stale ? age : isMoving ? tr("moving") : QString());
+        moving->setStyleSheet(stale ? QStringLiteral("color: #9a9a9a;")
+                                    : QStringLiteral("color: #a06000; font-weight: bold;"));
+    };
+    show(panReadback_, panMovingLabel_, controller_->panDeg(), controller_->panMoving());
+    show(tiltReadback_, tiltMovingLabel_, controller_->tiltDeg(), controller_->tiltMoving());
     // The target boxes show the controller's targets, except while the operator edits them.
     auto follow = [](QDoubleSpinBox* spin, QDial* dial, Commanded& commanded, double target,
                      double step) {
@@ -363,7 +394,10 @@ void PtuPanel::sendTypedCommand() {
 
 void PtuPanel::showError(const QString& message) {
     errorLabel_->setText(message);
-    errorLabel_->show();
+}
+
+void PtuPanel::clearError() {
+    errorLabel_->clear();
 }
 
 }  // namespace rosa::ptu

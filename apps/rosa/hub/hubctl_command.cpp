@@ -98,7 +98,9 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
     return out;
 }
 
-std::unique_ptr<hub::Client> connect(const CtlArgs& args) {
+// `reconnect`: a long-running command (subscribe) comes back after a hub restart and the
+// client library replays its subscription; one-shot commands fail instead.
+std::unique_ptr<hub::Client> connect(const CtlArgs& args, bool reconnect = false) {
     initLogging("rosa hubctl", "warn");
     hub::ClientOptions options;
     try {
@@ -110,7 +112,7 @@ std::unique_ptr<hub::Client> connect(const CtlArgs& args) {
     options.moduleName = args.name.empty() ? "hubctl-" + std::to_string(getpid()) : args.name;
     options.connectTimeout = fromSeconds(args.timeout);
     options.requestTimeout = fromSeconds(args.timeout);
-    options.autoReconnect = false;
+    options.autoReconnect = reconnect;
     try {
         auto client = std::make_unique<hub::Client>(options);
         client->connect();
@@ -287,7 +289,7 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
                  const std::string& from, int count, double waitSeconds) {
     if (minor && (*minor < 0 || *minor > 65535))
         throw UsageError("--minor must be 0..65535");
-    auto client = connect(args);
+    auto client = connect(args, true);
     hub::Subscription subscription{major, std::nullopt, from};
     if (minor)
         subscription.minor = static_cast<std::uint16_t>(*minor);
@@ -303,6 +305,8 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
     const TimePoint deadline = SteadyClock::instance().now() +
                                (waitSeconds > 0 ? fromSeconds(waitSeconds) : Duration::max() / 2);
     int printed = 0;
+    bool reconnecting = false;
+    std::uint64_t reconnectsSeen = client->stats().reconnects;
     while ((count == 0 || printed < count) && !interrupted) {
         if (SteadyClock::instance().now() >= deadline) {
             std::cerr << "rosa hubctl: " << printed << " of " << count
@@ -310,9 +314,19 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
             return 1;
         }
         auto m = client->receive(hub::Filter{}, std::chrono::milliseconds(100));
-        if (!client->connected()) {
-            std::cerr << "rosa hubctl: lost the hub\n";
+        // The library reconnects and replays the subscription before it says Connected.
+        const hub::LinkState state = client->linkState();
+        if (state == hub::LinkState::Disconnected) {
+            std::cerr << "rosa hubctl: disconnected from the hub\n";
             return 1;
+        }
+        if (state == hub::LinkState::Reconnecting && !reconnecting) {
+            std::cerr << "rosa hubctl: lost the hub; reconnecting" << std::endl;
+        }
+        reconnecting = state == hub::LinkState::Reconnecting;
+        if (const auto reconnects = client->stats().reconnects; reconnects != reconnectsSeen) {
+            reconnectsSeen = reconnects;
+            std::cerr << "rosa hubctl: resubscribed to major " << major << std::endl;
         }
         if (!m)
             continue;

@@ -49,6 +49,7 @@ nlohmann::json statusJson(ptu::Driver& d) {
              {{info.pan.minPosition, info.pan.maxPosition},
               {info.tilt.minPosition, info.tilt.maxPosition}}},
             {"soft_limits", info.softLimitsEnabled},
+            {"speed_mode", std::string(ptu::speedModeName(info.speedMode))},
             {"moving", d.isMoving()},
             {"firmware", info.firmware}};
 }
@@ -68,6 +69,7 @@ void printStatus(const nlohmann::json& s) {
                 s["acceleration_deg_s2"][1].get<double>());
     std::printf("  resolution   pan %.4f″   tilt %.4f″ per position\n",
                 s["resolution_arcsec"][0].get<double>(), s["resolution_arcsec"][1].get<double>());
+    std::printf("  speed mode   %s\n", s["speed_mode"].get<std::string>().c_str());
     std::printf("  firmware     %s\n", s["firmware"].get<std::string>().c_str());
 }
 
@@ -115,7 +117,7 @@ void registerPtuDriverCommands(CLI::App& app) {
         if (!m->pan && !m->tilt)
             throw UsageError("give --pan and/or --tilt");
         auto d = openDriver(*o);
-        const auto before = d->position();
+        const auto before = d->verifiedPosition();
         try {
             if (m->relative) {
                 d->moveBy(m->pan, m->tilt);
@@ -123,7 +125,7 @@ void registerPtuDriverCommands(CLI::App& app) {
                 d->moveTo(m->pan, m->tilt);
             }
         } catch (const ptu::LimitError& e) {
-            const auto now = d->position();
+            const auto now = d->verifiedPosition();
             if (*moveJson) {
                 printJson({{"refused", true},
                            {"reason", e.what()},
@@ -134,10 +136,10 @@ void registerPtuDriverCommands(CLI::App& app) {
                       << "°, tilt " << now.tiltDeg << "°)\n";
             return 1;
         }
-        if (m->wait)
-            d->awaitMotion();
-        const auto after = d->position();
-        const auto target = d->target();
+        // With --wait the arrival is proven by reads that agree (a reply that lost a byte on
+        // the line must not pass); without it the position is only a snapshot.
+        const auto after = m->wait ? d->awaitArrival() : d->position();
+        const auto target = m->wait ? after : d->target();  // arrived: the target, verified
         if (*moveJson) {
             printJson({{"refused", false},
                        {"waited", m->wait},

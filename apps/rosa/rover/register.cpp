@@ -71,24 +71,62 @@ class RoverLink {
         return id;
     }
 
-    void keepAlive() { client_->send(options_.rover, msg::KeepAlive, proto::Alive, {}); }
+    hub::SendStatus keepAlive() {
+        return client_->send(options_.rover, msg::KeepAlive, proto::Alive, {});
+    }
 
     // The next reply to this program's command `id` with one of `minors`; nullopt on time-out
-    // (or on Ctrl-C when `interruptible`).
+    // (or on Ctrl-C). Throws std::runtime_error when the hub link is lost. With `keepAlives`
+    // (waiting for a motion to end) it sends them and also throws, within a few seconds,
+    // when they stop getting through or the rover daemon falls silent: an operator must
+    // never be left waiting on a rover that can no longer hear them.
     std::optional<proto::Reply> waitReply(std::uint64_t id, std::vector<std::uint16_t> minors,
                                           Duration timeout, bool keepAlives = false) {
-        const auto deadline = std::chrono::steady_clock::now() + timeout;
-        auto nextAlive = std::chrono::steady_clock::now();
+        const auto start = std::chrono::steady_clock::now();
+        const auto deadline = start + timeout;
+        auto nextAlive = start;
+        auto lastHeard = start;          // the last message from the rover daemon
+        auto aliveFailingSince = start;  // meaningful while aliveFailing
+        bool aliveFailing = false;
         while (std::chrono::steady_clock::now() < deadline) {
             if (interrupted)
                 return std::nullopt;
-            if (keepAlives && std::chrono::steady_clock::now() >= nextAlive) {
-                keepAlive();
-                nextAlive += 200ms;
+            if (!client_->connected())
+                throw std::runtime_error("lost the link to the hub" + waiting(keepAlives));
+            const auto now = std::chrono::steady_clock::now();
+            if (keepAlives && now >= nextAlive) {
+                const auto sent = keepAlive();
+                if (sent == hub::SendStatus::NoSuchTarget)
+                    throw std::runtime_error("the rover daemon '" + options_.rover +
+                                             "' is no longer on the hub" + waiting(true));
+                if (sent == hub::SendStatus::Queued) {
+                    aliveFailing = false;
+                } else {
+                    if (!aliveFailing)
+                        aliveFailingSince = now;
+                    aliveFailing = true;
+                    // A hub that does not answer (Timeout) has already cost requestTimeout.
+                    if (sent != hub::SendStatus::QueueFull ||
+                        std::chrono::steady_clock::now() - aliveFailingSince > kLinkGrace)
+                        throw std::runtime_error(std::string("keep-alives to the rover daemon "
+                                                             "do not get through (") +
+                                                 hub::toString(sent) + ")" + waiting(true));
+                }
+                nextAlive = std::chrono::steady_clock::now() + kKeepAlivePeriod;
             }
-            auto m = client_->receive({msg::MobilityReply, std::nullopt, options_.rover}, 50ms);
+            if (keepAlives && std::chrono::steady_clock::now() - lastHeard > kRoverSilence)
+                throw std::runtime_error(
+                    "no status from the rover daemon '" + options_.rover + "' for " +
+                    std::to_string(
+                        std::chrono::duration_cast<std::chrono::milliseconds>(kRoverSilence)
+                            .count()) +
+                    " ms" + waiting(true));
+            auto m = client_->receive({std::nullopt, std::nullopt, options_.rover}, 50ms);
             if (!m)
                 continue;
+            lastHeard = std::chrono::steady_clock::now();
+            if (m->major != msg::MobilityReply)
+                continue;  // status: proof of life only
             try {
                 const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
                 if (r.to != client_->name() || r.command_id != id)
@@ -114,6 +152,17 @@ class RoverLink {
     const std::string& rover() const { return options_.rover; }
 
   private:
+    static constexpr Duration kKeepAlivePeriod = 200ms;
+    // Status comes every status_period_ms (100 by default, at most 5000).
+    static constexpr Duration kRoverSilence = 6s;
+    static constexpr Duration kLinkGrace = 2s;
+
+    static std::string waiting(bool forMotion) {
+        return forMotion ? " while waiting for the motion to end; the rover stops on its own "
+                           "(its watchdog, or its own lost hub link)"
+                         : "";
+    }
+
     RoverOptions options_;
     std::unique_ptr<hub::Client> client_;
     std::uint64_t nextId_ = 1;
@@ -143,8 +192,8 @@ int runDrive(const RoverOptions& options, const json& drive, bool wait) {
     const auto id = commandAccepted(link, proto::Drive, drive);
     if (!wait) {
         std::cout << "accepted: " << drive.dump() << "\n";
-        std::cerr << "note: the rover's watchdog stops it shortly after the last keep-alive; "
-                     "use --wait, or keep the Ground Station connected\n";
+        std::cerr << "note: the rover's watchdog stops it about a second after the command, "
+                     "as only this program's keep-alives count for it: use --wait\n";
         return 0;
     }
     std::signal(SIGINT, onInterrupt);
@@ -296,11 +345,11 @@ void registerRoverCommands(CLI::App& app) {
         });
     }
     {
-        auto* c = drive->add_subcommand("arc-to", "Mode 6: to a global point along an arc");
+        auto* c = drive->add_subcommand("arc-to", "Mode 6: to a point (site frame) along an arc");
         auto x = std::make_shared<double>(), y = std::make_shared<double>();
         auto v = std::make_shared<double>(mobility::DriveCommand::kDefaultCruise_mm_s);
         auto wait = std::make_shared<bool>(false);
-        c->add_option("--x", *x, "Target X, mm (global frame)")->required();
+        c->add_option("--x", *x, "Target X, mm (site frame)")->required();
         c->add_option("--y", *y, "Target Y, mm")->required();
         c->add_option("--speed", *v, "Cruise speed, mm/s")->capture_default_str();
         addWait(c, wait);
@@ -319,7 +368,7 @@ void registerRoverCommands(CLI::App& app) {
         auto w = std::make_shared<double>(mobility::DriveCommand::kDefaultFaceOmega_deg_s);
         auto tail = std::make_shared<bool>(false);
         auto wait = std::make_shared<bool>(false);
-        c->add_option("--x", *x, "Target X, mm (global frame)")->required();
+        c->add_option("--x", *x, "Target X, mm (site frame)")->required();
         c->add_option("--y", *y, "Target Y, mm")->required();
         c->add_option("--radius", *r, "Turn radius, mm (default: the minimum turn radius)");
         c->add_option("--speed", *v, "Cruise speed, mm/s")->capture_default_str();

@@ -6,6 +6,7 @@
 #include "rosa/scene/renderer.h"
 #include "rosa/stereo/localizer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -143,6 +144,45 @@ void printTable(const stereo::Localization& result) {
     }
 }
 
+// The frames must be the size the calibration's cameras were calibrated at: the intrinsics
+// hold only for that size.
+void checkSizes(const calib::Calibration& calibration, const capture::Manifest& manifest,
+                const std::string& dir) {
+    for (const auto* camera : {&calibration.left, &calibration.right}) {
+        if (camera->imageSize != manifest.imageSize) {
+            throw std::runtime_error(
+                dir + ": the frames are " + std::to_string(manifest.imageSize.width) + "x" +
+                std::to_string(manifest.imageSize.height) + " but the calibration's " +
+                (camera == &calibration.left ? "left" : "right") + " camera is " +
+                std::to_string(camera->imageSize.width) + "x" +
+                std::to_string(camera->imageSize.height) + " (" + calibration.name + ")");
+        }
+    }
+}
+
+bool finite(const Eigen::Vector3d& v) {
+    return v.allFinite();
+}
+
+// The first quantity of `result` that is not finite, named; empty if all are.
+std::string firstNonFinite(const stereo::Localization& result) {
+    if (result.positionOk && !finite(result.roverBaseMm)) {
+        return "rover position";
+    }
+    for (const auto& [led, r] : result.leds) {
+        if (r.ok && (!finite(r.cameraMm) || !finite(r.baseMm) || !std::isfinite(r.residualPx) ||
+                     !std::isfinite(r.left.centroid.x) || !std::isfinite(r.left.centroid.y) ||
+                     !std::isfinite(r.right.centroid.x) || !std::isfinite(r.right.centroid.y))) {
+            return std::string("the ") + rosa::ledName(led) + " LED";
+        }
+    }
+    if (result.attitude && (!std::isfinite(result.attitude->headingDeg) ||
+                            !std::isfinite(result.attitude->inclinationDeg))) {
+        return "attitude";
+    }
+    return {};
+}
+
 }  // namespace
 
 void registerVisionCommands(CLI::App& app) {
@@ -208,13 +248,27 @@ void registerVisionCommands(CLI::App& app) {
     setAction(l, [calibFile, dir, method, exposures, json] {
         const calib::Calibration calibration = calib::loadCalibration(*calibFile);
         const capture::CaptureSet set = capture::readCaptureSet(*dir);
+        checkSizes(calibration, set.manifest, *dir);
+        for (const auto& note : set.notes) {
+            std::cerr << "rosa: note: " << note << "\n";
+        }
         stereo::LocalizerSettings settings =
             *method == "thesis" ? stereo::LocalizerSettings::thesis() : stereo::LocalizerSettings{};
         settings.maxExposures = *exposures;
         const stereo::Localizer localizer(calibration, settings);
         const stereo::Localization result = localizer.localize(set);
+        // A number that is not finite is no answer: JSON would print it as null, exit 0.
+        const std::string nonFinite = firstNonFinite(result);
+        if (!nonFinite.empty()) {
+            throw std::runtime_error("the localization of " + *dir + " came out non-finite (" +
+                                     nonFinite + "); no result");
+        }
         if (*json) {
-            printJson(stereo::toJson(result));
+            nlohmann::json doc = stereo::toJson(result);
+            if (!set.notes.empty()) {
+                doc["notes"] = set.notes;
+            }
+            printJson(doc);
         } else {
             printTable(result);
         }

@@ -1,15 +1,18 @@
 #include "rosa/calib/calibration.h"
 
 #include "rosa/core/atomic_file.h"
+#include "rosa/core/bounded_file.h"
 
 #include <spdlog/spdlog.h>
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 namespace rosa::calib {
 
@@ -246,7 +249,63 @@ void validate(const Calibration& c) {
     }
 }
 
+namespace {
+
+// An upper bound of how deep `text` nests: the indentation levels of block style and the
+// sequence dashes that open a line ("- - - x"), plus the flow brackets anywhere (every
+// bracket counts, even in quotes: over-counting only refuses, never lets a deep one pass).
+std::size_t yamlNesting(const std::string& text) {
+    std::size_t deepestBlock = 0;
+    std::vector<std::size_t> indents;
+    std::size_t flow = 0;
+    std::size_t start = 0;
+    while (start < text.size()) {
+        std::size_t end = text.find('\n', start);
+        if (end == std::string::npos)
+            end = text.size();
+        if (flow == 0) {
+            std::size_t col = start;
+            while (col < end && text[col] == ' ')
+                ++col;
+            const std::size_t indent = col - start;
+            std::size_t dashes = 0;
+            while (col < end && text[col] == '-' && (col + 1 == end || text[col + 1] == ' ')) {
+                ++dashes;
+                col += 2;
+                while (col < end && text[col] == ' ')
+                    ++col;
+            }
+            const bool blank = col >= end || text[col] == '#' || text[col] == '\r';
+            if (!blank) {
+                while (!indents.empty() && indents.back() >= indent)
+                    indents.pop_back();
+                indents.push_back(indent);
+                deepestBlock = std::max(deepestBlock, indents.size() + dashes);
+            }
+        }
+        for (std::size_t i = start; i < end; ++i) {
+            if (text[i] == '[' || text[i] == '{')
+                ++flow;
+            else if ((text[i] == ']' || text[i] == '}') && flow > 0)
+                --flow;
+        }
+        start = end + 1;
+    }
+    return deepestBlock + rosa::bracketNesting(text, false);
+}
+
+}  // namespace
+
 Calibration parseCalibration(const std::string& yamlText, const std::string& origin) {
+    // OpenCV's YAML parser recurses once per level: a document nested 50,000 deep would
+    // overflow the stack (SIGSEGV) before it could be refused.
+    const std::size_t nesting = yamlNesting(yamlText);
+    if (nesting > kMaxCalibrationNesting) {
+        throw CalibrationError(origin + ": nested " + std::to_string(nesting) +
+                               " levels deep, more than the limit of " +
+                               std::to_string(kMaxCalibrationNesting) +
+                               " (a calibration file nests 3)");
+    }
     cv::FileStorage fs;
     try {
         fs.open(yamlText,
@@ -282,7 +341,7 @@ Calibration parseCalibration(const std::string& yamlText, const std::string& ori
 Calibration loadCalibration(const std::filesystem::path& file) {
     std::string text;
     try {
-        text = rosa::readFile(file);
+        text = rosa::readBoundedFile(file, rosa::kMaxCalibrationBytes);
     } catch (const std::exception& e) {
         throw CalibrationError(e.what());
     }

@@ -1,10 +1,14 @@
 #include "rosa/capture/capture_set.h"
 
 #include "rosa/core/atomic_file.h"
+#include "rosa/core/bounded_file.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <set>
 
@@ -39,6 +43,96 @@ std::string describe(const cv::Rect& r) {
 
 [[noreturn]] void fail(const std::string& origin, const std::string& why) {
     throw CaptureError(origin + ": " + why);
+}
+
+// How deep `value` nests (a scalar: 0), without recursion; stops counting past `limit`.
+std::size_t jsonNesting(const nlohmann::json& value, std::size_t limit) {
+    std::vector<std::pair<const nlohmann::json*, std::size_t>> todo{{&value, 0}};
+    std::size_t deepest = 0;
+    while (!todo.empty()) {
+        const auto [node, depth] = todo.back();
+        todo.pop_back();
+        if (!node->is_structured())
+            continue;
+        deepest = std::max(deepest, depth + 1);
+        if (deepest > limit)
+            return deepest;
+        for (const auto& child : *node)
+            todo.emplace_back(&child, depth + 1);
+    }
+    return deepest;
+}
+
+// Width and height from an image file's header, or an error text. PNG: the IHDR chunk
+// that must follow the signature; PGM: "P5 width height maxval".
+struct HeaderSize {
+    int width = 0, height = 0;
+    std::string error;
+};
+
+HeaderSize headerSize(const std::string& bytes) {
+    HeaderSize h;
+    static const std::string kPng("\x89PNG\r\n\x1a\n", 8);
+    if (bytes.compare(0, kPng.size(), kPng) == 0) {
+        if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0) {
+            h.error = "a PNG file without its IHDR header";
+            return h;
+        }
+        const auto be32 = [&bytes](std::size_t at) {
+            std::uint32_t v = 0;
+            for (std::size_t i = 0; i < 4; ++i)
+                v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+            return v;
+        };
+        const std::uint32_t w = be32(16), hh = be32(20);
+        if (w > static_cast<std::uint32_t>(kMaxImageSide) ||
+            hh > static_cast<std::uint32_t>(kMaxImageSide)) {
+            h.error = "its header says " + std::to_string(w) + "x" + std::to_string(hh) +
+                      " pixels, more than the limit of " + std::to_string(kMaxImageSide) +
+                      " per side";
+            return h;
+        }
+        h.width = static_cast<int>(w);
+        h.height = static_cast<int>(hh);
+        return h;
+    }
+    if (bytes.size() >= 2 && bytes[0] == 'P' && bytes[1] == '5') {
+        // Three whitespace-separated numbers, comments (#...) allowed between them.
+        std::size_t i = 2;
+        long numbers[3] = {0, 0, 0};
+        for (long& n : numbers) {
+            for (;;) {
+                while (i < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[i])))
+                    ++i;
+                if (i < bytes.size() && bytes[i] == '#') {
+                    while (i < bytes.size() && bytes[i] != '\n')
+                        ++i;
+                    continue;
+                }
+                break;
+            }
+            const std::size_t first = i;
+            while (i < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[i])) &&
+                   i - first < 9)
+                n = n * 10 + (bytes[i++] - '0');
+            if (i == first || (i < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[i])))) {
+                h.error = "a PGM file whose header is not \"P5 width height maxval\"";
+                return h;
+            }
+        }
+        if (numbers[0] > kMaxImageSide || numbers[1] > kMaxImageSide) {
+            h.error = "its header says " + std::to_string(numbers[0]) + "x" +
+                      std::to_string(numbers[1]) + " pixels, more than the limit of " +
+                      std::to_string(kMaxImageSide) + " per side";
+            return h;
+        }
+        h.width = static_cast<int>(numbers[0]);
+        h.height = static_cast<int>(numbers[1]);
+        return h;
+    }
+    h.error = "not a PNG or binary PGM file (the only formats whose size is checked before "
+              "decoding)";
+    return h;
 }
 
 }  // namespace
@@ -95,13 +189,22 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
     if (!doc.is_object()) {
         fail(origin, "the manifest must be a JSON object");
     }
+    // What loads is written back (and compared) by recursive code: bound the depth.
+    const std::size_t nesting = jsonNesting(doc, kMaxManifestNesting);
+    if (nesting > kMaxManifestNesting) {
+        fail(origin, "nested more than " + std::to_string(kMaxManifestNesting) +
+                         " levels deep (a manifest nests 6)");
+    }
     if (!doc.contains("format") || doc["format"] != kFormat) {
         fail(origin, std::string("\"format\" must be \"") + kFormat + "\"");
     }
     const auto& size = doc.value("image_size", nlohmann::json());
     if (!size.is_array() || size.size() != 2 || !size[0].is_number_integer() ||
-        !size[1].is_number_integer() || size[0].get<int>() < 1 || size[1].get<int>() < 1) {
-        fail(origin, "\"image_size\" must be [width, height] in whole pixels");
+        !size[1].is_number_integer() || size[0].get<std::int64_t>() < 1 ||
+        size[1].get<std::int64_t>() < 1 || size[0].get<std::int64_t>() > kMaxImageSide ||
+        size[1].get<std::int64_t>() > kMaxImageSide) {
+        fail(origin, "\"image_size\" must be [width, height] in whole pixels, 1 to " +
+                         std::to_string(kMaxImageSide) + " each");
     }
     m.imageSize = cv::Size(size[0].get<int>(), size[1].get<int>());
     const auto& ptu = doc.value("ptu", nlohmann::json());
@@ -111,6 +214,16 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
     }
     m.panDeg = ptu["pan_deg"].get<double>();
     m.tiltDeg = ptu["tilt_deg"].get<double>();
+    if (!std::isfinite(m.panDeg) || std::fabs(m.panDeg) > kMaxPanDeg) {
+        fail(origin, "\"ptu\".\"pan_deg\" " + nlohmann::json(m.panDeg).dump() +
+                         " is not an angle a PTU reports (-" + std::to_string(static_cast<int>(kMaxPanDeg)) +
+                         " to " + std::to_string(static_cast<int>(kMaxPanDeg)) + " degrees)");
+    }
+    if (!std::isfinite(m.tiltDeg) || std::fabs(m.tiltDeg) > kMaxTiltDeg) {
+        fail(origin, "\"ptu\".\"tilt_deg\" " + nlohmann::json(m.tiltDeg).dump() +
+                         " is not an angle a PTU reports (-" + std::to_string(static_cast<int>(kMaxTiltDeg)) +
+                         " to " + std::to_string(static_cast<int>(kMaxTiltDeg)) + " degrees)");
+    }
     const auto& frames = doc.value("frames", nlohmann::json());
     if (!frames.is_array()) {
         fail(origin, "\"frames\" must be a list");
@@ -201,9 +314,13 @@ Manifest readManifest(const std::filesystem::path& dir) {
     const auto file = dir / kManifestName;
     std::string text;
     try {
-        text = rosa::readFile(file);
+        text = rosa::readBoundedFile(file, rosa::kMaxManifestBytes);
     } catch (const std::exception& e) {
         throw CaptureError(e.what());
+    }
+    if (rosa::bracketNesting(text, true) > kMaxManifestNesting) {
+        fail(file.string(), "nested more than " + std::to_string(kMaxManifestNesting) +
+                                " levels deep (a manifest nests 6)");
     }
     nlohmann::json doc;
     try {
@@ -221,18 +338,58 @@ Manifest readManifest(const std::filesystem::path& dir) {
     return m;
 }
 
-cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Frame& frame) {
+cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Frame& frame,
+                  std::vector<std::string>* notes) {
     const auto file = dir / frame.file;
-    const cv::Mat image = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-    if (image.empty()) {
-        fail(file.string(), "missing or not a readable image");
+    std::string bytes;
+    try {
+        bytes = rosa::readBoundedFile(file, rosa::kMaxImageFileBytes);
+    } catch (const std::exception& e) {
+        throw CaptureError(e.what());
+    }
+    // The size from the header, before a byte of pixels is decoded.
+    const HeaderSize header = headerSize(bytes);
+    if (!header.error.empty()) {
+        fail(file.string(), header.error);
     }
     const cv::Size expected = m.region(frame).size();
-    if (image.size() != expected) {
-        fail(file.string(), "image is " + std::to_string(image.cols) + "x" +
-                                std::to_string(image.rows) + ", the manifest says " +
-                                std::to_string(expected.width) + "x" +
+    const auto sizeMismatch = [&](int width, int height) {
+        fail(file.string(), "image is " + std::to_string(width) + "x" + std::to_string(height) +
+                                ", the manifest says " + std::to_string(expected.width) + "x" +
                                 std::to_string(expected.height) + (frame.roi ? " (its roi)" : ""));
+    };
+    if (cv::Size(header.width, header.height) != expected) {
+        sizeMismatch(header.width, header.height);
+    }
+    cv::Mat image;
+    try {
+        image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data()),
+                             cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+        fail(file.string(), "not a readable image: " + e.err);
+    }
+    if (image.empty()) {
+        fail(file.string(), "not a readable image");
+    }
+    if (image.size() != expected) {
+        sizeMismatch(image.cols, image.rows);
+    }
+    std::string converted;
+    if (image.depth() == CV_16U) {
+        image.convertTo(image, CV_8U, 1.0 / 257.0);
+        converted = "16-bit";
+    } else if (image.depth() != CV_8U) {
+        fail(file.string(), "pixels are neither 8-bit nor 16-bit");
+    }
+    if (image.channels() == 3 || image.channels() == 4) {
+        cv::cvtColor(image, image, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+        converted += converted.empty() ? "colour" : " colour";
+    } else if (image.channels() != 1) {
+        fail(file.string(), "has " + std::to_string(image.channels()) + " channels");
+    }
+    if (!converted.empty() && notes != nullptr) {
+        notes->push_back(file.string() + ": " + converted +
+                         " frame converted to 8-bit grey (a capture set holds 8-bit grey)");
     }
     return image;
 }
@@ -250,7 +407,7 @@ CaptureSet readCaptureSet(const std::filesystem::path& dir) {
     CaptureSet set;
     set.manifest = readManifest(dir);
     for (const auto& f : set.manifest.frames) {
-        set.images.push_back(loadFrame(dir, set.manifest, f));
+        set.images.push_back(loadFrame(dir, set.manifest, f, &set.notes));
     }
     return set;
 }

@@ -123,6 +123,9 @@ std::vector<std::uint8_t> encodeFrame(FrameType type, const std::vector<std::uin
 
 void FrameDecoder::feed(const std::uint8_t* data, std::size_t size) {
     if (consumed_ > 0 && consumed_ == buffer_.size()) {
+        // Give back the room a large frame took, so an idle connection holds little.
+        if (buffer_.capacity() > kKeptCapacity)
+            std::vector<std::uint8_t>().swap(buffer_);
         buffer_.clear();
         consumed_ = 0;
     } else if (consumed_ > 65536 && consumed_ * 2 > buffer_.size()) {
@@ -521,8 +524,8 @@ PongBody decodePong(const std::vector<std::uint8_t>& body) {
     b.requestId = r.u32("request id");
     b.originId = r.u32("origin id");
     const std::uint8_t status = r.u8("status");
-    if (status > 1)
-        throw ProtocolError("pong status " + std::to_string(status) + " is not 0..1");
+    if (status > 2)
+        throw ProtocolError("pong status " + std::to_string(status) + " is not 0..2");
     b.status = static_cast<PingStatus>(status);
     r.finish("Pong");
     return b;

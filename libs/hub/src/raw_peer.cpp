@@ -12,6 +12,8 @@
 
 namespace rosa::hub {
 
+using namespace std::chrono_literals;
+
 using namespace wire;
 
 RawPeer::RawPeer(const Endpoint& hub, int receiveBuffer) {

@@ -1,5 +1,6 @@
 #include "rosa/hub/server.h"
 
+#include <malloc.h>
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
@@ -38,8 +39,15 @@ using LatestKey = std::tuple<std::uint16_t, std::uint16_t, ModuleId>;
 
 constexpr std::size_t kReadChunk = 64 * 1024;
 constexpr std::size_t kMaxControlQueue = 4096;
+constexpr std::size_t kReadPauseControl = 1024;
 constexpr std::size_t kMaxSubscriptions = 256;
 constexpr std::size_t kMaxServices = 256;
+// Charged per queued frame on top of its bytes (the shared pointer, the queue or map
+// node), so that a flood of tiny frames meets the byte limit too.
+constexpr std::size_t kFrameOverhead = 96;
+// Freed queue memory is handed back to the system (malloc_trim) once this much is free.
+constexpr std::size_t kTrimAfterBytes = 4u << 20;
+constexpr std::size_t kMaxTrackedAddresses = 16384;
 
 Shared share(Bytes bytes) {
     return std::make_shared<const Bytes>(std::move(bytes));
@@ -71,13 +79,19 @@ struct Connection {
     std::deque<Shared> control;   // handshake, replies, pings: sent first
     std::deque<Shared> reliable;  // bounded by reliableQueueLimit
     std::map<LatestKey, Shared> latest;
-    std::deque<LatestKey> latestOrder;
+    std::deque<LatestKey> latestOrder;  // the keys of `latest`, oldest first
     // Frames taken from the queues, written with one writev(); `offset` into the first.
     std::deque<Shared> inflight;
     std::size_t offset = 0;
+    // Bytes (plus kFrameOverhead each) of every frame in every queue above, inflight too:
+    // held under ServerOptions::receiverByteLimit.
+    std::size_t chargedBytes = 0;
+    // Pings forwarded to this module, per origin ID, not yet answered (when forwarded).
+    std::map<ModuleId, std::deque<TimePoint>> pingsOwed;
+    std::size_t pingsOwedTotal = 0;
 
     std::uint64_t messagesIn = 0, messagesOut = 0, bytesOut = 0;
-    std::uint64_t droppedLatest = 0, rejectedFull = 0, droppedReliablePublish = 0;
+    std::uint64_t droppedLatest = 0, rejectedFull = 0, droppedReliablePublish = 0, pingsBusy = 0;
     std::uint64_t lastMessagesIn = 0, lastMessagesOut = 0;
     double rateIn = 0, rateOut = 0;
 
@@ -107,13 +121,74 @@ struct Reservation {
     TimePoint expires{};
 };
 
+// A token bucket of failed handshakes for one address.
+struct AddressBudget {
+    double tokens = 0;
+    TimePoint updated{};
+};
+
+// At most `burst` lines per kind per window; the rest are counted and summed up in one
+// line when the window ends, so a flood cannot fill the disk through the log.
+class LogLimiter {
+  public:
+    LogLimiter(std::size_t burst, Duration window) : burst_(burst), window_(window) {}
+    bool allow(const char* kind, TimePoint t) {
+        Window& w = windows_[kind];
+        roll(kind, w, t);
+        if (w.lines < burst_) {
+            ++w.lines;
+            return true;
+        }
+        ++w.suppressed;
+        ++suppressedTotal_;
+        return false;
+    }
+    // Writes the summaries of windows that ended.
+    void flush(TimePoint t) {
+        for (auto& [kind, w] : windows_)
+            roll(kind, w, t);
+    }
+    std::uint64_t suppressedTotal() const { return suppressedTotal_; }
+
+  private:
+    struct Window {
+        TimePoint start{};
+        std::size_t lines = 0;
+        std::uint64_t suppressed = 0;
+        bool started = false;
+    };
+    void roll(const std::string& kind, Window& w, TimePoint t) {
+        if (w.started && t - w.start < window_)
+            return;
+        if (w.suppressed > 0) {
+            spdlog::warn("hub: {} more '{}' log lines suppressed in {:.0f} s", w.suppressed, kind,
+                         toSeconds(t - w.start));
+        }
+        w = Window{t, 0, 0, true};
+    }
+    std::size_t burst_;
+    Duration window_;
+    std::map<std::string, Window> windows_;
+    std::uint64_t suppressedTotal_ = 0;
+};
+
+std::string addressOf(const std::string& peer) {
+    const auto colon = peer.rfind(':');
+    return colon == std::string::npos ? peer : peer.substr(0, colon);
+}
+
 }  // namespace
 
 class Server::Impl {
   public:
-    explicit Impl(ServerOptions options) : options_(std::move(options)) {}
+    explicit Impl(ServerOptions options)
+        : options_(std::move(options)),
+          clock_(options_.clock != nullptr ? *options_.clock : SteadyClock::instance()),
+          log_(options_.logBurst, options_.logWindow) {}
 
     ServerOptions options_;
+    const Clock& clock_;
+    LogLimiter log_;
     int listenFd_ = -1;
     int wakeFd_ = -1;
     std::uint16_t port_ = 0;
@@ -133,12 +208,72 @@ class Server::Impl {
     std::map<std::uint16_t, std::uint64_t> dropsByMajor_;
     std::uint64_t refusedAuth_ = 0, refusedName_ = 0, protocolErrors_ = 0, handshakeTimeouts_ = 0,
                   silentDropped_ = 0, stalledDropped_ = 0, accepted_ = 0;
+    std::uint64_t refusedConnectionCap_ = 0, refusedRateLimited_ = 0, acceptErrors_ = 0,
+                  pingsBusy_ = 0, droppedOverByteLimit_ = 0, trims_ = 0;
+    std::unordered_map<std::string, AddressBudget> budgets_;
+    TimePoint acceptPausedUntil_{};
+    std::size_t freedSinceTrim_ = 0;
 
-    static TimePoint now() { return SteadyClock::instance().now(); }
+    TimePoint now() const { return clock_.now(); }
+    bool logAllowed(const char* kind, TimePoint t) { return log_.allow(kind, t); }
+
+    void charge(Connection& c, const Shared& f) { c.chargedBytes += f->size() + kFrameOverhead; }
+    void release(Connection& c, const Shared& f) {
+        const std::size_t n = f->size() + kFrameOverhead;
+        c.chargedBytes -= std::min(c.chargedBytes, n);
+        freedSinceTrim_ += n;
+    }
+    bool fits(const Connection& c, std::size_t bytes) const {
+        return c.chargedBytes + bytes + kFrameOverhead <= options_.receiverByteLimit;
+    }
+    // Drops the oldest latest-only frames of `c` until `bytes` more fit (they are the ones
+    // a receiver may lose); false if they do not fit even then.
+    bool makeRoom(Connection& c, std::size_t bytes, std::uint16_t major) {
+        while (!fits(c, bytes) && !c.latestOrder.empty()) {
+            auto it = c.latest.find(c.latestOrder.front());
+            c.latestOrder.pop_front();
+            release(c, it->second);
+            c.latest.erase(it);
+            ++c.droppedLatest;
+            ++droppedLatest_;
+            ++droppedOverByteLimit_;
+            ++dropsByMajor_[major];
+        }
+        return fits(c, bytes);
+    }
+    // The failed-handshake budget of `address` now (refilled for the time since).
+    AddressBudget* budgetOf(const std::string& address, TimePoint t) {
+        auto it = budgets_.find(address);
+        if (it == budgets_.end()) {
+            if (budgets_.size() >= kMaxTrackedAddresses)
+                return nullptr;
+            it = budgets_
+                     .emplace(address, AddressBudget{static_cast<double>(
+                                                         options_.failedHandshakeBurst),
+                                                     t})
+                     .first;
+        }
+        AddressBudget& b = it->second;
+        const double refill = options_.failedHandshakeRefill.count() > 0
+                                  ? toSeconds(t - b.updated) /
+                                        toSeconds(options_.failedHandshakeRefill)
+                                  : static_cast<double>(options_.failedHandshakeBurst);
+        b.tokens =
+            std::min(static_cast<double>(options_.failedHandshakeBurst), b.tokens + refill);
+        b.updated = t;
+        return &b;
+    }
+    void forwardPing(Connection& origin, PingBody ping, TimePoint t);
+    void forwardPong(Connection& target, const PongBody& pong, TimePoint t);
 
     void run();
     void acceptAll(TimePoint t);
     void readFrom(Connection& c, TimePoint t);
+    void decodeFrames(Connection& c, TimePoint t);
+    void refuseProtocol(Connection& c, const ProtocolError& e, TimePoint t);
+    // A module with this many answers waiting is not read from until it takes them: a
+    // flood of requests slows its sender down instead of filling the hub.
+    static bool readPaused(const Connection& c) { return c.control.size() >= kReadPauseControl; }
     void handleFrame(Connection& c, Frame& frame, TimePoint t);
     void handleRegister(Connection& c, const RegisterBody& body);
     void handleMessage(Connection& c, MessageBody body);
@@ -147,14 +282,17 @@ class Server::Impl {
     void drop(Connection& c, const std::string& reason);
     void removeDead();
 
+    // Control frames are the hub's answers to `c`'s own requests and pings forwarded to
+    // it (bounded per origin), so a module that fills this is not reading its replies.
     void sendControl(Connection& c, Bytes frame, TimePoint t) {
         if (!c.hasOutput())
             c.lastWriteProgress = t;
-        if (c.control.size() >= kMaxControlQueue) {
+        if (c.control.size() >= kMaxControlQueue || !makeRoom(c, frame.size(), 0)) {
             drop(c, "not reading the hub's replies (control queue full)");
             return;
         }
         c.control.push_back(share(std::move(frame)));
+        charge(c, c.control.back());
     }
     // Queues a module message for `c`; false when its reliable queue is full.
     bool deliver(Connection& c, const Shared& frame, const Message& m, TimePoint t) {
@@ -162,21 +300,41 @@ class Server::Impl {
             c.lastWriteProgress = t;
         if (m.delivery == Delivery::LatestOnly) {
             const LatestKey key{m.major, m.minor, m.senderId};
-            auto it = c.latest.find(key);
-            if (it != c.latest.end()) {
-                it->second = frame;  // the older one is never sent
+            auto countDrop = [&] {
                 ++c.droppedLatest;
                 ++droppedLatest_;
                 ++dropsByMajor_[m.major];
-            } else {
-                c.latest.emplace(key, frame);
-                c.latestOrder.push_back(key);
+            };
+            auto it = c.latest.find(key);
+            if (it != c.latest.end()) {
+                countDrop();
+                // The older one is never sent; the newer one takes its place in the order
+                // if it fits in the byte limit, else the older one stays.
+                if (c.chargedBytes - std::min(c.chargedBytes, it->second->size()) +
+                        frame->size() <=
+                    options_.receiverByteLimit) {
+                    release(c, it->second);
+                    it->second = frame;
+                    charge(c, frame);
+                } else {
+                    ++droppedOverByteLimit_;
+                }
+                return true;
             }
+            if (!fits(c, frame->size())) {
+                countDrop();
+                ++droppedOverByteLimit_;
+                return true;
+            }
+            c.latest.emplace(key, frame);
+            c.latestOrder.push_back(key);
+            charge(c, frame);
             return true;
         }
-        if (c.reliable.size() >= options_.reliableQueueLimit)
+        if (c.reliable.size() >= options_.reliableQueueLimit || !makeRoom(c, frame->size(), m.major))
             return false;
         c.reliable.push_back(frame);
+        charge(c, frame);
         return true;
     }
     Connection* findLive(ModuleId id, const std::string& name) {
@@ -197,11 +355,12 @@ void Server::Impl::run() {
         fds.clear();
         order.clear();
         fds.push_back({wakeFd_, POLLIN, 0});
-        fds.push_back({listenFd_, POLLIN, 0});
         {
             std::lock_guard<std::mutex> lock(mutex_);
+            // A negative fd is ignored by poll(): accepts paused.
+            fds.push_back({now() >= acceptPausedUntil_ ? listenFd_ : -1, POLLIN, 0});
             for (auto& [fd, c] : connections_) {
-                short events = c->closeAfterFlush ? 0 : POLLIN;
+                short events = c->closeAfterFlush || readPaused(*c) ? 0 : POLLIN;
                 if (c->hasOutput())
                     events |= POLLOUT;
                 fds.push_back({fd, events, 0});
@@ -232,6 +391,9 @@ void Server::Impl::run() {
         for (auto& [fd, c] : connections_) {
             if (!c->dead && c->hasOutput())
                 flush(*c, t);
+            // Frames held back while its answers waited, now that they were taken.
+            if (!c->dead && !readPaused(*c) && c->decoder.buffered() > 0)
+                decodeFrames(*c, t);
             if (!c->dead && c->closeAfterFlush && !c->hasOutput())
                 c->dead = true;
         }
@@ -241,28 +403,57 @@ void Server::Impl::run() {
 }
 
 void Server::Impl::acceptAll(TimePoint t) {
-    while (true) {
+    // A bounded number per round: a flood of connections cannot starve the others.
+    for (int round = 0; round < 64; ++round) {
         const int fd = accept4(listenFd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
         if (fd < 0) {
-            if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-                spdlog::warn("hub: accept failed: {}", std::strerror(errno));
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                return;
+            // Out of descriptors or memory: the pending connection stays in the backlog and
+            // the socket stays readable, so stop polling it for a while instead of spinning.
+            ++acceptErrors_;
+            acceptPausedUntil_ = t + options_.acceptPause;
+            if (logAllowed("accept failed", t)) {
+                spdlog::warn("hub: accept failed: {}; pausing accepts for {:.1f} s",
+                             std::strerror(errno), toSeconds(options_.acceptPause));
             }
             return;
+        }
+        const std::string peer = detail::peerName(fd);
+        if (connections_.size() >= options_.maxConnections) {
+            ::close(fd);
+            ++refusedConnectionCap_;
+            if (logAllowed("connection cap", t)) {
+                spdlog::warn("hub: refused {}: {} connections are open (the limit)", peer,
+                             connections_.size());
+            }
+            continue;
+        }
+        if (AddressBudget* budget = budgetOf(addressOf(peer), t);
+            budget != nullptr && budget->tokens < 1) {
+            ::close(fd);
+            ++refusedRateLimited_;
+            if (logAllowed("rate limited", t)) {
+                spdlog::warn("hub: refused {}: too many failed handshakes from {}", peer,
+                             addressOf(peer));
+            }
+            continue;
         }
         detail::setNoDelay(fd);
         auto c = std::make_unique<Connection>(options_.secret, randomArray<kNonceBytes>());
         c->fd = fd;
-        c->peer = detail::peerName(fd);
+        c->peer = peer;
         c->acceptedAt = c->lastHeard = c->lastSent = c->lastWriteProgress = t;
         ++accepted_;
-        spdlog::info("hub: connection from {}", c->peer);
+        if (logAllowed("connection", t))
+            spdlog::info("hub: connection from {}", c->peer);
         connections_.emplace(fd, std::move(c));
     }
 }
 
 void Server::Impl::readFrom(Connection& c, TimePoint t) {
     std::uint8_t buffer[kReadChunk];
-    for (int round = 0; round < 8 && !c.dead; ++round) {
+    for (int round = 0; round < 8 && !c.dead && !readPaused(c); ++round) {
         const ssize_t n = ::recv(c.fd, buffer, sizeof buffer, 0);
         if (n == 0) {
             drop(c, "closed the connection");
@@ -277,22 +468,36 @@ void Server::Impl::readFrom(Connection& c, TimePoint t) {
         c.lastHeard = t;
         try {
             c.decoder.feed(buffer, static_cast<std::size_t>(n));
-            while (!c.dead && !c.closeAfterFlush) {
-                auto frame = c.decoder.next();
-                if (!frame)
-                    break;
-                handleFrame(c, *frame, t);
-            }
         } catch (const ProtocolError& e) {
-            ++protocolErrors_;
-            spdlog::warn("hub: refused {}{}: protocol error: {}", c.peer,
-                         c.name.empty() ? "" : " (" + c.name + ")", e.what());
-            drop(c, std::string("protocol error: ") + e.what());
+            refuseProtocol(c, e, t);
             return;
         }
+        decodeFrames(c, t);
         if (static_cast<std::size_t>(n) < sizeof buffer)
             return;
     }
+}
+
+void Server::Impl::decodeFrames(Connection& c, TimePoint t) {
+    try {
+        while (!c.dead && !c.closeAfterFlush && !readPaused(c)) {
+            auto frame = c.decoder.next();
+            if (!frame)
+                break;
+            handleFrame(c, *frame, t);
+        }
+    } catch (const ProtocolError& e) {
+        refuseProtocol(c, e, t);
+    }
+}
+
+void Server::Impl::refuseProtocol(Connection& c, const ProtocolError& e, TimePoint t) {
+    ++protocolErrors_;
+    if (logAllowed("protocol error", t)) {
+        spdlog::warn("hub: refused {}{}: protocol error: {}", c.peer,
+                     c.name.empty() ? "" : " (" + c.name + ")", e.what());
+    }
+    drop(c, std::string("protocol error: ") + e.what());
 }
 
 void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
@@ -303,7 +508,10 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
             c.state = Connection::State::Authenticated;
         } else if (c.handshake.verdict() == HubHandshake::Verdict::Refused) {
             ++refusedAuth_;
-            spdlog::warn("hub: refused {}: {}", c.peer, c.handshake.refusal());
+            if (AddressBudget* budget = budgetOf(addressOf(c.peer), t); budget != nullptr)
+                budget->tokens = std::max(0.0, budget->tokens - 1);
+            if (logAllowed("refused", t))
+                spdlog::warn("hub: refused {}: {}", c.peer, c.handshake.refusal());
             c.deathReason = c.handshake.refusal();
             c.closeAfterFlush = true;
         }
@@ -402,19 +610,66 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
                 return;
             }
             ping.originId = c.id;
-            sendControl(*target, encodeFrame(FrameType::Ping, encode(ping)), t);
+            forwardPing(*target, ping, t);
             return;
         }
         case FrameType::Pong: {
-            const PongBody pong = decodePong(frame.body);
-            if (Connection* origin = findLive(pong.originId, ""); origin != nullptr) {
-                sendControl(*origin, encodeFrame(FrameType::Pong, encode(pong)), t);
-            }
+            forwardPong(c, decodePong(frame.body), t);
             return;
         }
         default:
             throw ProtocolError(std::string("a module may not send ") + toString(frame.type));
     }
+}
+
+// A ping is forwarded only while the target owes this origin fewer than
+// pingsInFlightPerOrigin answers, so a flood of pings fills no one's queue but the
+// pinger's own (with Busy answers it must read).
+void Server::Impl::forwardPing(Connection& target, PingBody ping, TimePoint t) {
+    auto expire = [&](std::deque<TimePoint>& owed) {
+        while (!owed.empty() && t - owed.front() > options_.peerTimeout) {
+            owed.pop_front();
+            --target.pingsOwedTotal;
+        }
+    };
+    if (target.pingsOwedTotal >= options_.pingsInFlightPerTarget) {
+        for (auto it = target.pingsOwed.begin(); it != target.pingsOwed.end();) {
+            expire(it->second);
+            it = it->second.empty() ? target.pingsOwed.erase(it) : std::next(it);
+        }
+    }
+    std::deque<TimePoint>& owed = target.pingsOwed[ping.originId];
+    expire(owed);
+    Connection* origin = findLive(ping.originId, "");
+    if (owed.size() >= options_.pingsInFlightPerOrigin ||
+        target.pingsOwedTotal >= options_.pingsInFlightPerTarget) {
+        ++target.pingsBusy;
+        ++pingsBusy_;
+        if (origin != nullptr) {
+            sendControl(*origin,
+                        encodeFrame(FrameType::Pong, encode(PongBody{ping.requestId, ping.originId,
+                                                                     PingStatus::Busy})),
+                        t);
+        }
+        return;
+    }
+    owed.push_back(t);
+    ++target.pingsOwedTotal;
+    sendControl(target, encodeFrame(FrameType::Ping, encode(ping)), t);
+}
+
+// Only a Pong the hub asked for (a forwarded Ping) goes on: a module cannot fill another's
+// queue with Pongs it never asked for.
+void Server::Impl::forwardPong(Connection& target, const PongBody& pong, TimePoint t) {
+    auto it = target.pingsOwed.find(pong.originId);
+    if (it == target.pingsOwed.end() || it->second.empty())
+        return;
+    it->second.pop_front();
+    --target.pingsOwedTotal;
+    if (it->second.empty())
+        target.pingsOwed.erase(it);
+    if (Connection* origin = findLive(pong.originId, ""); origin != nullptr)
+        sendControl(*origin, encodeFrame(FrameType::Pong, encode(pong)), t);
 }
 
 void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
@@ -436,7 +691,8 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
     if (Connection* holder = findLive(kNoModule, body.name); holder != nullptr) {
         if (!hasToken || body.token != holder->token || body.reclaimId != holder->id) {
             ++refusedName_;
-            spdlog::warn("hub: refused {}: name '{}' is held by live module {}", c.peer, body.name,
+            if (logAllowed("refused", t))
+                spdlog::warn("hub: refused {}: name '{}' is held by live module {}", c.peer, body.name,
                          holder->id);
             refuse(ErrorCode::NameTaken, "the name '" + body.name + "' is held by a live module");
             return;
@@ -485,8 +741,10 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
                 encodeFrame(FrameType::Registered,
                             encode(RegisteredBody{body.requestId, id, token, heartbeatMs})),
                 t);
-    spdlog::info("hub: registered '{}' as ID {} from {}{}", c.name, id, c.peer,
-                 reclaimed ? " (ID reclaimed)" : "");
+    if (logAllowed("module", t)) {
+        spdlog::info("hub: registered '{}' as ID {} from {}{}", c.name, id, c.peer,
+                     reclaimed ? " (ID reclaimed)" : "");
+    }
 }
 
 void Server::Impl::handleMessage(Connection& c, MessageBody body) {
@@ -602,6 +860,7 @@ void Server::Impl::flush(Connection& c, TimePoint t) {
             }
             left -= rest;
             c.offset = 0;
+            release(c, c.inflight.front());
             c.inflight.pop_front();
             ++c.messagesOut;
             ++messagesOut_;
@@ -617,7 +876,8 @@ void Server::Impl::timers(TimePoint t) {
         if (c.state != Connection::State::Registered) {
             if (t - c.acceptedAt > options_.handshakeTimeout) {
                 ++handshakeTimeouts_;
-                spdlog::warn("hub: refused {}: no registration within the handshake deadline",
+                if (logAllowed("handshake deadline", t))
+                    spdlog::warn("hub: refused {}: no registration within the handshake deadline",
                              c.peer);
                 drop(c, "handshake deadline passed");
             }
@@ -625,12 +885,14 @@ void Server::Impl::timers(TimePoint t) {
         }
         if (t - c.lastHeard > options_.peerTimeout) {
             ++silentDropped_;
-            spdlog::warn("hub: dropping '{}' ({}): silent for {:.1f} s", c.name, c.id,
+            if (logAllowed("module", t))
+                spdlog::warn("hub: dropping '{}' ({}): silent for {:.1f} s", c.name, c.id,
                          toSeconds(t - c.lastHeard));
             drop(c, "silent peer");
         } else if (c.hasOutput() && t - c.lastWriteProgress > options_.writeTimeout) {
             ++stalledDropped_;
-            spdlog::warn("hub: dropping '{}' ({}): {} bytes waiting, none read for {:.1f} s",
+            if (logAllowed("module", t))
+                spdlog::warn("hub: dropping '{}' ({}): {} bytes waiting, none read for {:.1f} s",
                          c.name, c.id, c.pendingBytes(), toSeconds(t - c.lastWriteProgress));
             drop(c, "stalled receiver");
         }
@@ -659,6 +921,21 @@ void Server::Impl::timers(TimePoint t) {
         for (auto it = reservations_.begin(); it != reservations_.end();) {
             it = it->second.expires <= t ? reservations_.erase(it) : std::next(it);
         }
+        // An address whose budget is full again is forgotten.
+        for (auto it = budgets_.begin(); it != budgets_.end();) {
+            AddressBudget* b = budgetOf(it->first, t);
+            it = b->tokens >= static_cast<double>(options_.failedHandshakeBurst)
+                     ? budgets_.erase(it)
+                     : std::next(it);
+        }
+        // glibc keeps freed small blocks for reuse: a receiver that held its byte limit in
+        // small frames would leave the hub that big for good.
+        if (freedSinceTrim_ >= kTrimAfterBytes) {
+            freedSinceTrim_ = 0;
+            ++trims_;
+            malloc_trim(0);
+        }
+        log_.flush(t);
     }
 }
 
@@ -679,7 +956,8 @@ void Server::Impl::removeDead() {
             continue;
         }
         if (c.state == Connection::State::Registered) {
-            spdlog::info("hub: module '{}' ({}) left: {}", c.name, c.id, c.deathReason);
+            if (logAllowed("module", t))
+                spdlog::info("hub: module '{}' ({}) left: {}", c.name, c.id, c.deathReason);
             auto byId = byId_.find(c.id);
             if (byId != byId_.end() && byId->second == &c) {
                 byId_.erase(byId);
@@ -688,10 +966,11 @@ void Server::Impl::removeDead() {
             auto byName = byName_.find(c.name);
             if (byName != byName_.end() && byName->second == &c)
                 byName_.erase(byName);
-        } else {
+        } else if (logAllowed("connection", t)) {
             spdlog::info("hub: connection from {} closed: {}", c.peer,
                          c.deathReason.empty() ? "before registering" : c.deathReason);
         }
+        freedSinceTrim_ += c.chargedBytes;
         ::close(c.fd);
         it = connections_.erase(it);
     }
@@ -729,6 +1008,8 @@ nlohmann::json Server::Impl::statsLocked() const {
                            {"dropped_latest_only", c.droppedLatest},
                            {"rejected_queue_full", c.rejectedFull},
                            {"dropped_reliable_publish", c.droppedReliablePublish},
+                           {"charged_bytes", c.chargedBytes},
+                           {"pings_busy", c.pingsBusy},
                            {"subscriptions", subs}});
     }
     nlohmann::json byMajor = nlohmann::json::object();
@@ -739,6 +1020,10 @@ nlohmann::json Server::Impl::statsLocked() const {
             {"connections", connections_.size()},
             {"modules", registered},
             {"reliable_queue_limit", options_.reliableQueueLimit},
+            {"receiver_byte_limit", options_.receiverByteLimit},
+            {"max_connections", options_.maxConnections},
+            {"reserved_ids", reservations_.size()},
+            {"log_lines_suppressed", log_.suppressedTotal()},
             {"totals",
              {{"connections_accepted", accepted_},
               {"messages_in", messagesIn_},
@@ -748,6 +1033,9 @@ nlohmann::json Server::Impl::statsLocked() const {
               {"rejected_queue_full", rejectedFull_},
               {"dropped_reliable_publish", droppedReliablePublish_},
               {"no_such_target", noSuchTarget_},
+              {"dropped_over_byte_limit", droppedOverByteLimit_},
+              {"pings_busy", pingsBusy_},
+              {"memory_trims", trims_},
               {"drops_by_major", byMajor}}},
             {"refusals",
              {{"wrong_secret", refusedAuth_},
@@ -755,7 +1043,10 @@ nlohmann::json Server::Impl::statsLocked() const {
               {"protocol_error", protocolErrors_},
               {"handshake_deadline", handshakeTimeouts_},
               {"silent_dropped", silentDropped_},
-              {"stalled_dropped", stalledDropped_}}},
+              {"stalled_dropped", stalledDropped_},
+              {"connection_cap", refusedConnectionCap_},
+              {"rate_limited", refusedRateLimited_},
+              {"accept_errors", acceptErrors_}}},
             {"per_module", modules}};
 }
 
@@ -777,7 +1068,7 @@ void Server::start() {
     impl_->listenFd_ = detail::listenTcp(impl_->options_.listen);
     impl_->port_ = detail::boundPort(impl_->listenFd_);
     impl_->wakeFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
-    impl_->startedAt_ = impl_->lastTick_ = impl_->lastHeartbeat_ = Impl::now();
+    impl_->startedAt_ = impl_->lastTick_ = impl_->lastHeartbeat_ = impl_->now();
     impl_->stopping_ = false;
     spdlog::info("hub: listening on {}:{}", impl_->options_.listen.host, impl_->port_);
     impl_->thread_ = std::thread([this] { impl_->run(); });

@@ -19,8 +19,6 @@ const char* toString(DetectionStatus status) {
             return "no blob";
         case DetectionStatus::Ambiguous:
             return "ambiguous";
-        case DetectionStatus::Saturated:
-            return "saturated";
         case DetectionStatus::TooLarge:
             return "too large";
         case DetectionStatus::BadInput:
@@ -78,8 +76,12 @@ std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat
 
 // Gauss-Newton fit of b + a exp(-r^2 / 2 s^2) centred at (x0, y0) to diff - median over
 // the window. Returns false (and leaves `centre` alone) if it does not converge inside it.
+// Pixels where `litPeak` reaches `saturationLevel` are left out of the fit: a clipped
+// plateau says nothing about the height of the spot, while its unclipped rim still follows
+// the Gaussian and carries the centre.
 template <typename Pixel>
-bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv::Rect& window,
+bool fitGaussian(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak,
+                 int saturationLevel, double median, const cv::Rect& window,
                  cv::Point2d& centre, double sigma0, double amplitude0) {
     Eigen::Matrix<double, 5, 1> p;
     p << centre.x, centre.y, amplitude0, sigma0, 0.0;
@@ -92,7 +94,13 @@ bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv:
         for (int y = window.y; y < window.y + window.height; ++y) {
             const auto* a = on.ptr<Pixel>(y);
             const auto* b = off.ptr<Pixel>(y);
+            const auto* lit = litPeak.ptr<uint8_t>(y);
             for (int x = window.x; x < window.x + window.width; ++x, ++k) {
+                if (lit[x] >= saturationLevel) {
+                    r(k) = 0;
+                    j.row(k).setZero();
+                    continue;
+                }
                 const double dx = x - p(0), dy = y - p(1);
                 const double e = std::exp(-(dx * dx + dy * dy) * inv2s2);
                 const double model = p(4) + p(2) * e;
@@ -105,8 +113,8 @@ bool fitGaussian(const cv::Mat& off, const cv::Mat& on, double median, const cv:
                 j(k, 4) = 1.0;
             }
         }
-        const Eigen::Matrix<double, 5, 1> step =
-            (j.transpose() * j).ldlt().solve(j.transpose() * r);
+        const Eigen::Matrix<double, 5, 5> normal = j.transpose() * j;
+        const Eigen::Matrix<double, 5, 1> step = normal.ldlt().solve(j.transpose() * r);
         if (!step.allFinite()) {
             return false;
         }
@@ -192,38 +200,58 @@ Detection detectIn(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak
     }
     std::sort(blobs.begin(), blobs.end(),
               [](const Blob& a, const Blob& b) { return a.signal > b.signal; });
-    const Blob& best = blobs.front();
-    const int label = best.label;
-    const int x0 = stats.at<int>(label, cv::CC_STAT_LEFT);
-    const int y0 = stats.at<int>(label, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(label, cv::CC_STAT_WIDTH);
-    const int h = stats.at<int>(label, cv::CC_STAT_HEIGHT);
-    d.area = stats.at<int>(label, cv::CC_STAT_AREA);
-    d.signal = best.signal;
-
-    double sumW = 0, sumWx = 0, sumWy = 0, sumX = 0, sumY = 0, peak = 0;
-    int onPeak = 0;
-    for (int y = y0; y < y0 + h; ++y) {
-        const auto* l = labels.ptr<int>(y);
-        const auto* a = on.ptr<Pixel>(y);
-        const auto* b = off.ptr<Pixel>(y);
-        const auto* lit = litPeak.ptr<uint8_t>(y);
-        for (int x = x0; x < x0 + w; ++x) {
-            if (l[x] != label) {
-                continue;
+    // The centroid and quality of one blob.
+    const auto measure = [&](const Blob& blob) {
+        const int x0 = stats.at<int>(blob.label, cv::CC_STAT_LEFT);
+        const int y0 = stats.at<int>(blob.label, cv::CC_STAT_TOP);
+        const int w = stats.at<int>(blob.label, cv::CC_STAT_WIDTH);
+        const int h = stats.at<int>(blob.label, cv::CC_STAT_HEIGHT);
+        Candidate c;
+        c.area = stats.at<int>(blob.label, cv::CC_STAT_AREA);
+        c.signal = blob.signal;
+        double sumW = 0, sumWx = 0, sumWy = 0, sumX = 0, sumY = 0;
+        int clipped = 0;
+        for (int y = y0; y < y0 + h; ++y) {
+            const auto* l = labels.ptr<int>(y);
+            const auto* a = on.ptr<Pixel>(y);
+            const auto* b = off.ptr<Pixel>(y);
+            const auto* lit = litPeak.ptr<uint8_t>(y);
+            for (int x = x0; x < x0 + w; ++x) {
+                if (l[x] != blob.label) {
+                    continue;
+                }
+                const double weight = static_cast<double>(a[x]) - b[x] - median;
+                sumW += weight;
+                sumWx += weight * x;
+                sumWy += weight * y;
+                sumX += x;
+                sumY += y;
+                c.peak = std::max(c.peak, weight);
+                clipped += lit[x] >= s.saturationLevel ? 1 : 0;
             }
-            const double weight = static_cast<double>(a[x]) - b[x] - median;
-            sumW += weight;
-            sumWx += weight * x;
-            sumWy += weight * y;
-            sumX += x;
-            sumY += y;
-            peak = std::max(peak, weight);
-            onPeak = std::max<int>(onPeak, lit[x]);
         }
-    }
-    d.peak = peak;
-    d.contrast = noise > 0 ? peak / noise : INFINITY;
+        c.saturated = clipped > 0;
+        if (s.method == CentroidMethod::PlainMean) {
+            c.centroid = {sumX / c.area, sumY / c.area};
+        } else {
+            c.centroid = {sumWx / sumW, sumWy / sumW};
+        }
+        if (s.method == CentroidMethod::GaussianFit) {
+            // Window: the blob's box grown by its own size (at least 3 px), so the fit sees
+            // the wings and the background around the spot.
+            const int grow = std::max(3, (std::max(w, h) + 1) / 2 + 1);
+            const cv::Rect window = cv::Rect(x0 - grow, y0 - grow, w + 2 * grow, h + 2 * grow) &
+                                    cv::Rect(0, 0, diff.cols, diff.rows);
+            const double sigma0 = std::max(0.6, std::sqrt(c.area / M_PI) / 2);
+            fitGaussian<Pixel>(off, on, litPeak, s.saturationLevel, median, window, c.centroid,
+                               sigma0, c.peak);
+        }
+        return std::pair<Candidate, int>{c, clipped};
+    };
+
+    const Blob& best = blobs.front();
+    d.area = stats.at<int>(best.label, cv::CC_STAT_AREA);
+    d.signal = best.signal;
 
     std::ostringstream why;
     if (d.area > s.maxAreaFraction * on.total()) {
@@ -232,28 +260,27 @@ Detection detectIn(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak
             << " % of the image (a light changed between the frames?)";
     } else if (blobs.size() > 1 && blobs[1].signal >= s.ambiguityRatio * best.signal) {
         d.status = DetectionStatus::Ambiguous;
-        const int other = blobs[1].label;
-        why << d.blobCount << " blobs; the two strongest near (" << centroids.at<double>(label, 0)
-            << ", " << centroids.at<double>(label, 1) << ") and (" << centroids.at<double>(other, 0)
-            << ", " << centroids.at<double>(other, 1) << ") have comparable signal";
-    } else if (onPeak >= s.saturationLevel) {
-        d.status = DetectionStatus::Saturated;
-        why << "the lit frame reaches " << onPeak << " inside the blob (saturated)";
-    } else {
-        d.status = DetectionStatus::Ok;
-        if (s.method == CentroidMethod::PlainMean) {
-            d.centroid = {sumX / d.area, sumY / d.area};
-        } else {
-            d.centroid = {sumWx / sumW, sumWy / sumW};
+        const std::size_t keep =
+            std::min(blobs.size(), static_cast<std::size_t>(std::max(1, s.maxCandidates)));
+        for (std::size_t i = 0; i < keep; ++i) {
+            d.candidates.push_back(measure(blobs[i]).first);
         }
-        if (s.method == CentroidMethod::GaussianFit) {
-            // Window: the blob's box grown by its own size (at least 3 px), so the fit sees
-            // the wings and the background around the spot.
-            const int grow = std::max(3, (std::max(w, h) + 1) / 2 + 1);
-            const cv::Rect window = cv::Rect(x0 - grow, y0 - grow, w + 2 * grow, h + 2 * grow) &
-                                    cv::Rect(0, 0, diff.cols, diff.rows);
-            const double sigma0 = std::max(0.6, std::sqrt(d.area / M_PI) / 2);
-            fitGaussian<Pixel>(off, on, median, window, d.centroid, sigma0, peak);
+        d.peak = d.candidates.front().peak;
+        d.contrast = noise > 0 ? d.peak / noise : INFINITY;
+        why << d.blobCount << " blobs; the two strongest near (" << d.candidates[0].centroid.x
+            << ", " << d.candidates[0].centroid.y << ") and (" << d.candidates[1].centroid.x
+            << ", " << d.candidates[1].centroid.y << ") have comparable signal";
+    } else {
+        const auto [c, clipped] = measure(best);
+        d.status = DetectionStatus::Ok;
+        d.centroid = c.centroid;
+        d.peak = c.peak;
+        d.contrast = noise > 0 ? c.peak / noise : INFINITY;
+        d.saturated = c.saturated;
+        d.saturatedPixels = clipped;
+        if (c.saturated) {
+            why << "saturated: " << clipped << " of " << d.area
+                << " pixels clip; centroid from the unclipped rim";
         }
     }
     d.message = why.str();

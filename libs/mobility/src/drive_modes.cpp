@@ -65,6 +65,30 @@ Pose reversed(Pose pose) {
 
 }  // namespace
 
+std::string rangeProblem(const DriveCommand& c) {
+    using namespace limits;
+    const struct {
+        const char* name;
+        double value, max;
+        const char* unit;
+    } fields[] = {
+        {"left_mm_s", c.left_mm_s, kMaxSpeed_mm_s, "mm/s"},
+        {"right_mm_s", c.right_mm_s, kMaxSpeed_mm_s, "mm/s"},
+        {"speed_mm_s", c.speed_mm_s, kMaxSpeed_mm_s, "mm/s"},
+        {"distance_mm", c.distance_mm, kMaxDistance_mm, "mm"},
+        {"radius_mm", c.radius_mm, kMaxRadius_mm, "mm"},
+        {"omega_deg_s", c.omega_deg_s, kMaxOmega_deg_s, "deg/s"},
+        {"angle_deg", c.angle_deg, kMaxAngle_deg, "deg"},
+        {"x_mm", c.x_mm, kMaxCoordinate_mm, "mm of the site origin"},
+        {"y_mm", c.y_mm, kMaxCoordinate_mm, "mm of the site origin"},
+        {"radius_mm", c.face_radius_mm.value_or(0.0), kMaxRadius_mm, "mm"},
+    };
+    for (const auto& f : fields)
+        if (auto r = outOfRange(f.name, f.value, f.max, f.unit); !r.empty())
+            return r;
+    return {};
+}
+
 const char* toString(DriveMode mode) {
     for (const auto& m : kModeNames)
         if (m.mode == mode)
@@ -124,6 +148,8 @@ DriveCommand driveCommandFromJson(const nlohmann::json& j) {
             c.speed_mm_s = number(j, "speed_mm_s", false, DriveCommand::kDefaultCruise_mm_s);
             break;
     }
+    if (auto r = rangeProblem(c); !r.empty())
+        throw InvalidCommand("drive command field " + r);
     return c;
 }
 
@@ -194,11 +220,25 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
         p.reason = reason;
         return p;
     };
+    if (auto r = rangeProblem(c); !r.empty())
+        return refuse(r);
+    // Written to fail closed: a NaN never passes a check.
     auto checkTracks = [&](TrackSpeeds t) -> std::string {
         const double m = std::max(std::abs(t.left_mm_s), std::abs(t.right_mm_s));
-        if (m > maxSpeed + 1e-9)
+        if (!std::isfinite(t.left_mm_s) || !std::isfinite(t.right_mm_s))
+            return "the track speeds would not be finite numbers";
+        if (!(m <= maxSpeed + 1e-9))
             return "the tracks would have to run at " + mm(m) + "/s, beyond the limit of " +
                    mm(maxSpeed) + "/s";
+        if (!(m >= limits::kMinMotion_mm_s))
+            return "the tracks would run at " + mm(m) + "/s, below the 1 mm/s at which " +
+                   "the rover moves at all";
+        return {};
+    };
+    auto checkOmega = [&](double omega) -> std::string {
+        if (!(std::abs(omega) >= limits::kMinOmega_deg_s))
+            return "angular speed " + std::to_string(omega) +
+                   " deg/s is below 0.1 deg/s: " + "nothing would turn";
         return {};
     };
     auto checkRadius = [&](double radius) -> std::string {
@@ -225,8 +265,6 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
             p.openEnded = true;
             break;
         case DriveMode::StraightDistance:
-            if (c.speed_mm_s == 0.0)
-                return refuse("speed is 0 mm/s: the distance would never be covered");
             if (auto r = checkTracks({c.speed_mm_s, c.speed_mm_s}); !r.empty())
                 return refuse(r);
             break;
@@ -234,8 +272,8 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
         case DriveMode::TurnAngle: {
             if (auto r = checkRadius(c.radius_mm); !r.empty())
                 return refuse(r);
-            if (c.omega_deg_s == 0.0)
-                return refuse("angular speed is 0 deg/s: nothing would turn");
+            if (auto r = checkOmega(c.omega_deg_s); !r.empty())
+                return refuse(r);
             const TrackSpeeds t = kinematics_.tracksForTurn(c.radius_mm, degToRad(c.omega_deg_s));
             if (auto r = checkTracks(t); !r.empty())
                 return refuse(r + "; lower the angular speed or the radius");
@@ -244,9 +282,9 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
         }
         case DriveMode::ArcTo:
         case DriveMode::FacePoint: {
-            if (!(c.speed_mm_s > 0.0))
-                return refuse("cruise speed must be positive");
-            if (c.speed_mm_s > maxSpeed)
+            if (!(c.speed_mm_s >= limits::kMinMotion_mm_s))
+                return refuse("cruise speed must be at least 1 mm/s");
+            if (!(c.speed_mm_s <= maxSpeed))
                 return refuse("cruise speed " + mm(c.speed_mm_s) + "/s is beyond the limit of " +
                               mm(maxSpeed) + "/s");
             const Pose from = c.tail_first ? reversed(now.estimate) : now.estimate;
@@ -269,6 +307,8 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
             } else {
                 if (!(c.omega_deg_s > 0.0))
                     return refuse("turn rate must be positive");
+                if (auto r = checkOmega(c.omega_deg_s); !r.empty())
+                    return refuse(r);
                 const double radius = c.face_radius_mm.value_or(par.minimum_turn_radius_mm);
                 if (radius < 0.0)
                     return refuse("face point radius must not be negative");
@@ -305,7 +345,7 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
     if (c.mode == DriveMode::Basic || c.mode == DriveMode::Straight)
         horizon = 0;
     if (c.mode == DriveMode::Turn)
-        horizon = 2.0 * kPi / std::abs(degToRad(c.omega_deg_s)) + kDt;
+        horizon = std::min(kPredictionLimit_s, 2.0 * kPi / std::abs(degToRad(c.omega_deg_s)) + kDt);
     Pose last = in.estimate;
     bool finished = horizon == 0;
     for (double t = 0; t < horizon; t += kDt) {
@@ -318,6 +358,9 @@ Plan MotionController::plan(const DriveCommand& c, const MotionInputs& now) cons
         }
         const BodyVelocity b = kinematics_.bodyFor(out.ground);
         in.estimate = integrateArc(in.estimate, b.forward_mm_s * kDt, b.omega_rad_s * kDt);
+        if (!std::isfinite(in.estimate.x_mm) || !std::isfinite(in.estimate.y_mm) ||
+            !std::isfinite(in.estimate.heading_rad))
+            return refuse("planning: the predicted path is not finite");
         in.odometry = in.estimate;
         in.odometry_distance_mm += std::abs(b.forward_mm_s * kDt);
         in.odometry_turned_rad += b.omega_rad_s * kDt;
@@ -483,6 +526,13 @@ MotionController::Output MotionController::update(const MotionInputs& now) {
 }
 
 TrackSpeeds SpeedRamp::step(TrackSpeeds target, double dt_s) {
+    // Never wedged: a target it cannot use is a stop, and the state stays finite.
+    if (!std::isfinite(target.left_mm_s) || !std::isfinite(target.right_mm_s))
+        target = {};
+    if (!std::isfinite(current_.left_mm_s) || !std::isfinite(current_.right_mm_s))
+        current_ = {};
+    if (!std::isfinite(dt_s) || dt_s < 0.0)
+        dt_s = 0.0;
     auto limit = [](double from, double to, double accel, double decel) {
         const bool slowing = std::abs(to) < std::abs(from) && (to * from >= 0.0);
         return slowing ? decel : accel;

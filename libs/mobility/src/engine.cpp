@@ -29,7 +29,41 @@ double brakingMargin(const SpeedRamp& ramp, double v) {
     return ramp.stoppingDistance(v) + std::abs(v) * 0.06 + 2.0;
 }
 
+bool finite(const Pose& p) {
+    return std::isfinite(p.x_mm) && std::isfinite(p.y_mm) && std::isfinite(p.heading_rad);
+}
+
+void require(const std::string& problem) {
+    if (!problem.empty())
+        throw InvalidParameter(problem);
+}
+
+// A track whose encoder says it moved more than twice the motors' top speed (plus 20 mm)
+// since the last reading did not: the reading is wrong.
+constexpr double kEncoderJumpSlack_mm = 20.0;
+// Stopping with the ramp at zero and the tracks still turning this long: a fault.
+constexpr Duration kStopStall = std::chrono::seconds(5);
+
 }  // namespace
+
+void validate(const EngineConfig& c) {
+    using namespace limits;
+    c.parameters.validate();
+    c.accelerations.validate();
+    require(poseProblem(c.start.x_mm, c.start.y_mm, c.start.heading_rad));
+    require(outOfRange("geofence centre_x_mm", c.geofence.centre_x_mm, kMaxCoordinate_mm, "mm"));
+    require(outOfRange("geofence centre_y_mm", c.geofence.centre_y_mm, kMaxCoordinate_mm, "mm"));
+    if (!(c.geofence.reach_mm > 0.0 && c.geofence.reach_mm <= kMaxCoordinate_mm))
+        throw InvalidParameter("the geofence reach must be in (0, 100000] mm");
+    if (!(c.limits.max_track_speed_mm_s > 0.0 &&
+          c.limits.max_track_speed_mm_s <= kMaxTrackSpeedLimit_mm_s))
+        throw InvalidParameter("max_track_speed_mm_s must be in (0, 10000] mm/s");
+    if (!(c.limits.arrival_tolerance_mm >= kMinArrivalTolerance_mm &&
+          c.limits.arrival_tolerance_mm <= kMaxArrivalTolerance_mm))
+        throw InvalidParameter("arrival_tolerance_mm must be in [1, 1000] mm");
+    if (c.watchdog_timeout < Duration::zero() || c.fix_max_age < Duration::zero())
+        throw InvalidParameter("the watchdog time-out and the fix age must not be negative");
+}
 
 const char* toString(StopCause cause) {
     switch (cause) {
@@ -61,11 +95,9 @@ MobilityEngine::MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig con
       lastOdometry_(config.start),
       lastTick_(clock.now()),
       lastKeepAlive_(clock.now()) {
-    config_.parameters.validate();
-    config_.accelerations.validate();
-    if (!(config_.geofence.reach_mm > 0.0))
-        throw InvalidParameter("the geofence reach must be positive");
-    odometry_.update(drive_.readEncoders());
+    validate(config_);
+    lastReading_ = drive_.readEncoders();
+    odometry_.update(*lastReading_);
     drive_.stop();
 }
 
@@ -97,11 +129,15 @@ double MobilityEngine::distanceFromLander(const Pose& p) const {
 std::string MobilityEngine::geofenceViolation(const std::vector<Pose>& path) const {
     const double reach = config_.geofence.reach_mm;
     const double from = distanceFromLander(estimate_);
+    if (!std::isfinite(from))
+        return "geofence: the pose estimate is not a finite number";
     double worst = 0.0;
     for (const Pose& p : path) {
         const double d = distanceFromLander(p);
-        // Beyond the reach, and not on the way back in.
-        if (d > reach && d > from + 1.0)
+        if (!std::isfinite(d))
+            return "geofence: the predicted path is not finite";
+        // Beyond the reach, and not on the way back in (fails closed: NaN is a violation).
+        if (!(d <= reach || d <= from + 1.0))
             worst = std::max(worst, d);
     }
     if (worst == 0.0)
@@ -118,6 +154,10 @@ MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
         return {false, "the rover is stopped by a fault (" + fault_ + "): send start to clear it"};
     if (linkLost_)
         return {false, "the hub link is down"};
+    if (auto r = rangeProblem(command); !r.empty())
+        return {false, r};
+    if (!finite(estimate_))
+        return {false, "the pose estimate is not a finite number: set the pose first"};
     const Plan plan = controller_.plan(command, inputs());
     if (!plan.accepted)
         return {false, plan.reason};
@@ -134,8 +174,10 @@ MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
         const double ry = estimate_.y_mm - config_.geofence.centre_y_mm;
         const double outward =
             v * (std::cos(estimate_.heading_rad) * rx + std::sin(estimate_.heading_rad) * ry);
-        if (outward > 0.0 &&
-            distanceFromLander(estimate_) + brakingMargin(ramp_, v) >= config_.geofence.reach_mm)
+        const bool inward = outward <= 0.0;
+        const bool inside =
+            distanceFromLander(estimate_) + brakingMargin(ramp_, v) < config_.geofence.reach_mm;
+        if (!(inward || inside))  // NaN fails closed
             return {false, "geofence: the rover is " + mm(distanceFromLander(estimate_)) +
                                " from the lander, at the tether reach of " +
                                mm(config_.geofence.reach_mm) + ", and this motion heads outward"};
@@ -145,6 +187,7 @@ MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
     controller_.start(command, inputs());
     commandId_ = command_id;
     state_ = State::Moving;
+    lastKeepAlive_ = clock_.now();  // the watchdog's window starts with the command
     lastStopReason_.clear();
     return {};
 }
@@ -222,8 +265,8 @@ MobilityEngine::Result MobilityEngine::setAccelerations(const AccelerationSettin
 MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
     if (moving())
         return {false, "the pose can only be set while the rover is idle"};
-    if (!std::isfinite(pose.x_mm) || !std::isfinite(pose.y_mm) || !std::isfinite(pose.heading_rad))
-        return {false, "the pose must be finite numbers"};
+    if (auto r = limits::poseProblem(pose.x_mm, pose.y_mm, pose.heading_rad); !r.empty())
+        return {false, r};
     odometry_.reset(pose);
     estimate_ = pose;
     lastOdometry_ = pose;
@@ -231,14 +274,48 @@ MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
     return {};
 }
 
-void MobilityEngine::positionFix(const Pose& pose, TimePoint measured) {
+MobilityEngine::Result MobilityEngine::positionFix(double x_mm, double y_mm,
+                                                   std::optional<double> heading_rad,
+                                                   TimePoint measured) {
+    if (auto r = limits::poseProblem(x_mm, y_mm, heading_rad); !r.empty())
+        return {false, r};
     if (clock_.now() - measured > config_.fix_max_age)
-        return;
-    if (!std::isfinite(pose.x_mm) || !std::isfinite(pose.y_mm) || !std::isfinite(pose.heading_rad))
-        return;
-    estimate_ = pose;
-    estimate_.heading_rad = wrapAngle(pose.heading_rad);
+        return {false, "the fix is " + std::to_string(millis(clock_.now() - measured)) +
+                           " ms old (limit " + std::to_string(millis(config_.fix_max_age)) +
+                           " ms)"};
+    estimate_.x_mm = x_mm;
+    estimate_.y_mm = y_mm;
+    if (heading_rad)
+        estimate_.heading_rad = wrapAngle(*heading_rad);
     fromLocalization_ = true;
+    return {};
+}
+
+MobilityEngine::Result MobilityEngine::positionFix(const Pose& pose, TimePoint measured) {
+    return positionFix(pose.x_mm, pose.y_mm, pose.heading_rad, measured);
+}
+
+bool MobilityEngine::readEncoders() {
+    const EncoderReading reading = drive_.readEncoders();
+    const EncoderReading last = lastReading_.value_or(reading);
+    lastReading_ = reading;
+    const TrackDriveInfo info = drive_.info();
+    const double dt = std::max(0.0, toSeconds(reading.time - last.time));
+    const double possible_mm = 2.0 * info.max_belt_speed_mm_s * dt + kEncoderJumpSlack_mm;
+    const double left_mm =
+        std::abs(static_cast<double>(reading.left_counts - last.left_counts)) / info.counts_per_mm;
+    const double right_mm =
+        std::abs(static_cast<double>(reading.right_counts - last.right_counts)) /
+        info.counts_per_mm;
+    if (left_mm <= possible_mm && right_mm <= possible_mm) {
+        odometry_.update(reading);
+        return true;
+    }
+    odometry_.rebase(reading);  // not integrated: a recovered drive starts from here
+    stop(StopCause::Fault, "stopped: the track encoders jumped " + mm(std::max(left_mm, right_mm)) +
+                               " in " + std::to_string(millis(reading.time - last.time)) +
+                               " ms, more than the motors can move (" + mm(possible_mm) + ")");
+    return false;
 }
 
 void MobilityEngine::keepAlive() {
@@ -258,7 +335,7 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     const double dt = std::max(0.0, toSeconds(now - lastTick_));
     lastTick_ = now;
 
-    odometry_.update(drive_.readEncoders());
+    readEncoders();
     // The estimate moves by the odometry's motion, taken in the rover's own frame.
     const Pose o = odometry_.pose();
     const double dx = o.x_mm - lastOdometry_.x_mm;
@@ -275,6 +352,13 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     estimate_.heading_rad = wrapAngle(estimate_.heading_rad + dh);
     lastOdometry_ = o;
     average_.add(odometry_.speed_mm_s());
+    if (!finite(estimate_)) {
+        // Cannot happen with inputs in range; if it does, fall back to odometry and stop.
+        estimate_ = o;
+        fromLocalization_ = false;
+        if (moving())
+            stop(StopCause::Geofence, "stopped: the pose estimate was not a finite number");
+    }
 
     if (const std::string f = drive_.fault(); !f.empty() && state_ != State::Fault)
         stop(StopCause::Fault, "stopped: track drive fault: " + f);
@@ -290,6 +374,8 @@ std::vector<MotionEvent> MobilityEngine::tick() {
         if (out.finished) {
             endCommand(out.succeeded, out.result);
             state_ = State::Stopping;
+        } else if (!std::isfinite(out.ground.left_mm_s) || !std::isfinite(out.ground.right_mm_s)) {
+            stop(StopCause::Operator, "stopped: the drive mode asked for a non-finite speed");
         } else {
             target = out.ground;
         }
@@ -305,7 +391,9 @@ std::vector<MotionEvent> MobilityEngine::tick() {
         const double py = ry + brake * std::sin(estimate_.heading_rad);
         const double outward =
             v * (std::cos(estimate_.heading_rad) * rx + std::sin(estimate_.heading_rad) * ry);
-        if (outward > 0.0 && std::hypot(px, py) >= config_.geofence.reach_mm) {
+        const bool inward = outward <= 0.0;
+        const bool inside = std::hypot(px, py) < config_.geofence.reach_mm;
+        if (!(inward || inside)) {  // NaN fails closed
             stop(StopCause::Geofence, "stopped by the geofence: the rover is " +
                                           mm(std::hypot(rx, ry)) +
                                           " from the lander and would pass the tether reach of " +
@@ -316,9 +404,19 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     const TrackSpeeds ground = ramp_.step(target, dt);
     if (state_ == State::Stopping && ground.left_mm_s == 0.0 && ground.right_mm_s == 0.0) {
         const TrackSpeeds measured = odometry_.trackSpeeds();
-        if (std::abs(measured.left_mm_s) < 1.0 && std::abs(measured.right_mm_s) < 1.0)
+        if (!stoppedRampSince_)
+            stoppedRampSince_ = now;
+        if (std::abs(measured.left_mm_s) < 1.0 && std::abs(measured.right_mm_s) < 1.0) {
             state_ = State::Idle;
+        } else if (now - *stoppedRampSince_ > kStopStall) {
+            // Never "stopping" for good: tracks that do not stop when told are a fault.
+            stop(StopCause::Fault, "stopped: the tracks still move " +
+                                       std::to_string(millis(now - *stoppedRampSince_)) +
+                                       " ms after they were commanded to stop");
+        }
     }
+    if (state_ != State::Stopping)
+        stoppedRampSince_.reset();
     if (state_ == State::Fault || state_ == State::Inactive)
         drive_.stop();
     else

@@ -32,6 +32,10 @@ void MobilityParameters::validate() const {
     if (track_baseline_mm <= 0.0)
         throw InvalidParameter("track_baseline_mm is " + num(track_baseline_mm) +
                                ": the track baseline must be positive");
+    if (track_baseline_mm > kMaxBaseline_mm)
+        throw InvalidParameter("track_baseline_mm is " + num(track_baseline_mm) +
+                               ": the track baseline must be at most " + num(kMaxBaseline_mm) +
+                               " mm");
     if (cm_to_left_track_mm < 0.0 || cm_to_right_track_mm < 0.0)
         throw InvalidParameter("CM to track distances must not be negative (left " +
                                num(cm_to_left_track_mm) + " mm, right " +
@@ -74,9 +78,10 @@ void AccelerationSettings::validate() const {
     };
     for (const auto& [name, value] : fields) {
         requireFinite(name, value);
-        if (value <= 0.0 || value > kMaximum_mm_s2)
-            throw InvalidParameter(std::string(name) + " is " + num(value) +
-                                   ": it must be in (0, " + num(kMaximum_mm_s2) + "] mm/s^2");
+        if (value < kMinimum_mm_s2 || value > kMaximum_mm_s2)
+            throw InvalidParameter(std::string(name) + " is " + num(value) + ": it must be in [" +
+                                   num(kMinimum_mm_s2) + ", " + num(kMaximum_mm_s2) +
+                                   "] mm/s^2 (below it a stop would take too long)");
     }
 }
 

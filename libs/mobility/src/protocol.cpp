@@ -1,5 +1,7 @@
 #include "rosa/mobility/protocol.h"
 
+#include "rosa/mobility/limits.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -130,29 +132,60 @@ Reply replyFromJson(std::uint16_t minor, const nlohmann::json& j) {
     return r;
 }
 
-std::optional<Pose> localizationFromJson(const nlohmann::json& j) {
+LocalizationFix localizationFromJson(const nlohmann::json& j) {
+    using limits::kMaxCoordinate_mm;
     if (!j.is_object())
-        return std::nullopt;
-    auto finite = [](const nlohmann::json& v) {
-        return v.is_number() && std::isfinite(v.get<double>());
+        throw std::invalid_argument("a localization fix must be a JSON object");
+    // A number within +-max; absent is nullopt unless required.
+    auto number = [](const nlohmann::json& o, const char* name, double max, const char* unit,
+                     bool required) -> std::optional<double> {
+        if (!o.contains(name) || (!required && o.at(name).is_null())) {
+            if (required)
+                throw std::invalid_argument(std::string("a localization fix needs ") + name);
+            return std::nullopt;
+        }
+        if (!o.at(name).is_number())
+            throw std::invalid_argument(std::string("localization field ") + name +
+                                        " must be a number");
+        const double v = o.at(name).get<double>();
+        if (auto r = limits::outOfRange(name, v, max, unit); !r.empty())
+            throw std::invalid_argument("localization field " + r);
+        return v;
     };
-    if (j.contains("x_mm") && j.contains("y_mm") && j.contains("heading_deg")) {
-        if (!finite(j["x_mm"]) || !finite(j["y_mm"]) || !finite(j["heading_deg"]))
-            return std::nullopt;
-        return Pose{j["x_mm"].get<double>(), j["y_mm"].get<double>(),
-                    wrapAngle(degToRad(j["heading_deg"].get<double>()))};
+    LocalizationFix f;
+    std::optional<double> heading_deg;
+    if (j.contains("rover")) {
+        const auto& r = j.at("rover");
+        if (!r.is_object() || !r.contains("base_mm") || !r.at("base_mm").is_array() ||
+            r.at("base_mm").size() != 3)
+            throw std::invalid_argument("localization field rover.base_mm must be [x, y, z]");
+        const nlohmann::json xyz{{"x_mm", r.at("base_mm")[0]},
+                                 {"y_mm", r.at("base_mm")[1]},
+                                 {"z_mm", r.at("base_mm")[2]}};
+        f.x_mm = *number(xyz, "x_mm", kMaxCoordinate_mm, "mm", true);
+        f.y_mm = *number(xyz, "y_mm", kMaxCoordinate_mm, "mm", true);
+        f.z_mm = number(xyz, "z_mm", kMaxCoordinate_mm, "mm", true);
+        heading_deg = number(r, "heading_deg", limits::kMaxHeading_deg, "deg", false);
+    } else {
+        if (j.contains("frame")) {
+            if (!j.at("frame").is_string() || j.at("frame").get<std::string>() != "site")
+                throw std::invalid_argument("localization frame is " + j.at("frame").dump() +
+                                            ": only \"site\" (the lander's base frame) is taken");
+        }
+        f.x_mm = *number(j, "x_mm", kMaxCoordinate_mm, "mm", true);
+        f.y_mm = *number(j, "y_mm", kMaxCoordinate_mm, "mm", true);
+        f.z_mm = number(j, "z_mm", kMaxCoordinate_mm, "mm", false);
+        heading_deg = number(j, "heading_deg", limits::kMaxHeading_deg, "deg", false);
+        f.time_ms = number(j, "time_ms", 1e18, "ms", false);
+        f.residual_px = number(j, "residual_px", limits::kMaxResidual_px, "px", false);
+        if (f.time_ms && *f.time_ms < 0)
+            throw std::invalid_argument("localization field time_ms must not be negative");
+        if (f.residual_px && *f.residual_px < 0)
+            throw std::invalid_argument("localization field residual_px must not be negative");
     }
-    if (j.contains("rover") && j["rover"].is_object()) {
-        const auto& r = j["rover"];
-        if (!r.contains("base_mm") || !r["base_mm"].is_array() || r["base_mm"].size() < 2 ||
-            !r.contains("heading_deg"))
-            return std::nullopt;
-        if (!finite(r["base_mm"][0]) || !finite(r["base_mm"][1]) || !finite(r["heading_deg"]))
-            return std::nullopt;
-        return Pose{r["base_mm"][0].get<double>(), r["base_mm"][1].get<double>(),
-                    wrapAngle(degToRad(r["heading_deg"].get<double>()))};
-    }
-    return std::nullopt;
+    if (heading_deg)
+        f.heading_rad = wrapAngle(degToRad(*heading_deg));
+    return f;
 }
 
 }  // namespace rosa::mobility::protocol

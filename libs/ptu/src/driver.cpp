@@ -46,7 +46,40 @@ std::string trim(std::string s) {
     return s.substr(i);
 }
 
+// Rethrows the exception being handled with `note` appended, keeping its type.
+[[noreturn]] void rethrowWithNote(const std::string& note) {
+    try {
+        throw;
+    } catch (const TimeoutError& e) {
+        throw TimeoutError(e.what() + note);
+    } catch (const LinkLostError& e) {
+        throw LinkLostError(e.what() + note);
+    } catch (const ProtocolError& e) {
+        throw ProtocolError(e.what() + note);
+    } catch (const LimitError& e) {
+        throw LimitError(e.what() + note);
+    } catch (const ControllerError& e) {
+        throw ControllerError(e, note);
+    } catch (const PtuError& e) {
+        throw PtuError(e.what() + note);
+    }
+}
+
+constexpr int kReadsToAgree = 5;  // reads of one axis before its position counts as unknown
+
 }  // namespace
+
+std::string_view speedModeName(SpeedMode mode) {
+    switch (mode) {
+        case SpeedMode::Independent:
+            return "independent";
+        case SpeedMode::Velocity:
+            return "velocity";
+        case SpeedMode::Unknown:
+            break;
+    }
+    return "unknown";
+}
 
 Driver::Driver(Opener open, DriverOptions options) : open_(std::move(open)), options_(options) {}
 
@@ -139,19 +172,30 @@ void Driver::startUp() {
         throw ProtocolError("the PTU on " + description_ + " answered FT with \"" +
                             printable(terse.line) + "\" instead of \"*\"");
     }
+    // 4. Independent speed control: a unit left in pure velocity mode (CV) by another
+    //    program would take our speeds as signed velocities. Firmware without speed-control
+    //    modes answers "! Illegal command", and is independent anyway.
+    const Reply independent =
+        transact(formatCommand(CommandId::SpeedIndependent, std::nullopt), options_.replyTimeout);
+    if (!independent.ok && independent.text.find("Illegal command") == std::string::npos)
+        throw ControllerError("CI", independent.text);
+    commandedPan_.reset();
+    commandedTilt_.reset();
     readInfo();
 }
 
 void Driver::readInfo() {
+    // Every number kept is read until two reads agree: a resolution that lost a digit on the
+    // line would put every later move in the wrong place.
     auto readAxis = [&](Axis a, AxisInfo& info) {
-        info.arcsecPerPosition = queryReal(formatCommand(CommandId::Resolution, a));
-        info.minPosition = queryNumber(formatCommand(CommandId::MinPosition, a));
-        info.maxPosition = queryNumber(formatCommand(CommandId::MaxPosition, a));
-        info.speed = queryNumber(formatCommand(CommandId::Speed, a));
-        info.acceleration = queryNumber(formatCommand(CommandId::Acceleration, a));
-        info.baseSpeed = queryNumber(formatCommand(CommandId::BaseSpeed, a));
-        info.upperSpeed = queryNumber(formatCommand(CommandId::UpperSpeed, a));
-        info.lowerSpeed = queryNumber(formatCommand(CommandId::LowerSpeed, a));
+        info.arcsecPerPosition = agreedReal(formatCommand(CommandId::Resolution, a));
+        info.minPosition = agreedNumber(formatCommand(CommandId::MinPosition, a));
+        info.maxPosition = agreedNumber(formatCommand(CommandId::MaxPosition, a));
+        info.speed = agreedNumber(formatCommand(CommandId::Speed, a));
+        info.acceleration = agreedNumber(formatCommand(CommandId::Acceleration, a));
+        info.baseSpeed = agreedNumber(formatCommand(CommandId::BaseSpeed, a));
+        info.upperSpeed = agreedNumber(formatCommand(CommandId::UpperSpeed, a));
+        info.lowerSpeed = agreedNumber(formatCommand(CommandId::LowerSpeed, a));
         if (info.arcsecPerPosition <= 0) {
             throw ProtocolError("the PTU reported a resolution of " +
                                 std::to_string(info.arcsecPerPosition) +
@@ -164,6 +208,11 @@ void Driver::readInfo() {
     info.softLimitsEnabled =
         transactOk(formatCommand(CommandId::Limits, std::nullopt), options_.replyTimeout)
             .text.find("ENABLED") != std::string::npos;
+    const Reply mode =
+        transact(formatCommand(CommandId::SpeedMode, std::nullopt), options_.replyTimeout);
+    info.speedMode = !mode.ok ? SpeedMode::Unknown
+                     : mode.text.find("VELOCITY") != std::string::npos ? SpeedMode::Velocity
+                                                                       : SpeedMode::Independent;
     info.firmware =
         transactOk(formatCommand(CommandId::Version, std::nullopt), options_.replyTimeout).text;
     info_ = info;
@@ -245,6 +294,41 @@ Reply Driver::transactOk(const std::string& command, Ms timeout) {
 
 long Driver::queryNumber(const std::string& command) {
     return std::lround(queryReal(command));
+}
+
+long Driver::agreedNumber(const std::string& command) {
+    return std::lround(agreedReal(command));
+}
+
+double Driver::agreedReal(const std::string& command) {
+    bool havePrevious = false;  // the read before this one succeeded
+    double previous = 0;
+    std::string heard, lastError;
+    for (int i = 0; i < kReadsToAgree; ++i) {
+        try {
+            const double value = queryReal(command);
+            if (havePrevious && previous == value)
+                return value;
+            havePrevious = true;
+            previous = value;
+            char text[32];
+            std::snprintf(text, sizeof text, "%.10g", value);
+            heard += (heard.empty() ? "" : ", ") + std::string(text);
+        } catch (const LinkLostError&) {
+            throw;
+        } catch (const TimeoutError& e) {
+            havePrevious = false;  // agreeing reads must be successive
+            lastError = e.what();
+        } catch (const ProtocolError& e) {
+            havePrevious = false;
+            lastError = e.what();
+        }
+    }
+    throw ProtocolError("no two successive replies to '" + trim(command) + "' agreed in " +
+                        std::to_string(kReadsToAgree) + " reads (heard " +
+                        (heard.empty() ? std::string("nothing usable") : heard) + ")" +
+                        (lastError.empty() ? std::string() : "; last error: " + lastError) +
+                        ": the line is losing bytes");
 }
 
 double Driver::queryReal(const std::string& command) {
@@ -330,6 +414,13 @@ Angles Driver::target() {
     return {toDegrees(Axis::Pan, p), toDegrees(Axis::Tilt, t)};
 }
 
+Angles Driver::verifiedPosition() {
+    std::lock_guard lock(mutex_);
+    const long p = agreedNumber(formatCommand(CommandId::Position, Axis::Pan));
+    const long t = agreedNumber(formatCommand(CommandId::Position, Axis::Tilt));
+    return {toDegrees(Axis::Pan, p), toDegrees(Axis::Tilt, t)};
+}
+
 bool Driver::isMoving() {
     std::lock_guard lock(mutex_);
     for (Axis a : {Axis::Pan, Axis::Tilt}) {
@@ -348,19 +439,33 @@ void Driver::moveTo(std::optional<double> panDeg, std::optional<double> tiltDeg)
         checkTarget(Axis::Pan, *panDeg);
     if (tiltDeg)
         checkTarget(Axis::Tilt, *tiltDeg);
+    bool accepted = false;  // an earlier axis's target was taken: that axis is moving
+    const auto send = [&](Axis axis, double degrees) {
+        const long positions = toPositions(axis, degrees);
+        try {
+            transactOk(formatCommand(CommandId::Position, axis, positions), options_.replyTimeout);
+        } catch (const ControllerError&) {
+            if (!accepted)
+                throw;  // refused: this command moved nothing
+            rethrowWithNote("; the pan target was accepted: the PTU may be moving");
+        } catch (const PtuError&) {
+            // The command went out; whether the reply was lost or garbled, it may have
+            // been executed.
+            rethrowWithNote("; the " + std::string(axis == Axis::Pan ? "pan" : "tilt") +
+                            " command may have reached the PTU: the PTU may be moving");
+        }
+        (axis == Axis::Pan ? commandedPan_ : commandedTilt_) = positions;
+        accepted = true;
+    };
     if (panDeg)
-        transactOk(formatCommand(CommandId::Position, Axis::Pan, toPositions(Axis::Pan, *panDeg)),
-                   options_.replyTimeout);
-    if (tiltDeg) {
-        transactOk(
-            formatCommand(CommandId::Position, Axis::Tilt, toPositions(Axis::Tilt, *tiltDeg)),
-            options_.replyTimeout);
-    }
+        send(Axis::Pan, *panDeg);
+    if (tiltDeg)
+        send(Axis::Tilt, *tiltDeg);
 }
 
 void Driver::moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg) {
     std::lock_guard lock(mutex_);
-    const Angles now = position();
+    const Angles now = verifiedPosition();  // a wrong read here would move to a wrong place
     moveTo(panDeg ? std::optional<double>(now.panDeg + *panDeg) : std::nullopt,
            tiltDeg ? std::optional<double>(now.tiltDeg + *tiltDeg) : std::nullopt);
 }
@@ -383,8 +488,46 @@ Ms Driver::defaultAwaitTimeout() const {
 void Driver::awaitMotion(std::optional<Ms> timeout) {
     std::lock_guard lock(mutex_);
     ensureConnected();
-    transactOk(formatCommand(CommandId::Await, std::nullopt),
-               timeout.value_or(defaultAwaitTimeout()));
+    try {
+        transactOk(formatCommand(CommandId::Await, std::nullopt),
+                   timeout.value_or(defaultAwaitTimeout()));
+    } catch (const PtuError&) {
+        rethrowWithNote("; the end of the motion was not confirmed: the PTU may be moving");
+    }
+}
+
+Angles Driver::awaitArrival(std::optional<Ms> timeout) {
+    std::lock_guard lock(mutex_);
+    awaitMotion(timeout);
+    try {
+        const struct {
+            Axis axis;
+            std::optional<long> commanded;
+        } axes[] = {{Axis::Pan, commandedPan_}, {Axis::Tilt, commandedTilt_}};
+        long at[2] = {0, 0};
+        for (int i = 0; i < 2; ++i) {
+            const Axis axis = axes[i].axis;
+            const std::string name = axis == Axis::Pan ? "pan" : "tilt";
+            at[i] = agreedNumber(formatCommand(CommandId::Position, axis));
+            const long target = agreedNumber(formatCommand(CommandId::Offset, axis));
+            if (axes[i].commanded && target != *axes[i].commanded) {
+                throw PtuError("the PTU's " + name + " target is " + degText(toDegrees(axis, target)) +
+                               "° (position " + std::to_string(target) + "), not the " +
+                               degText(toDegrees(axis, *axes[i].commanded)) + "° (" +
+                               std::to_string(*axes[i].commanded) + ") that was commanded");
+            }
+            if (at[i] != target) {
+                throw PtuError("the PTU did not arrive: " + name + " is at " +
+                               degText(toDegrees(axis, at[i])) + "° (position " +
+                               std::to_string(at[i]) + "), its target is " +
+                               degText(toDegrees(axis, target)) + "° (" + std::to_string(target) +
+                               ")");
+            }
+        }
+        return {toDegrees(Axis::Pan, at[0]), toDegrees(Axis::Tilt, at[1])};
+    } catch (const PtuError&) {
+        rethrowWithNote("; the arrival could not be verified: the PTU may be moving");
+    }
 }
 
 void Driver::setMode(ExecutionMode mode) {
@@ -450,6 +593,8 @@ void Driver::halt(std::optional<Axis> axis) {
 void Driver::reset() {
     std::lock_guard lock(mutex_);
     transactOk(formatCommand(CommandId::Reset, std::nullopt), options_.resetTimeout);
+    commandedPan_.reset();  // the reset ends at home
+    commandedTilt_.reset();
     readInfo();  // the limits were measured again
 }
 
@@ -482,6 +627,11 @@ std::string Driver::raw(const std::string& command, std::optional<Ms> timeout) {
     }
     Ms wait = options_.replyTimeout;
     const ParsedCommand parsed = parseCommand(text);
+    if (parsed.spec != nullptr && parsed.spec->id == CommandId::SpeedVelocity) {
+        throw LimitError("'" + text +
+                         "' (pure velocity mode) is refused: an axis running at a speed stops "
+                         "only at the controller's limits, not the suite's; nothing was sent");
+    }
     if (parsed.spec != nullptr && parsed.spec->id == CommandId::Reset)
         wait = options_.resetTimeout;
     if (parsed.spec != nullptr && parsed.spec->id == CommandId::Await)
@@ -497,7 +647,26 @@ std::string Driver::raw(const std::string& command, std::optional<Ms> timeout) {
                 info_.softLimitsEnabled = false;
                 break;
             case CommandId::Reset:
+                commandedPan_.reset();
+                commandedTilt_.reset();
                 readInfo();
+                break;
+            case CommandId::Position:
+                // An operator's own target replaces the driver's.
+                if (parsed.value)
+                    (parsed.spec->axis == Axis::Pan ? commandedPan_ : commandedTilt_).reset();
+                break;
+            case CommandId::Offset:
+                if (parsed.value)
+                    (parsed.spec->axis == Axis::Pan ? commandedPan_ : commandedTilt_).reset();
+                break;
+            case CommandId::SpeedIndependent:
+                info_.speedMode = SpeedMode::Independent;
+                break;
+            case CommandId::SpeedMode:
+                info_.speedMode = reply.text.find("VELOCITY") != std::string::npos
+                                      ? SpeedMode::Velocity
+                                      : SpeedMode::Independent;
                 break;
             default:
                 break;

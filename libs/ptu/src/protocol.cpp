@@ -67,6 +67,11 @@ const std::vector<CommandSpec>& commandTable() {
         {"DS", CommandId::SaveSettings, std::nullopt, A::None, "save settings"},
         {"DR", CommandId::RestoreSaved, std::nullopt, A::None, "restore saved settings"},
         {"DF", CommandId::RestoreFactory, std::nullopt, A::None, "restore factory settings"},
+        {"C", CommandId::SpeedMode, std::nullopt, A::None, "query the speed control mode"},
+        {"CI", CommandId::SpeedIndependent, std::nullopt, A::None,
+         "independent speed control (default): unsigned speeds, positions commanded"},
+        {"CV", CommandId::SpeedVelocity, std::nullopt, A::None,
+         "pure velocity control: PS/TS take a signed speed and the axis runs at it"},
     };
     return table;
 }
@@ -168,6 +173,11 @@ std::string echoReply(bool on) {
 
 std::string feedbackReply(bool verbose) {
     return verbose ? "* ASCII verbose mode" : "* ASCII terse mode";
+}
+
+std::string speedModeReply(bool velocity) {
+    return velocity ? "* Speed control mode is PURE VELOCITY"
+                    : "* Speed control mode is INDEPENDENT";
 }
 
 std::string maxPositionError(Axis axis, long max) {

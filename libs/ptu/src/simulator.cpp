@@ -1,5 +1,6 @@
 #include "rosa/ptu/simulator.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -50,7 +51,42 @@ struct Axis1 {
         long speed, acceleration, base, upper, lower;
     } saved{1000, 2000, 1000, 2902, 31};
 
-    bool moving() const { return velocity != 0 || std::lround(position) != target; }
+    // Pure velocity mode (CV): the axis runs at `velocityCommand` (signed) within `low`..`high`.
+    bool velocityMode = false;
+    long velocityCommand = 0;
+    double low = 0, high = 0;  // where a velocity-mode axis stops: soft limits or the stops
+
+    bool moving() const {
+        if (velocityMode)
+            return velocity != 0 || (velocityCommand != 0 && !blocked());
+        return velocity != 0 || std::lround(position) != target;
+    }
+    // Velocity mode: at a bound and commanded further out.
+    bool blocked() const {
+        return (velocityCommand > 0 && position >= high) ||
+               (velocityCommand < 0 && position <= low);
+    }
+
+    // One step of velocity mode: towards the commanded speed at PA (the speed changes on the
+    // fly); the axis stops dead at its bound. Returns true when it ran into the bound.
+    bool stepVelocity(double dt) {
+        const double wanted = blocked() ? 0.0 : static_cast<double>(velocityCommand);
+        const double a = std::max<double>(static_cast<double>(acceleration), 1);
+        if (velocity < wanted)
+            velocity = std::min(wanted, velocity + a * dt);
+        else if (velocity > wanted)
+            velocity = std::max(wanted, velocity - a * dt);
+        position += velocity * dt;
+        target = rounded();
+        if (position >= high || position <= low) {
+            const bool wasMoving = velocity != 0;
+            position = std::clamp(position, low, high);
+            velocity = 0;
+            target = rounded();
+            return wasMoving;
+        }
+        return false;
+    }
     long rounded() const { return std::lround(position); }
 
     // One integration step of the symmetric trapezoid that starts at the base speed.
@@ -122,6 +158,7 @@ struct Simulator::Impl {
     Axis1 pan, tilt;
     TimePoint lastUpdate;
     bool echo = true, verbose = true, limitsEnabled = true, slaved = false, resetting = false;
+    bool velocityMode = false;  // CV (pure velocity) rather than CI (independent)
     long commandsServed = 0, resets = 0;
     std::function<void(const std::string&)> sink;
 
@@ -164,12 +201,20 @@ struct Simulator::Impl {
         if (resetting)
             return;  // the reset sequence moves the axes itself
         const bool wasMoving = pan.moving() || tilt.moving();
+        for (Axis1* a : {&pan, &tilt}) {
+            a->velocityMode = velocityMode;
+            a->low = static_cast<double>(limitsEnabled ? a->minLimit : a->stopMin);
+            a->high = static_cast<double>(limitsEnabled ? a->maxLimit : a->stopMax);
+        }
+        const auto step = [](Axis1& a, double dt) {
+            return a.velocityMode ? a.stepVelocity(dt) : a.step(dt);
+        };
         while (elapsed > 0 && (pan.moving() || tilt.moving())) {
             const double dt = std::min(kStep, elapsed);
             elapsed -= dt;
-            if (pan.moving() && pan.step(dt))
+            if (pan.moving() && step(pan, dt))
                 wire.writeImmediate("!P");
-            if (tilt.moving() && tilt.step(dt))
+            if (tilt.moving() && step(tilt, dt))
                 wire.writeImmediate("!T");
         }
         if (wasMoving && !pan.moving() && !tilt.moving()) {
@@ -181,6 +226,8 @@ struct Simulator::Impl {
     void reply(const std::string& text) { wire.write(text + std::string(kLineEnd)); }
 
     std::string setTarget(Axis1& axis, ptu::Axis which, long target) {
+        if (velocityMode)
+            return std::string(kPositionInVelocityMode);
         if (limitsEnabled) {
             if (target > axis.maxLimit)
                 return maxPositionError(which, axis.maxLimit);
@@ -203,6 +250,17 @@ struct Simulator::Impl {
         if (value < 0)
             return std::string(kIllegalArgument);
         field = value;
+        return "*";
+    }
+
+    // PS/TS in pure velocity mode: a signed speed, its size within PL..PU (or 0: stop).
+    std::string setVelocity(Axis1& axis, ptu::Axis which, long value) {
+        const long size = value < 0 ? -value : value;
+        if (size > axis.upper)
+            return maxSpeedError(which, axis.upper);
+        if (size != 0 && size < axis.lower)
+            return minSpeedError(axis.lower);
+        axis.velocityCommand = value;
         return "*";
     }
 
@@ -232,6 +290,9 @@ struct Simulator::Impl {
             case CommandId::MaxPosition:
                 return numeric(axis.maxLimit);
             case CommandId::Speed:
+                if (velocityMode)
+                    return query ? numeric(axis.velocityCommand)
+                                 : setVelocity(axis, which, *cmd.value);
                 return query ? numeric(axis.speed)
                              : setSpeedValue(axis, which, axis.speed, *cmd.value, true);
             case CommandId::Acceleration:
@@ -254,6 +315,7 @@ struct Simulator::Impl {
                         continue;
                     a->target = a->stoppingPoint();
                     a->pending.reset();
+                    a->velocityCommand = 0;
                 }
                 return "*";
             case CommandId::Limits:
@@ -270,7 +332,31 @@ struct Simulator::Impl {
             case CommandId::Slaved:
                 slaved = true;
                 return "*";
+            case CommandId::SpeedMode:
+                return speedModeReply(velocityMode);
+            case CommandId::SpeedIndependent:
+                if (velocityMode) {
+                    // Back to positions: each axis decelerates to its stopping point.
+                    velocityMode = false;
+                    for (Axis1* a : {&pan, &tilt}) {
+                        a->velocityCommand = 0;
+                        a->velocityMode = false;
+                        a->target = std::clamp(a->stoppingPoint(), a->stopMin, a->stopMax);
+                    }
+                }
+                return "*";
+            case CommandId::SpeedVelocity:
+                if (!velocityMode) {
+                    velocityMode = true;
+                    for (Axis1* a : {&pan, &tilt}) {
+                        a->pending.reset();
+                        a->velocityCommand = 0;  // an axis on its way decelerates and stops
+                    }
+                }
+                return "*";
             case CommandId::Await:
+                if (velocityMode)
+                    return "*";  // no end of motion to wait for: it would block the input
                 await(lock);
                 return "";
             case CommandId::Reset:
@@ -384,6 +470,7 @@ struct Simulator::Impl {
                     a->position = 0;
                     a->velocity = 0;
                     a->target = 0;
+                    a->velocityCommand = 0;
                 }
                 resetting = false;
                 ++resets;
@@ -476,6 +563,7 @@ SimulatorState Simulator::state() const {
     s.verbose = impl_->verbose;
     s.limitsEnabled = impl_->limitsEnabled;
     s.slaved = impl_->slaved;
+    s.velocityMode = impl_->velocityMode;
     s.commandsServed = impl_->commandsServed;
     s.resets = impl_->resets;
     return s;

@@ -100,7 +100,8 @@ void Daemon::startModules() {
     std::vector<hub::Service> services;
     for (auto& module : modules_) {
         contexts_.push_back(ModuleContext{*client_, clock_, config_.moduleSection(module->name()),
-                                          config_.simulate});
+                                          config_.simulate,
+                                          config_.simulate ? &simulatedRover_ : nullptr});
         spdlog::info("starting module \"{}\"{}", module->name(),
                      config_.simulate ? " (simulated hardware)" : "");
         module->start(contexts_.back());

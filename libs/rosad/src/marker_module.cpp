@@ -80,6 +80,17 @@ class MarkerModule final : public Module {
             simulator_ = std::make_unique<marker::PtyBoardSimulator>(std::nullopt, simulation,
                                                                      &context.clock);
             options.port = simulator_->devicePath();
+            simulatedRover_ = context.simulatedRover;
+            if (simulatedRover_) {
+                marker::PtyBoardSimulator* board = simulator_.get();
+                simulatedRover_->setLedSource([board] {
+                    const marker::BoardState state = board->state();
+                    SimulatedLeds leds;
+                    for (std::size_t i = 0; i < leds.size(); ++i)
+                        leds[i] = {state.leds[i].on, state.leds[i].brightness};
+                    return leds;
+                });
+            }
             spdlog::info("marker: simulated board on {}", options.port);
         }
         spdlog::info("marker: board on {} at {} baud", options.port, options.baud);
@@ -128,6 +139,8 @@ class MarkerModule final : public Module {
 
     void stop() override {
         worker_.reset();  // the LEDs stay as they are: the lander still needs to see them
+        if (simulatedRover_)
+            simulatedRover_->setLedSource(nullptr);  // before the board it reads goes
         simulator_.reset();
     }
 
@@ -161,6 +174,7 @@ class MarkerModule final : public Module {
 
     hub::Client* hub_ = nullptr;
     Clock* clock_ = nullptr;
+    SimulatedRover* simulatedRover_ = nullptr;
     std::unique_ptr<marker::PtyBoardSimulator> simulator_;
     std::unique_ptr<marker::BoardWorker> worker_;
     Duration publishPeriod_{};

@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <map>
+#include <optional>
 
 #include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
@@ -42,6 +44,14 @@ class MobilityModule final : public Module {
         if (context.simulate) {
             auto sim =
                 std::make_unique<mobility::SimulatedTrackDrive>(context.clock, config_.simulation);
+            simulatedRover_ = context.simulatedRover;
+            if (simulatedRover_) {
+                mobility::SimulatedTrackDrive* tracks = sim.get();
+                simulatedRover_->setPoseSource([tracks] {
+                    const mobility::Pose p = tracks->truePose();
+                    return SitePose{p.x_mm, p.y_mm, p.heading_rad * 180.0 / mobility::kPi};
+                });
+            }
             drive_ = std::move(sim);
         } else {
             drive_ = std::make_unique<mobility::SocketCanTrackDrive>(context.clock, config_.can);
@@ -52,8 +62,10 @@ class MobilityModule final : public Module {
         hub_->subscribe({msg::Localization, std::nullopt, ""});
         nextStatus_ = context.clock.now();
         spdlog::info(
-            "mobility: {} ready; tether reach {} mm, watchdog {} ms", drive_->info().description,
-            config_.engine.geofence.reach_mm,
+            "mobility: {} ready; start pose ({}, {}) mm heading {} deg in the site frame; tether "
+            "reach {} mm around the lander; watchdog {} ms",
+            drive_->info().description, config_.engine.start.x_mm, config_.engine.start.y_mm,
+            mobility::radToDeg(config_.engine.start.heading_rad), config_.engine.geofence.reach_mm,
             std::chrono::duration_cast<std::chrono::milliseconds>(config_.engine.watchdog_timeout)
                 .count());
     }
@@ -65,9 +77,12 @@ class MobilityModule final : public Module {
             handleLocalization(message);
             return;
         }
-        engine_->keepAlive();  // anything from the ground proves the link
-        if (message.major == msg::KeepAlive)
+        if (message.major == msg::KeepAlive) {
+            handleKeepAlive(message);
             return;
+        }
+        // Commands never feed the watchdog (refused and malformed ones least of all): only
+        // keep-alives from the module that commands the drive do.
         json body;
         try {
             body = json::parse(message.payloadText());
@@ -115,6 +130,8 @@ class MobilityModule final : public Module {
             engine_->stop(mobility::StopCause::Shutdown, "stopped: the daemon is shutting down");
         if (drive_)
             drive_->stop();
+        if (simulatedRover_)
+            simulatedRover_->setPoseSource(nullptr);  // the tracks it reads may go next
     }
 
     void linkChanged(bool lost) override {
@@ -126,14 +143,44 @@ class MobilityModule final : public Module {
     }
 
   private:
+    void handleKeepAlive(const hub::Message& message) {
+        // Well formed: minor Alive with an empty payload, from the module whose drive
+        // command runs (a keep-alive from anyone else proves nothing about that link).
+        if (message.minor != proto::Alive || !message.payload.empty())
+            return;
+        if (driver_.empty() || message.senderName != driver_)
+            return;
+        engine_->keepAlive();
+    }
+
     void handleLocalization(const hub::Message& message) {
+        std::string refusal;
         try {
-            const auto pose = proto::localizationFromJson(json::parse(message.payloadText()));
-            if (pose)
-                engine_->positionFix(*pose, clock_->now());
+            const auto fix = proto::localizationFromJson(json::parse(message.payloadText()));
+            const auto r = engine_->positionFix(fix.x_mm, fix.y_mm, fix.heading_rad, clock_->now());
+            if (!r.ok)
+                refusal = r.reason;
         } catch (const std::exception& e) {
-            spdlog::debug("mobility: ignored a malformed localization message: {}", e.what());
+            refusal = e.what();
         }
+        if (!refusal.empty())
+            warnFixRefused(message.senderName, refusal);
+    }
+
+    // At most one line per kFixWarnPeriod, counting the ones it held back: a tracker gone
+    // wrong must not fill the rover's log.
+    void warnFixRefused(const std::string& from, const std::string& reason) {
+        const TimePoint now = clock_->now();
+        if (lastFixWarn_ && now - *lastFixWarn_ < kFixWarnPeriod) {
+            ++fixWarnsHeldBack_;
+            return;
+        }
+        spdlog::warn(
+            "mobility: refused a localization fix from {}: {} ({} more refused since "
+            "the last such line)",
+            from, reason, fixWarnsHeldBack_);
+        fixWarnsHeldBack_ = 0;
+        lastFixWarn_ = now;
     }
 
     void handleCommand(const hub::Message& message, std::uint64_t id, const json& body) {
@@ -154,8 +201,10 @@ class MobilityModule final : public Module {
                 try {
                     const auto command = mobility::driveCommandFromJson(body);
                     result = engine_->drive(command, id);
-                    if (result.ok)
+                    if (result.ok) {
                         owners_[id] = message.senderName;
+                        driver_ = message.senderName;
+                    }
                 } catch (const std::exception& e) {
                     result = {false, e.what()};
                 }
@@ -204,7 +253,8 @@ class MobilityModule final : public Module {
             case proto::SetPose:
                 try {
                     for (const char* k : {"x_mm", "y_mm", "heading_deg"})
-                        if (!body.contains(k) || !body[k].is_number())
+                        if (!body.contains(k) || !body[k].is_number() ||
+                            !std::isfinite(body[k].get<double>()))
                             throw std::invalid_argument(std::string("set_pose needs the number ") +
                                                         k);
                     result =
@@ -248,10 +298,15 @@ class MobilityModule final : public Module {
     MobilityModuleConfig config_;
     hub::Client* hub_ = nullptr;
     Clock* clock_ = nullptr;
+    SimulatedRover* simulatedRover_ = nullptr;
     std::unique_ptr<mobility::TrackDrive> drive_;
     std::unique_ptr<mobility::MobilityEngine> engine_;
     std::map<std::uint64_t, std::string> owners_;
+    std::string driver_;  // the module whose drive command was accepted last
     TimePoint nextStatus_{};
+    static constexpr Duration kFixWarnPeriod = std::chrono::seconds(10);
+    std::optional<TimePoint> lastFixWarn_;
+    std::uint64_t fixWarnsHeldBack_ = 0;
 };
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "rosa/scene/renderer.h"
 
+#include <mutex>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -177,7 +179,21 @@ void Renderer::addLed(cv::Mat& radiance, const LedTruth& t, double radianceDn) c
 
 cv::Mat Renderer::render(Camera camera, const frames::PtuAngles& angles, const RoverPose& pose,
                          const LedStates& leds, uint64_t noiseSeed) const {
-    return renderOver(renderGround(camera, angles), camera, angles, pose, leds, noiseSeed);
+    // The ground depends only on the camera and the PTU angles, which stay put while the
+    // tracker takes a stop's frames: computed once for them (a live camera renders 15-30
+    // frames a second).
+    cv::Mat ground;
+    {
+        std::lock_guard<std::mutex> lock(groundCacheMutex_);
+        GroundCache& cache = groundCache_[camera == Camera::Left ? 0 : 1];
+        if (cache.ground.empty() || cache.angles.panDeg != angles.panDeg ||
+            cache.angles.tiltDeg != angles.tiltDeg) {
+            cache.ground = renderGround(camera, angles);
+            cache.angles = angles;
+        }
+        ground = cache.ground;
+    }
+    return renderOver(ground, camera, angles, pose, leds, noiseSeed);
 }
 
 cv::Mat Renderer::renderOver(const cv::Mat& ground, Camera camera, const frames::PtuAngles& angles,

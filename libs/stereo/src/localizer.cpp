@@ -64,6 +64,9 @@ leds::Detection Localizer::detect(const capture::Exposures& off, const capture::
     if (d.ok()) {
         d.centroid += cv::Point2d(on.region.tl());
     }
+    for (leds::Candidate& c : d.candidates) {
+        c.centroid += cv::Point2d(on.region.tl());
+    }
     return d;
 }
 
@@ -71,7 +74,8 @@ LedResult Localizer::localizeLed(const capture::Exposures& leftOff,
                                  const capture::Exposures& leftOn,
                                  const capture::Exposures& rightOff,
                                  const capture::Exposures& rightOn, const frames::PtuAngles& angles,
-                                 cv::Size imageSize) const {
+                                 cv::Size imageSize,
+                                 const Eigen::Vector3d* predictedBaseMm) const {
     LedResult r;
     r.left = detect(leftOff, leftOn, imageSize);
     r.right = detect(rightOff, rightOn, imageSize);
@@ -79,13 +83,21 @@ LedResult Localizer::localizeLed(const capture::Exposures& leftOff,
     if (settings_.maxExposures > 0) {
         r.exposures = std::min(r.exposures, settings_.maxExposures);
     }
-    if (!r.left.ok() || !r.right.ok()) {
-        r.error = !r.left.ok() ? describe("left", r.left) : describe("right", r.right);
+    const auto usable = [](const leds::Detection& d) {
+        return d.ok() || d.status == leds::DetectionStatus::Ambiguous;
+    };
+    if (!usable(r.left) || !usable(r.right)) {
+        r.error = !usable(r.left) ? describe("left", r.left) : describe("right", r.right);
         return r;
+    }
+    if (!r.left.ok() || !r.right.ok()) {
+        return choosePair(r, angles, predictedBaseMm);
     }
     const StereoPoint p =
         triangulator_.triangulate({r.left.centroid.x, r.left.centroid.y},
                                   {r.right.centroid.x, r.right.centroid.y}, settings_.method);
+    r.chosenBy = "single blob";
+    r.saturated = r.left.saturated || r.right.saturated;
     r.cameraMm = p.leftCamera;
     r.residualPx = p.residualPx;
     r.baseMm = frames_.leftCameraToBase(angles) * p.leftCamera;
@@ -104,7 +116,107 @@ LedResult Localizer::localizeLed(const capture::Exposures& leftOff,
     return r;
 }
 
-Localization Localizer::localize(const capture::CaptureSet& set) const {
+namespace {
+
+// A clear detection as the single candidate of its camera.
+std::vector<leds::Candidate> candidatesOf(const leds::Detection& d) {
+    if (!d.ok()) {
+        return d.candidates;
+    }
+    leds::Candidate c;
+    c.centroid = d.centroid;
+    c.area = d.area;
+    c.signal = d.signal;
+    c.peak = d.peak;
+    c.saturated = d.saturated;
+    return {c};
+}
+
+// The detection a chosen candidate stands for.
+void adopt(leds::Detection& d, const leds::Candidate& c) {
+    d.status = leds::DetectionStatus::Ok;
+    d.centroid = c.centroid;
+    d.area = c.area;
+    d.signal = c.signal;
+    d.peak = c.peak;
+    d.saturated = c.saturated;
+    d.contrast = d.noise > 0 ? c.peak / d.noise : INFINITY;
+}
+
+}  // namespace
+
+LedResult Localizer::choosePair(LedResult r, const frames::PtuAngles& angles,
+                                const Eigen::Vector3d* predictedBaseMm) const {
+    struct Pair {
+        leds::Candidate left, right;
+        StereoPoint point;
+        Eigen::Vector3d baseMm;
+        double predictionMm = 0;
+    };
+    const Eigen::Isometry3d toBase = frames_.leftCameraToBase(angles);
+    std::vector<Pair> consistent;
+    for (const leds::Candidate& l : candidatesOf(r.left)) {
+        for (const leds::Candidate& rc : candidatesOf(r.right)) {
+            const StereoPoint p = triangulator_.triangulate(
+                {l.centroid.x, l.centroid.y}, {rc.centroid.x, rc.centroid.y}, settings_.method);
+            if (p.leftCamera.z() > 0 && p.residualPx <= settings_.maxResidualPx) {
+                Pair pair{l, rc, p, toBase * p.leftCamera, 0};
+                if (predictedBaseMm) {
+                    pair.predictionMm = (pair.baseMm - *predictedBaseMm).norm();
+                }
+                consistent.push_back(pair);
+            }
+        }
+    }
+    std::ostringstream why;
+    if (consistent.empty()) {
+        why << "ambiguous, and no pair of the candidates (" << candidatesOf(r.left).size()
+            << " left, " << candidatesOf(r.right).size()
+            << " right) satisfies the epipolar constraint within " << settings_.maxResidualPx
+            << " px";
+        r.error = why.str();
+        return r;
+    }
+    const Pair* chosen = nullptr;
+    if (consistent.size() == 1) {
+        chosen = &consistent.front();
+        r.chosenBy = "epipolar";
+    } else if (predictedBaseMm) {
+        std::sort(consistent.begin(), consistent.end(),
+                  [](const Pair& a, const Pair& b) { return a.predictionMm < b.predictionMm; });
+        const Pair& best = consistent[0];
+        const Pair& next = consistent[1];
+        if (best.predictionMm <= settings_.predictionGateMm &&
+            next.predictionMm >= settings_.predictionMargin * best.predictionMm) {
+            chosen = &best;
+            r.chosenBy = "prediction";
+        } else {
+            why << consistent.size()
+                << " candidate pairs satisfy the epipolar constraint and the prediction does "
+                   "not single one out (nearest "
+                << best.predictionMm << " mm, next " << next.predictionMm << " mm)";
+        }
+    } else {
+        why << consistent.size()
+            << " candidate pairs satisfy the epipolar constraint and there is no predicted "
+               "position to choose by";
+    }
+    if (!chosen) {
+        r.error = why.str();
+        return r;
+    }
+    adopt(r.left, chosen->left);
+    adopt(r.right, chosen->right);
+    r.saturated = r.left.saturated || r.right.saturated;
+    r.cameraMm = chosen->point.leftCamera;
+    r.residualPx = chosen->point.residualPx;
+    r.baseMm = chosen->baseMm;
+    r.ok = true;
+    return r;
+}
+
+Localization Localizer::localize(const capture::CaptureSet& set,
+                                 const Predictions* predicted) const {
     Localization out;
     const frames::PtuAngles angles{set.manifest.panDeg, set.manifest.tiltDeg};
     const capture::Exposures leftOff = set.exposures(Camera::Left, {});
@@ -125,7 +237,13 @@ Localization Localizer::localize(const capture::CaptureSet& set) const {
             r.error = std::string("the set has the ") + rosa::ledName(led) +
                       " LED lit in one camera only";
         } else {
-            r = localizeLed(leftOff, leftOn, rightOff, rightOn, angles, set.manifest.imageSize);
+            const Eigen::Vector3d* prediction = nullptr;
+            if (predicted) {
+                auto it = predicted->find(led);
+                prediction = it == predicted->end() ? nullptr : &it->second;
+            }
+            r = localizeLed(leftOff, leftOn, rightOff, rightOn, angles, set.manifest.imageSize,
+                            prediction);
         }
     }
     const auto found = [&](Led led) {
@@ -175,7 +293,9 @@ nlohmann::json toJson(const Localization& result) {
                                         {"camera_mm", vec(r.cameraMm)},
                                         {"base_mm", vec(r.baseMm)},
                                         {"residual_px", std::round(r.residualPx * 1e4) / 1e4},
-                                        {"exposures", r.exposures}};
+                                        {"exposures", r.exposures},
+                                        {"chosen_by", r.chosenBy},
+                                        {"saturated", r.saturated}};
         } else {
             leds[rosa::ledName(led)] = {{"error", r.error}};
         }

@@ -17,7 +17,75 @@ std::size_t index(Led led) {
 }
 }  // namespace
 
-MarkerController::MarkerController(QObject* parent) : QObject(parent) {}
+MarkerController::MarkerController(QObject* parent, const Clock* clock)
+    : QObject(parent),
+      clock_(clock ? clock : &SteadyClock::instance()),
+      fresh_(*clock_, std::chrono::seconds(1)) {  // the worker's and rosad's period
+    freshnessTimer_.setInterval(250);
+    connect(&freshnessTimer_, &QTimer::timeout, this, &MarkerController::checkFreshness);
+}
+
+void MarkerController::load(QSettings& s) {
+    mode_ = s.value("marker/mode", "serial").toString() == "hub" ? Mode::Hub : Mode::Serial;
+    port_ = s.value("marker/port", port_).toString();
+    baud_ = s.value("marker/baud", baud_).toInt();
+    hubHost_ = s.value("marker/hubHost", hubHost_).toString();
+    hubPort_ = s.value("marker/hubPort", hubPort_).toInt();
+    secretFile_ = s.value("marker/secretFile", secretFile_).toString();
+    target_ = s.value("marker/target", target_).toString();
+}
+
+void MarkerController::save(QSettings& s) const {
+    s.setValue("marker/mode", mode_ == Mode::Hub ? "hub" : "serial");
+    s.setValue("marker/port", port_);
+    s.setValue("marker/baud", baud_);
+    s.setValue("marker/hubHost", hubHost_);
+    s.setValue("marker/hubPort", hubPort_);
+    s.setValue("marker/secretFile", secretFile_);
+    s.setValue("marker/target", target_);
+}
+
+bool MarkerController::responding() const {
+    return connected_ && boardReachable_ && fresh_.fresh();
+}
+
+std::optional<Duration> MarkerController::staleAge() const {
+    if (!connected_ || !fresh_.stale())
+        return std::nullopt;
+    return fresh_.age();
+}
+
+QString MarkerController::statusText() const {
+    if (!connected_)
+        return lastError_.isEmpty() ? QString("Not connected")
+                                    : QString("Not connected: %1").arg(lastError_);
+    const QString who = mode_ == Mode::Hub ? activeTarget_ : QString("the board");
+    if (const auto age = staleAge())
+        return QString("%1 not responding: no board state for %2")
+            .arg(who, QString::fromStdString(formatAge(*age)));
+    if (!boardReachable_)
+        return "Connected to " + location() + " — board not reachable" +
+               (boardProblem_.isEmpty() ? QString() : ": " + boardProblem_);
+    return "Connected to " + location();
+}
+
+void MarkerController::checkFreshness() {
+    const bool stale = staleAge().has_value();
+    if (stale && !wasStale_)
+        fail(mode_ == Mode::Hub
+                 ? QString("%1 stopped sending the board's state: is rosad running, and the hub "
+                           "reachable? The LEDs shown are the last known.")
+                       .arg(activeTarget_)
+                 : QString("The board stopped answering on %1.").arg(port_));
+    wasStale_ = stale;
+    if (stale)
+        emit stateChanged();
+}
+
+void MarkerController::allOff() {
+    for (Led led : rosa::kAllLeds)
+        setLedOn(led, false);
+}
 
 MarkerController::~MarkerController() {
     disconnectBoard();
@@ -51,6 +119,13 @@ bool MarkerController::connectBoard() {
         return false;
     }
     connected_ = true;
+    if (store_) {
+        save(*store_);
+    }
+    // Serial: the board just answered. Hub: rosad must answer within the limit, or it is
+    // shown as not responding.
+    fresh_.touch();
+    freshnessTimer_.start();
     if (mode_ == Mode::Hub) {
         refresh();  // rosad answers with the board's state
     }
@@ -141,6 +216,10 @@ bool MarkerController::connectHub() {
 void MarkerController::disconnectBoard() {
     const bool was = connected_;
     connected_ = false;
+    freshnessTimer_.stop();
+    fresh_.reset();
+    wasStale_ = false;
+    boardProblem_.clear();
     hubNotifier_.reset();
     if (hub_) {
         hub_->close();
@@ -246,7 +325,15 @@ void MarkerController::handleEvent(const marker::BoardEvent& event) {
             fail(QString::fromStdString(event.error));
         }
     }
+    fresh_.touch();
+    wasStale_ = false;
+    if (boardReachable_ && !event.boardOk) {
+        // The reason belongs in the window, not only on stderr.
+        fail(QString("The board on %1 is lost: %2")
+                 .arg(QString::fromStdString(event.port), QString::fromStdString(event.error)));
+    }
     boardReachable_ = event.boardOk;
+    boardProblem_ = event.boardOk ? QString() : QString::fromStdString(event.error);
     boardPort_ = QString::fromStdString(event.port);
     if (event.boardOk) {
         state_ = event.leds;

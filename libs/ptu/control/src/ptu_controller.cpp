@@ -9,8 +9,16 @@ namespace {
 constexpr const char* kLastPortKey = "ptu/lastPort";
 }
 
-PtuController::PtuController(QObject* parent, QSettings* settings, DriverOptions options)
-    : QObject(parent), settings_(settings), options_(options) {
+PtuController::PtuController(QObject* parent, QSettings* settings, DriverOptions options,
+                             const Clock* clock)
+    : QObject(parent),
+      clock_(clock ? clock : &SteadyClock::instance()),
+      positionFresh_(*clock_, std::chrono::milliseconds(250)),
+      settings_(settings),
+      options_(options) {
+    freshnessTimer_.setInterval(250);
+    connect(&freshnessTimer_, &QTimer::timeout, this, &PtuController::checkFreshness);
+    freshnessTimer_.start();
     if (settings_ == nullptr) {
         ownSettings_ =
             std::make_unique<QSettings>(QStringLiteral("ROSA"), QStringLiteral("PTU Control"));
@@ -84,6 +92,23 @@ QString PtuController::stateText(State state) {
 
 void PtuController::setPollInterval(int ms) {
     pollTimer_.setInterval(ms);
+    const bool known = positionFresh_.known();
+    positionFresh_ = Freshness(*clock_, std::chrono::milliseconds(ms));
+    if (known)
+        positionFresh_.touch();
+}
+
+std::optional<Duration> PtuController::positionStaleAge() const {
+    if (!positionFresh_.stale())
+        return std::nullopt;
+    return positionFresh_.age();
+}
+
+void PtuController::checkFreshness() {
+    const bool stale = positionFresh_.stale();
+    if (stale || stale != wasStale_)
+        emit freshnessChanged();
+    wasStale_ = stale;
 }
 
 void PtuController::workerLoop() {
@@ -101,14 +126,14 @@ void PtuController::workerLoop() {
     }
 }
 
-void PtuController::post(Job job, bool counted) {
+void PtuController::post(Job job, bool counted, bool first) {
     if (counted) {
         if (busyJobs_++ == 0)
             emit busyChanged(true);
     }
     {
         std::lock_guard lock(mutex_);
-        jobs_.push_back([this, job = std::move(job), counted] {
+        Job wrapped = [this, job = std::move(job), counted] {
             job();
             if (counted) {
                 onUi([this] {
@@ -116,7 +141,11 @@ void PtuController::post(Job job, bool counted) {
                         emit busyChanged(false);
                 });
             }
-        });
+        };
+        if (first)
+            jobs_.push_front(std::move(wrapped));
+        else
+            jobs_.push_back(std::move(wrapped));
     }
     wake_.notify_one();
 }
@@ -144,9 +173,23 @@ void PtuController::setState(State state) {
 
 // Runs on the worker thread: a typed error becomes the operator's message.
 void PtuController::handleFailure(const std::exception& e) {
-    const QString message = QString::fromStdString(e.what());
+    QString message = QString::fromStdString(e.what());
     const bool lost = dynamic_cast<const LinkLostError*>(&e) != nullptr;
+    if (lost) {
+        // The driver's text names the port, and so does the byte stream's inside it: say
+        // it once, with what happened and what comes next.
+        const QString description =
+            driver_ ? QString::fromStdString(driver_->description()) : QString();
+        QString reason = message;
+        const QString tag = description + QStringLiteral(": ");
+        if (!description.isEmpty() && reason.lastIndexOf(tag) >= 0)
+            reason = reason.mid(reason.lastIndexOf(tag) + tag.size());
+        reason.remove(QStringLiteral("; the next command tries to open it again"));
+        message = QStringLiteral("Link to the PTU on %1 lost: %2; retrying every second")
+                      .arg(description.isEmpty() ? port_ : description, reason);
+    }
     onUi([this, message, lost] {
+        lastError_ = message;
         emit logLine(QStringLiteral("!! ") + message);
         emit errorOccurred(message);
         if (lost && state_ == State::Connected)
@@ -196,6 +239,7 @@ void PtuController::connectTo(const QString& path) {
         } catch (const std::exception& e) {
             const QString message = QString::fromStdString(e.what());
             onUi([this, message] {
+                lastError_ = message;
                 emit logLine(QStringLiteral("!! ") + message);
                 emit errorOccurred(message);
                 setState(State::Disconnected);
@@ -209,6 +253,7 @@ void PtuController::disconnectPtu() {
         driver_.reset();
         onUi([this] {
             emit logLine(QStringLiteral("-- disconnected"));
+            positionFresh_.reset();
             setState(State::Disconnected);
         });
     });
@@ -231,6 +276,7 @@ void PtuController::poll() {
                                         driver_->toPositions(Axis::Tilt, target.tiltDeg);
                 onUi([this, at, target, panMoving, tiltMoving] {
                     pollPending_ = false;
+                    positionFresh_.touch();
                     panDeg_ = at.panDeg;
                     tiltDeg_ = at.tiltDeg;
                     panTargetDeg_ = target.panDeg;
@@ -332,18 +378,23 @@ void PtuController::reset() {
 }
 
 void PtuController::halt() {
-    if (state_ != State::Connected)
+    if (state_ != State::Connected) {
+        emit errorOccurred(QStringLiteral("Halt not sent: the PTU is not connected."));
         return;
+    }
     emit logLine(QStringLiteral("> H  (halt)"));
-    post([this] {
-        try {
-            if (!driver_)
-                throw PtuError("not connected");
-            driver_->halt();
-        } catch (const std::exception& e) {
-            handleFailure(e);
-        }
-    });
+    // Ahead of every queued move: a halt must not wait behind what it is meant to stop.
+    post(
+        [this] {
+            try {
+                if (!driver_)
+                    throw PtuError("not connected");
+                driver_->halt();
+            } catch (const std::exception& e) {
+                handleFailure(e);
+            }
+        },
+        true, true);
 }
 
 }  // namespace rosa::ptu

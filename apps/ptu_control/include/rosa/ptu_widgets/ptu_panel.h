@@ -2,6 +2,7 @@
 // The PTU part of PTU Control (thesis Figure 17) as a reusable widget: connection set-up,
 // the command window, and the pan and tilt groups (spin box to 0.01°, dial in whole
 // degrees, the position read back). A view over a PtuController; the LED Tracker embeds it.
+// Esc halts the PTU from any widget of the panel's window (and its dialogs).
 
 #include <QElapsedTimer>
 #include <QWidget>
@@ -16,6 +17,10 @@ class QLabel;
 class QLineEdit;
 class QPlainTextEdit;
 class QPushButton;
+
+namespace rosa::app_widgets {
+class ConnectionLamp;
+}
 
 namespace rosa::ptu {
 
@@ -46,9 +51,13 @@ class PtuPanel : public QWidget {
     QLabel* stateLabel() const { return stateText_; }
     QLabel* panReadback() const { return panReadback_; }
     QLabel* tiltReadback() const { return tiltReadback_; }
+    // "moving", or the read-back's age when it is stale.
+    QLabel* panNote() const { return panMovingLabel_; }
     QPushButton* flushButton() const { return flushButton_; }
     QPushButton* resetButton() const { return resetButton_; }
     QPushButton* haltButton() const { return haltButton_; }
+    QLabel* errorLabel() const { return errorLabel_; }
+    app_widgets::ConnectionLamp* lamp() const { return stateLamp_; }
 
   private:
     QGroupBox* makeAxisGroup(const QString& title, QDoubleSpinBox*& spin, QDial*& dial,
@@ -58,6 +67,7 @@ class PtuPanel : public QWidget {
     void updatePosition();
     void sendTypedCommand();
     void showError(const QString& message);
+    void clearError();
 
     // A target the operator commanded, until the controller reports it (or 2 s passed):
     // until then the box is not reset to the controller's older target.
@@ -72,7 +82,7 @@ class PtuPanel : public QWidget {
     QComboBox* portBox_;
     QPushButton* refreshButton_;
     QPushButton* connectButton_;
-    QLabel* stateLamp_;
+    app_widgets::ConnectionLamp* stateLamp_;
     QLabel* stateText_;
     QPlainTextEdit* log_;
     QLineEdit* commandEdit_;

@@ -77,6 +77,12 @@ Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& m);
 // max |sigma_i - 1| of m's singular values; +inf if det(m) <= 0.
 double rotationDeviation(const Eigen::Matrix3d& m);
 
+// Input bounds (docs/threat-model.md): the file is a regular file of at most
+// rosa::kMaxCalibrationBytes (1 MiB); the YAML nests at most this deep (blocks, sequence
+// dashes and flow brackets counted together), so the recursive parser cannot run out of
+// stack.
+inline constexpr std::size_t kMaxCalibrationNesting = 16;
+
 // Reads and validates a calibration file. Rotations within kRotationTolerance are replaced
 // by their nearest rotation (logged when the change exceeds 1e-6). Throws CalibrationError.
 Calibration loadCalibration(const std::filesystem::path& file);

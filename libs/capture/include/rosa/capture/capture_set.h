@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -26,6 +27,17 @@ enum class Camera { Left, Right };
 
 inline constexpr const char* kManifestName = "capture.json";
 inline constexpr const char* kFormat = "rosa-capture/1";
+
+// Input bounds (docs/capture-format.md, docs/threat-model.md). capture.json is a regular
+// file of at most rosa::kMaxManifestBytes (4 MiB), nested at most kMaxManifestNesting deep;
+// a frame file is a regular file of at most rosa::kMaxImageFileBytes (64 MiB) whose header
+// (PNG IHDR or PGM) is checked against the manifest's size before anything is decoded.
+inline constexpr std::size_t kMaxManifestNesting = 32;
+inline constexpr int kMaxImageSide = 8192;  // pixels, each of width and height
+// The PTU angles a manifest may hold: a pan-tilt head's geometry (finite, a half turn of
+// pan either way, tilt no further than straight up or down).
+inline constexpr double kMaxPanDeg = 180.0;
+inline constexpr double kMaxTiltDeg = 90.0;
 
 const char* toString(Camera camera);
 Camera cameraFromString(const std::string& name);  // throws std::invalid_argument
@@ -62,8 +74,11 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin);
 // Reads dir/capture.json and checks every listed image exists. Throws CaptureError.
 Manifest readManifest(const std::filesystem::path& dir);
 // Loads one frame as 8-bit grey, checking its size against the manifest (its roi's size
-// when it has one).
-cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& manifest, const Frame& frame);
+// when it has one) from the file's header first. A 16-bit or colour frame is converted
+// (16-bit: scaled to 0..255; colour: OpenCV's grey weights) and a note saying so is appended
+// to `notes` when given.
+cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& manifest, const Frame& frame,
+                  std::vector<std::string>* notes = nullptr);
 
 // The exposures of one state of one camera: images of the same sensor region.
 struct Exposures {
@@ -77,6 +92,7 @@ struct Exposures {
 struct CaptureSet {
     Manifest manifest;
     std::vector<cv::Mat> images;
+    std::vector<std::string> notes;  // what readCaptureSet converted (16-bit, colour frames)
 
     Exposures exposures(Camera camera, const std::vector<Led>& lit) const;
 };

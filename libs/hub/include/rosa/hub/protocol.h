@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "rosa/hub/client.h"
 #include "rosa/hub/message.h"
+#include "rosa/hub/types.h"
 
 namespace rosa::hub::wire {
 
@@ -85,6 +85,7 @@ class FrameDecoder {
     std::size_t buffered() const { return buffer_.size() - consumed_; }
 
   private:
+    static constexpr std::size_t kKeptCapacity = 256 * 1024;
     void checkHeader();
     std::uint32_t maxBody_;
     std::vector<std::uint8_t> buffer_;
@@ -206,7 +207,9 @@ struct StatsReplyBody {
     std::uint32_t requestId = 0;
     std::string json;
 };
-enum class PingStatus : std::uint8_t { Ok = 0, NoSuchTarget = 1 };
+// Busy: the hub holds as many of this origin's pings for the target as it allows
+// (ServerOptions::pingsInFlightPerOrigin); the ping was not forwarded.
+enum class PingStatus : std::uint8_t { Ok = 0, NoSuchTarget = 1, Busy = 2 };
 struct PingBody {
     std::uint32_t requestId = 0;
     ModuleId originId = kNoModule;  // filled in by the hub when forwarding

@@ -27,6 +27,28 @@ struct ServerOptions {
     std::size_t reliableQueueLimit = 256;      // reliable messages waiting per receiver
     std::uint32_t maxPayloadBytes = 8u << 20;  // larger frames close the connection
     Duration reclaimWindow = 60s;              // a gone module's ID is kept for its token
+
+    // Exhaustion limits (docs/threat-model.md). Bytes waiting for one receiver, over all
+    // its queues: beyond it latest-only messages are dropped first, then reliable ones are
+    // refused (QueueFull to the sender).
+    std::size_t receiverByteLimit = 64u << 20;
+    std::size_t maxConnections = 256;  // beyond it a new connection is closed at once
+    // Pings one module may have forwarded to one target and not yet answered; beyond it
+    // the hub answers the pinger itself with PingStatus::Busy.
+    std::size_t pingsInFlightPerOrigin = 16;
+    std::size_t pingsInFlightPerTarget = 512;
+    // Failed handshakes (wrong secret) per address: a burst, then one per refill period;
+    // an address over its budget has new connections closed before any handshake.
+    std::size_t failedHandshakeBurst = 10;
+    Duration failedHandshakeRefill = 1s;
+    Duration acceptPause = 200ms;  // accept() out of descriptors (EMFILE): try again after
+    // Log lines per kind (refusals, connections, accept errors) per window; the rest are
+    // counted and summed up in one line.
+    std::size_t logBurst = 20;
+    Duration logWindow = 10s;
+    // The hub's time (deadlines, reclaim window, rate limits); nullptr: the steady clock.
+    // Tests pass a ManualClock (it must outlive the server).
+    const Clock* clock = nullptr;
 };
 
 constexpr std::size_t kMinSecretBytes = 16;

@@ -22,8 +22,7 @@ enum class CentroidMethod {
 enum class DetectionStatus {
     Ok,
     NoBlob,     // nothing above the threshold
-    Ambiguous,  // two or more blobs of comparable signal
-    Saturated,  // the lit frame clips inside the blob: the centroid would be biased
+    Ambiguous,  // two or more blobs of comparable signal (see Detection::candidates)
     TooLarge,   // the blob covers more than maxAreaFraction of the image, or the whole
                 // frame changed (a light was switched between the frames)
     BadInput,   // frames of different sizes or types, or empty
@@ -48,8 +47,19 @@ struct DetectorSettings {
     // changed between the frames: TooLarge, not a blob search on a shifted background.
     double maxBackgroundShift = 10.0;
     int saturationLevel = 255;
+    // Candidates kept when the result is Ambiguous.
+    int maxCandidates = 4;
     // Sampling step (both axes) for the background statistics.
     int statisticsStep = 8;
+};
+
+// One blob above the threshold, with its own centroid (by the settings' method).
+struct Candidate {
+    cv::Point2d centroid{0, 0};
+    int area = 0;
+    double signal = 0;
+    double peak = 0;
+    bool saturated = false;
 };
 
 struct Detection {
@@ -62,6 +72,15 @@ struct Detection {
     double contrast = 0;         // peak / noise
     double threshold = 0;        // grey levels above the background median
     int blobCount = 0;           // blobs above the threshold
+    // The lit frame clips inside the blob. Real LEDs saturate webcams at short range, so
+    // this is a quality flag, not a failure: the centroid is then fitted to the unclipped
+    // rim only (GaussianFit), or taken over the whole blob (the other methods).
+    bool saturated = false;
+    int saturatedPixels = 0;  // pixels of the blob at the saturation level
+    // Ambiguous: the strongest blobs (at most maxCandidates, strongest first), each with
+    // its centroid, for a caller that can tell them apart (both cameras together: the
+    // epipolar constraint and a predicted position, rosa::stereo::Localizer).
+    std::vector<Candidate> candidates;
     std::string message;         // why, when status != Ok
 
     bool ok() const { return status == DetectionStatus::Ok; }

@@ -5,16 +5,22 @@
 //  - Hub: the hub's address, port and secret file; commands go as MarkerCommand messages
 //    to rosad's marker module, the board's state comes back as MarkerState.
 // The LED states shown are always the board's own replies, never what was asked for.
+// They count as live only while fresh: the board's state comes every second (the worker's
+// status poll, rosad's publish period), and once it is older than its limit
+// (rosa::Freshness: 1.5 s) responding() is false and a window greys it with its age.
 
 #include <QObject>
+#include <QSettings>
 #include <QSocketNotifier>
 #include <QString>
+#include <QTimer>
 
 #include <array>
 #include <map>
 #include <memory>
 #include <optional>
 
+#include "rosa/core/freshness.h"
 #include "rosa/hub/client.h"
 #include "rosa/marker/messages.h"
 #include "rosa/marker/protocol.h"
@@ -34,8 +40,15 @@ class MarkerController : public QObject {
   public:
     enum class Mode { Serial, Hub };
 
-    explicit MarkerController(QObject* parent = nullptr);
+    // `clock` (default: the steady clock) times the board state's freshness.
+    explicit MarkerController(QObject* parent = nullptr, const Clock* clock = nullptr);
     ~MarkerController() override;
+
+    // The connection settings, remembered between runs (keys under "marker/"). A
+    // connection that works is saved to the store given to rememberIn().
+    void load(QSettings& store);
+    void save(QSettings& store) const;
+    void rememberIn(QSettings* store) { store_ = store; }
 
     // Settings, taken when connecting.
     Mode mode() const { return mode_; }
@@ -65,6 +78,16 @@ class MarkerController : public QObject {
     bool boardReachable() const { return boardReachable_; }
     // Where the board is: "/dev/ttyUSB0" or "rosad on 127.0.0.1:5600 (board on /dev/...)".
     QString location() const;
+    // Connected, the board reachable and its state fresh: what the LEDs show is live.
+    bool responding() const;
+    // The board state's age once it is stale (connected, nothing for longer than the
+    // limit); empty otherwise.
+    std::optional<Duration> staleAge() const;
+    const Freshness& stateFreshness() const { return fresh_; }
+    // Why the board is not reachable, as the worker or rosad reported it; empty if it is.
+    QString boardProblem() const { return boardProblem_; }
+    // One line for the window: "Connected to ...", "rosad not responding: ...", ...
+    QString statusText() const;
 
     // The board's LEDs as it last reported them.
     BoardState state() const { return state_; }
@@ -82,6 +105,12 @@ class MarkerController : public QObject {
     // dragged across the range never queues hundreds of 60 ms commands.
     void setBrightness(rosa::Led led, int level);
     void refresh();
+    // Every LED off (the marker board's "stop").
+    void allOff();
+    // Re-evaluates the state's freshness against the clock; emits stateChanged while it
+    // is stale (its age grows) and when it turns stale. Runs every 250 ms while connected;
+    // tests call it after advancing a ManualClock.
+    void checkFreshness();
 
   signals:
     void connectionChanged(bool connected);
@@ -96,6 +125,13 @@ class MarkerController : public QObject {
     void fail(const QString& message);
     bool connectSerial();
     bool connectHub();
+
+    const Clock* clock_;
+    Freshness fresh_;
+    QTimer freshnessTimer_;
+    bool wasStale_ = false;
+    QSettings* store_ = nullptr;
+    QString boardProblem_;
 
     Mode mode_ = Mode::Serial;
     QString port_ = "/dev/ttyUSB0";

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rosa/mobility/kinematics.h"
+#include "rosa/mobility/limits.h"
 
 namespace rosa::mobility {
 
@@ -50,6 +51,10 @@ class InvalidCommand : public std::invalid_argument {
   public:
     using std::invalid_argument::invalid_argument;
 };
+
+// Empty when every field is finite and within its range (rosa/mobility/limits.h), else
+// the first field that is not, named.
+std::string rangeProblem(const DriveCommand& command);
 
 // {"mode": "turn_angle", "radius_mm": 500, "omega_deg_s": -10, "angle_deg": 90} ...
 // (docs/mobility.md lists the fields of each mode). Throws InvalidCommand naming the field.

@@ -18,17 +18,19 @@
 
 namespace rosa::mobility {
 
+// The tether's reach around the lander. rosad centres it on the site origin (the foot of
+// the lander's mast, docs/site-frame.md); the centre stays a field for the library's tests.
 struct Geofence {
-    double centre_x_mm = 0.0;  // the lander's foot in the global frame
+    double centre_x_mm = 0.0;
     double centre_y_mm = 0.0;
-    double reach_mm = 15000.0;  // how far the tether lets the rover work
+    double reach_mm = 15000.0;  // how far the tether lets the rover work, (0, 100000]
 };
 
 struct EngineConfig {
     MobilityParameters parameters;
     AccelerationSettings accelerations;
     MotionLimits limits;  // max_track_speed_mm_s is capped by the drive's belt limit
-    Pose start;           // the rover's pose when the daemon starts
+    Pose start;           // the rover's pose when the daemon starts, in the site frame
     Geofence geofence;
     // The ground link's keep-alive must arrive this often while moving; 0 disables.
     Duration watchdog_timeout = std::chrono::milliseconds(1000);
@@ -71,7 +73,8 @@ class MobilityEngine {
     };
 
     Result activate();
-    // Plans, checks against the geofence and the state, and starts. The reason says why not.
+    // Plans, checks against the geofence and the state, and starts (the watchdog's window
+    // starts with it). The reason says why not.
     Result drive(const DriveCommand& command, std::uint64_t command_id);
     // Always works: ramps the tracks down at the deceleration limits (Shutdown and Fault
     // command zero at once). The running command ends with `reason`.
@@ -79,9 +82,14 @@ class MobilityEngine {
     Result setParameters(const MobilityParameters& parameters);
     Result setAccelerations(const AccelerationSettings& accelerations);
     Result setPose(const Pose& pose);  // re-seeds odometry and the estimate (idle only)
-    // A pose from the lander's stereo localization, measured at `measured`.
-    void positionFix(const Pose& pose, TimePoint measured);
-    // The ground is alive (a keep-alive or any command from it).
+    // A pose from the lander's stereo localization (site frame), measured at `measured`.
+    // Refused (never applied) when stale or out of range; without a heading (one LED
+    // found) only the position is taken.
+    Result positionFix(double x_mm, double y_mm, std::optional<double> heading_rad,
+                       TimePoint measured);
+    Result positionFix(const Pose& pose, TimePoint measured);
+    // The ground is alive: a keep-alive from the module that commands the drive (the
+    // caller decides who that is; see the rosad mobility module).
     void keepAlive();
     // The hub link went away (true) or came back (false).
     void linkChanged(bool lost);
@@ -98,6 +106,7 @@ class MobilityEngine {
     enum class State { Inactive, Idle, Moving, Stopping, Fault };
     MotionInputs inputs() const;
     std::string geofenceViolation(const std::vector<Pose>& path) const;
+    bool readEncoders();  // false (and a fault) when the counts jumped beyond the possible
     double distanceFromLander(const Pose& p) const;
     void endCommand(bool succeeded, const std::string& reason);
 
@@ -119,6 +128,11 @@ class MobilityEngine {
     std::vector<MotionEvent> events_;
     std::string lastStopReason_;
     std::string fault_;
+    std::optional<TimePoint> stoppedRampSince_;  // stopping, with the ramp at zero
+    std::optional<EncoderReading> lastReading_;
 };
+
+// Throws InvalidParameter naming the first field of `config` out of its range.
+void validate(const EngineConfig& config);
 
 }  // namespace rosa::mobility

@@ -17,6 +17,8 @@ class Odometry {
     // reference). Belt travel is counts / counts_per_mm; ground travel removes the slip.
     void update(const EncoderReading& reading);
     void reset(Pose pose);
+    // Takes `reading` as the new reference without integrating the motion to it.
+    void rebase(const EncoderReading& reading) { last_ = reading; }
     void setParameters(const MobilityParameters& parameters);
 
     Pose pose() const { return pose_; }

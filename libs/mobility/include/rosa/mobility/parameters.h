@@ -26,6 +26,8 @@ struct MobilityParameters {
     double minimum_turn_radius_mm = 0.0;      // |R| below this is refused; mode 7's default
     int speed_samples = 5;                    // samples of the average speed
 
+    static constexpr double kMaxBaseline_mm = 10000.0;  // a 10 m rover is a wrong number
+
     // Throws InvalidParameter naming the first wrong field, its value and the rule.
     void validate() const;
 };
@@ -41,6 +43,7 @@ struct AccelerationSettings {
     double right_deceleration_mm_s2 = 400.0;
 
     static constexpr double kMaximum_mm_s2 = 2000.0;  // the motors' own limit (sim and AVR)
+    static constexpr double kMinimum_mm_s2 = 10.0;    // from 300 mm/s a stop takes 30 s
     void validate() const;
 };
 

@@ -73,9 +73,24 @@ struct Reply {
 };
 Reply replyFromJson(std::uint16_t minor, const nlohmann::json& j);
 
-// A localization fix (major Localization). Either {"x_mm", "y_mm", "heading_deg"} or the
-// `rosa localize --json` document ({"rover": {"base_mm": [x, y, z], "heading_deg": h}}).
-// Empty when the document holds no usable position and heading.
-std::optional<Pose> localizationFromJson(const nlohmann::json& j);
+// A localization fix (major Localization), in the site frame (docs/site-frame.md): the
+// lander's base frame, origin on the ground at the foot of the mast, Z up, heading
+// counter-clockwise from +X. The tracker sends
+//   {"frame": "site", "x_mm", "y_mm", "z_mm", "heading_deg" (absent when only one LED was
+//    found), "time_ms", "residual_px"}
+// and the older forms are still taken (also site frame): {"x_mm", "y_mm", "heading_deg"}
+// and the `rosa localize --json` document {"rover": {"base_mm": [x, y, z], "heading_deg"}}.
+struct LocalizationFix {
+    double x_mm = 0.0;
+    double y_mm = 0.0;
+    std::optional<double> z_mm;
+    std::optional<double> heading_rad;  // wrapped to (-pi, pi]
+    std::optional<double> time_ms;      // when the tracker took the frames (its clock)
+    std::optional<double> residual_px;
+};
+// Throws std::invalid_argument naming the field that is missing, not a finite number, out
+// of its range (rosa/mobility/limits.h: |x|, |y|, |z| <= 100 m, |heading| <= 360 deg,
+// residual in [0, 1000] px, time >= 0), or a frame other than "site".
+LocalizationFix localizationFromJson(const nlohmann::json& j);
 
 }  // namespace rosa::mobility::protocol

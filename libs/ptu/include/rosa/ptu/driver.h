@@ -35,6 +35,9 @@ class ControllerError : public PtuError {
   public:
     ControllerError(const std::string& command, std::string text)
         : PtuError("PTU refused '" + command + "': " + text), text_(std::move(text)) {}
+    // The same refusal with a note appended to the message.
+    ControllerError(const ControllerError& e, const std::string& note)
+        : PtuError(e.what() + note), text_(e.text_) {}
     const std::string& text() const { return text_; }
 
   private:
@@ -79,9 +82,20 @@ struct AxisInfo {
     double degreesPerPosition() const { return arcsecPerPosition / 3600.0; }
 };
 
+// The controller's speed control mode (C). The driver sets independent mode at start-up
+// and never enters pure velocity mode: an axis running at a speed stops only at the
+// controller's limits, not at the suite's.
+enum class SpeedMode {
+    Independent,  // CI: speeds are magnitudes, positions are commanded (what the driver uses)
+    Velocity,     // CV: PS/TS are signed speeds the axes run at
+    Unknown       // the firmware has no C command (older units: independent only)
+};
+std::string_view speedModeName(SpeedMode mode);  // "independent", "velocity", "unknown"
+
 struct PtuInfo {
     AxisInfo pan, tilt;
     bool softLimitsEnabled = true;
+    SpeedMode speedMode = SpeedMode::Independent;
     std::string firmware;
 };
 
@@ -114,6 +128,10 @@ class Driver {
 
     Angles position();
     Angles target();  // PO/TO
+    // The position read back until two successive reads of each axis agree (a reply that
+    // lost a byte on the line can still parse as a wrong number). ProtocolError if they do
+    // not agree within a few reads.
+    Angles verifiedPosition();
     bool isMoving();  // position differs from target
 
     // Moves to absolute angles (an axis left empty is not commanded). Both are checked
@@ -123,6 +141,10 @@ class Driver {
     void moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg);
     // Waits (A) until both axes have stopped; in slaved mode this starts the stored moves.
     void awaitMotion(std::optional<std::chrono::milliseconds> timeout = std::nullopt);
+    // awaitMotion(), then proves the arrival: the verified position must equal the verified
+    // target (PO/TO) and the target this driver last commanded. Returns the position; throws
+    // PtuError ("did not arrive", or unreliable reads) saying that the PTU may be moving.
+    Angles awaitArrival(std::optional<std::chrono::milliseconds> timeout = std::nullopt);
 
     void setMode(ExecutionMode mode);
     void setSpeed(std::optional<double> panDegPerSec, std::optional<double> tiltDegPerSec);
@@ -136,7 +158,9 @@ class Driver {
 
     // Sends one command as typed and returns the reply line with echo and `!P`/`!T`
     // removed ("* 22", "! Illegal argument"); never throws ControllerError. No limit check:
-    // the controller's own soft limits still apply.
+    // the controller's own soft limits still apply. `CV` (pure velocity mode) is refused
+    // with LimitError before anything is sent: it would let an axis run past the suite's
+    // limits.
     std::string raw(const std::string& command,
                     std::optional<std::chrono::milliseconds> timeout = std::nullopt);
 
@@ -148,6 +172,8 @@ class Driver {
     Reply transact(const std::string& command, std::chrono::milliseconds timeout);
     Reply transactOk(const std::string& command, std::chrono::milliseconds timeout);
     long queryNumber(const std::string& command);
+    long agreedNumber(const std::string& command);
+    double agreedReal(const std::string& command);
     double queryReal(const std::string& command);
     std::string readLine(std::chrono::milliseconds timeout, const std::string& command);
     void drain(std::chrono::milliseconds quiet, std::chrono::milliseconds atMost);
@@ -165,6 +191,7 @@ class Driver {
     std::string pending_;  // bytes read past the last line
     std::string description_;
     PtuInfo info_;
+    std::optional<long> commandedPan_, commandedTilt_;  // the last targets sent, positions
 };
 
 }  // namespace rosa::ptu

@@ -41,7 +41,10 @@ enum class CommandId {
     Version,        // V
     SaveSettings,   // DS
     RestoreSaved,   // DR
-    RestoreFactory  // DF
+    RestoreFactory,    // DF
+    SpeedMode,         // C: query the speed control mode
+    SpeedIndependent,  // CI: independent (default): unsigned speeds, positions commanded
+    SpeedVelocity      // CV: pure velocity: PS/TS take a signed speed, the axis runs at it
 };
 
 enum class Argument {
@@ -91,6 +94,11 @@ std::string resolutionReply(double arcsecPerPosition, bool verbose);
 std::string limitsReply(bool enabled);    // "* Limit bounds are ENABLED (soft limits enabled)"
 std::string echoReply(bool on);           // "* Echoing ON"
 std::string feedbackReply(bool verbose);  // "* ASCII verbose mode"
+// "* Speed control mode is INDEPENDENT" / "* Speed control mode is PURE VELOCITY".
+std::string speedModeReply(bool velocity);
+// A position command in pure velocity mode (without line end).
+inline constexpr std::string_view kPositionInVelocityMode =
+    "! Position commands are not executed in pure velocity mode (CI first)";
 
 // Refusals (without line end).
 std::string maxPositionError(Axis axis, long max);  // "! Maximum allowable Pan position is 3090"

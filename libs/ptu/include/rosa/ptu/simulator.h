@@ -47,6 +47,7 @@ struct SimulatorState {
     bool verbose = true;
     bool limitsEnabled = true;
     bool slaved = false;
+    bool velocityMode = false;  // CV: pure velocity speed control
     long commandsServed = 0;
     long resets = 0;
 };

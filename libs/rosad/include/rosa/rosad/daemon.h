@@ -49,6 +49,9 @@ class Daemon {
     hub::LinkState linkState() const;
     DaemonStats stats() const;
     const DaemonConfig& config() const { return config_; }
+    // The simulated world of --sim (its sources are set as the modules start): `rosa sim`
+    // renders the lander cameras from it. Valid for the daemon's lifetime.
+    SimulatedRover& simulatedRover() { return simulatedRover_; }
 
   private:
     bool connectUntilStopped();
@@ -59,6 +62,7 @@ class Daemon {
     bool waitForStop(Duration timeout);
 
     DaemonConfig config_;
+    SimulatedRover simulatedRover_;
     Clock& clock_;
     hub::ClientOptions clientOptions_;
     std::unique_ptr<hub::Client> client_;

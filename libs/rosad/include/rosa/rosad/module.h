@@ -11,6 +11,7 @@
 
 #include "rosa/core/clock.h"
 #include "rosa/hub/client.h"
+#include "rosa/rosad/simulated_rover.h"
 
 namespace rosa::rosad {
 
@@ -19,6 +20,9 @@ struct ModuleContext {
     Clock& clock;                  // injected time
     const nlohmann::json& config;  // this module's section of the daemon's configuration
     bool simulate;                 // --sim: use the simulated hardware
+    // With --sim: the world the simulated modules share (null otherwise). A simulated
+    // module registers what it knows of the truth here and may read the others'.
+    SimulatedRover* simulatedRover = nullptr;
 };
 
 class Module {

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <vector>
 
 namespace rosa::scene {
@@ -116,6 +117,14 @@ class Renderer {
     frames::LanderFrames frames_;
     // Undistorted normalized ray (x, y) of every pixel, per camera (CV_64FC2).
     cv::Mat rays_[2];
+    // The last ground radiance rendered per camera, for the angles it was rendered at
+    // (read-only once made: frames share it).
+    struct GroundCache {
+        frames::PtuAngles angles;
+        cv::Mat ground;
+    };
+    mutable std::mutex groundCacheMutex_;
+    mutable GroundCache groundCache_[2];
 };
 
 // PTU angles that put `targetBase` on `pixel` of the left image, as the tracker leaves

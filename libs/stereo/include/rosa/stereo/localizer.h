@@ -23,6 +23,11 @@ struct LocalizerSettings {
     // A correct match reprojects within a few tenths of a pixel (centroid noise plus
     // calibration error); 2 px rejects a blob that is not the same LED in both images.
     double maxResidualPx = 2.0;
+    // Of several consistent candidate pairs, the one nearest the prediction is taken only
+    // if it lies within this distance of it and the next is at least `predictionMargin`
+    // times farther.
+    double predictionGateMm = 400.0;
+    double predictionMargin = 2.0;
     // Exposures of each state to average (the first n the set holds); 0: all of them.
     int maxExposures = 0;
 
@@ -38,7 +43,16 @@ struct LedResult {
     Eigen::Vector3d baseMm = Eigen::Vector3d::Zero();
     double residualPx = 0;
     int exposures = 0;  // lit exposures averaged per camera
+    // Which rule chose the blobs: "single blob" (one clear blob in each camera),
+    // "epipolar" (of the candidates of an ambiguous camera, one pair alone reprojects
+    // consistently) or "prediction" (several pairs did; the one nearest the predicted
+    // position is clearly nearest). Empty when the LED was not localized.
+    std::string chosenBy;
+    bool saturated = false;  // the blob clipped in either camera (a quality flag)
 };
+
+// Where each LED is expected, in the base frame (from the last fix and the PTU's move).
+using Predictions = std::map<rosa::Led, Eigen::Vector3d>;
 
 struct Localization {
     std::map<rosa::Led, LedResult> leds;  // the LEDs the set holds
@@ -53,12 +67,14 @@ class Localizer {
   public:
     explicit Localizer(const calib::Calibration& calibration, LocalizerSettings settings = {});
 
-    Localization localize(const capture::CaptureSet& set) const;
+    Localization localize(const capture::CaptureSet& set,
+                          const Predictions* predicted = nullptr) const;
     // One LED from the all-off and lit exposures of both cameras; `imageSize` is the whole
     // sensor's (the exposures may be crops of it).
     LedResult localizeLed(const capture::Exposures& leftOff, const capture::Exposures& leftOn,
                           const capture::Exposures& rightOff, const capture::Exposures& rightOn,
-                          const frames::PtuAngles& angles, cv::Size imageSize) const;
+                          const frames::PtuAngles& angles, cv::Size imageSize,
+                          const Eigen::Vector3d* predictedBaseMm = nullptr) const;
 
     const Triangulator& triangulator() const { return triangulator_; }
     const frames::LanderFrames& frames() const { return frames_; }
@@ -66,6 +82,10 @@ class Localizer {
   private:
     leds::Detection detect(const capture::Exposures& off, const capture::Exposures& on,
                            cv::Size imageSize) const;
+
+    // localizeLed() when either camera saw several candidates.
+    LedResult choosePair(LedResult r, const frames::PtuAngles& angles,
+                         const Eigen::Vector3d* predictedBaseMm) const;
 
     Triangulator triangulator_;
     frames::LanderFrames frames_;

@@ -40,5 +40,8 @@ void registerVisionCommands(CLI::App& app);
 void registerHubCommands(CLI::App& app);
 void registerMarkerCommands(CLI::App& app);
 void registerRoverCommands(CLI::App& app);
+void registerTrackingCommands(CLI::App& app);
+void registerCameraCommands(CLI::App& app);
+void registerCalibrateCommands(CLI::App& app);
 
 }  // namespace rosa::cli

@@ -3,6 +3,10 @@
 // raw commands with their replies, moves in degrees, Flush, Reset, Halt, the position read
 // back, and the last port remembered. The driver runs on a worker thread, so nothing here
 // blocks the caller; results come back as signals on the controller's thread.
+//
+// The position read back counts as live only while fresh (rosa::Freshness against the poll
+// interval, on the injected clock): when the link is lost or the worker is busy for long
+// (a reset), positionStaleAge() says how old the shown position is. Halt jumps the queue.
 
 #include <QObject>
 #include <QSettings>
@@ -17,6 +21,7 @@
 #include <optional>
 #include <thread>
 
+#include "rosa/core/freshness.h"
 #include "rosa/ptu/driver.h"
 
 namespace rosa::ptu {
@@ -37,9 +42,10 @@ class PtuController : public QObject {
         QString description;
     };
 
-    // `settings` (may be null: the application's default QSettings) keeps the last port.
+    // `settings` (may be null: the application's default QSettings) keeps the last port;
+    // `clock` (may be null: the steady clock) times the position's freshness.
     explicit PtuController(QObject* parent = nullptr, QSettings* settings = nullptr,
-                           DriverOptions options = {});
+                           DriverOptions options = {}, const Clock* clock = nullptr);
     ~PtuController() override;
 
     static std::vector<PortEntry> availablePorts();
@@ -62,6 +68,12 @@ class PtuController : public QObject {
 
     // How often the position is read back while connected (default 250 ms).
     void setPollInterval(int ms);
+    // The position's age once it is older than its limit (the poll interval plus its
+    // grace); empty while fresh or before the first read.
+    std::optional<Duration> positionStaleAge() const;
+    const Freshness& positionFreshness() const { return positionFresh_; }
+    // The last failure, until the next successful connection ("" when none).
+    QString lastError() const { return lastError_; }
 
   public slots:
     void connectTo(const QString& path);
@@ -73,8 +85,12 @@ class PtuController : public QObject {
     void flush();
     void reset();
     void halt();
+    // Re-evaluates the position's freshness (every 250 ms; tests call it after advancing
+    // a ManualClock): emits freshnessChanged while stale and when that changes.
+    void checkFreshness();
 
   signals:
+    void freshnessChanged();
     void stateChanged(rosa::ptu::PtuController::State state);
     // The position read back and the controller's current targets, in degrees.
     void positionChanged(double panDeg, double tiltDeg, double panTargetDeg, double tiltTargetDeg);
@@ -88,7 +104,7 @@ class PtuController : public QObject {
 
   private:
     using Job = std::function<void()>;
-    void post(Job job, bool counted = true);
+    void post(Job job, bool counted = true, bool first = false);
     void workerLoop();
     void onUi(std::function<void()> fn);
     void setState(State state);
@@ -96,6 +112,11 @@ class PtuController : public QObject {
     void publishInfo();
     void handleFailure(const std::exception& e);
 
+    const Clock* clock_;
+    Freshness positionFresh_;
+    QTimer freshnessTimer_;
+    bool wasStale_ = false;
+    QString lastError_;
     QSettings* settings_;
     std::unique_ptr<QSettings> ownSettings_;
     DriverOptions options_;

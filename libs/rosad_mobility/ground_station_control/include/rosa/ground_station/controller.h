@@ -7,9 +7,16 @@
 // Link set-up: after connecting, linkRover() asks the rover daemon for its configuration;
 // the link is up when that answer arrives. While connected, a keep-alive goes to the rover
 // every 250 ms (its watchdog stops the tracks when they stop coming).
+//
+// Nothing stale is shown as live: the rover's status comes every 100 ms, and once it is
+// older than its limit (rosa::Freshness: 400 ms) linkState() is RoverSilent and the window
+// greys every value with its age. A track is cut where the status stopped, so the map
+// never draws a line the rover did not drive. Time comes from the injected clock;
+// checkFreshness() runs every 100 ms and tests call it after advancing a ManualClock.
 
 #include <QObject>
 #include <QPointF>
+#include <QSettings>
 #include <QString>
 #include <QTimer>
 #include <QVector>
@@ -17,6 +24,7 @@
 #include <memory>
 #include <optional>
 
+#include "rosa/core/freshness.h"
 #include "rosa/hub/client.h"
 #include "rosa/mobility/drive_modes.h"
 #include "rosa/mobility/protocol.h"
@@ -33,12 +41,39 @@ struct ConnectionSettings {
     QString name = "ground-station";  // this program's hub module name
     QString secretFile;
     QString rover = "rosad";  // the rover daemon's module name
+
+    // Remembered between runs (keys under "connection/").
+    void save(QSettings& settings) const;
+    static ConnectionSettings load(QSettings& settings);
 };
+
+// A stereo fix from the lander (hub major Localization, docs/operator/ground-station.md).
+struct StereoFix {
+    QPointF at;  // global frame, mm
+    double z_mm = 0;
+    std::optional<double> heading_deg;
+    double residual_px = 0;
+    qint64 time_ms = 0;
+    QString sender;
+};
+// Decodes {"frame":"site","x_mm","y_mm","z_mm","heading_deg"(optional),"time_ms",
+// "residual_px"}; throws std::invalid_argument naming what is wrong.
+StereoFix stereoFixFromJson(const nlohmann::json& j);
 
 class Controller : public QObject {
     Q_OBJECT
   public:
-    explicit Controller(QObject* parent = nullptr);
+    enum class LinkState {
+        NotConnected,  // no hub (lastError() says why when a connection failed)
+        HubLost,       // the hub link dropped; the client is reconnecting
+        NotLinked,     // on the hub, the rover has not answered the link request yet
+        Linked,        // the rover's status is fresh
+        RoverSilent    // linked, but no status for longer than its limit
+    };
+    Q_ENUM(LinkState)
+
+    // `clock` (default: the steady clock) times the status's freshness.
+    explicit Controller(QObject* parent = nullptr, const Clock* clock = nullptr);
     ~Controller() override;
 
     // Connects (blocking up to 3 s). False with lastError() set when it fails.
@@ -46,9 +81,18 @@ class Controller : public QObject {
     void disconnectFromHub();
     bool connected() const;
     bool roverLinked() const { return linked_; }
+    LinkState linkState() const;
+    // One line for the window: "linked to rosad via 127.0.0.1:5600", "rosad not responding:
+    // no status for 3.2 s", "not connected: module name ... is taken", ...
+    QString linkText() const;
+    // The status's age when it is stale (the window greys the values); empty otherwise.
+    std::optional<Duration> staleStatusAge() const;
+    const Freshness& statusFreshness() const { return statusFresh_; }
     const ConnectionSettings& settings() const { return settings_; }
     // The settings the next connection dialog shows.
     void setSettings(const ConnectionSettings& settings) { settings_ = settings; }
+    // Where a connection that worked is remembered (may be null: nowhere).
+    void rememberIn(QSettings* store) { store_ = store; }
 
     // Commands; false (and the reason in lastError()) when not sent. The rover's answer
     // arrives as replyReceived().
@@ -63,18 +107,33 @@ class Controller : public QObject {
     const mobility::MobilityParameters& parameters() const { return parameters_; }
     const mobility::AccelerationSettings& accelerations() const { return accelerations_; }
     mobility::Geofence geofence() const { return geofence_; }
-    // Where the rover has been (global frame, mm), oldest first.
-    const QVector<QPointF>& track() const { return track_; }
+    // Where the rover has been (global frame, mm), oldest first, cut into segments where
+    // the status stopped coming (the rover may have moved, or rosad restarted, meanwhile).
+    const QVector<QVector<QPointF>>& track() const { return track_; }
+    int trackPointCount() const;
     void clearTrack();
+    // Stereo fixes from the lander, oldest first (at most 2000).
+    const QVector<StereoFix>& fixes() const { return fixes_; }
     // The target of the running mode 6 or 7, if any.
     std::optional<QPointF> target() const;
     QString lastError() const { return lastError_; }
     // The last refusal or end-of-motion reason the rover gave.
     QString lastReason() const { return lastReason_; }
 
+    // What an operator reads for a drive mode's JSON name: "straight_distance" ->
+    // "drive straight a distance".
+    static QString modeTitle(const std::string& mode);
+
+  public slots:
+    // Re-evaluates the status's freshness against the clock (emits linkStateChanged and
+    // a log line when the rover falls silent or comes back).
+    void checkFreshness();
+
   signals:
     void connectionChanged(bool connected);
     void roverLinkChanged(bool linked);
+    void linkStateChanged(rosa::ground_station::Controller::LinkState state);
+    void fixesChanged();
     void statusChanged();
     void configChanged();
     // kind: accepted, refused, done, stopped; command: drive, stop, ...
@@ -86,7 +145,18 @@ class Controller : public QObject {
     void onMessage(const hub::Message& message);
     void onLinkState(hub::LinkState state);
     void sendKeepAlive();
+    void onStatus(const hub::Message& message, const nlohmann::json& body);
+    void onFix(const hub::Message& message, const nlohmann::json& body);
+    void updateLinkState();
 
+    const Clock* clock_;
+    QSettings* store_ = nullptr;
+    Freshness statusFresh_;
+    QTimer freshnessTimer_;
+    LinkState shownState_ = LinkState::NotConnected;
+    bool hubLinkUp_ = false;
+    bool cutTrack_ = true;  // the next status starts a new segment
+    QVector<StereoFix> fixes_;
     ConnectionSettings settings_;
     std::unique_ptr<hub::Client> client_;
     std::unique_ptr<hub_qt::QtClient> qtClient_;
@@ -98,7 +168,7 @@ class Controller : public QObject {
     mobility::MobilityParameters parameters_;
     mobility::AccelerationSettings accelerations_;
     mobility::Geofence geofence_;
-    QVector<QPointF> track_;
+    QVector<QVector<QPointF>> track_;
     QString lastError_;
     QString lastReason_;
 };

@@ -1,0 +1,215 @@
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "rosa/capture/capture_set.h"
+#include "rosa/core/atomic_file.h"
+#include "rosa/mission/mission.h"
+
+namespace rosa::mission {
+
+using nlohmann::json;
+
+namespace {
+
+double round2(double v) {
+    return std::round(v * 100.0) / 100.0;
+}
+json vec(const Eigen::Vector3d& v) {
+    return {round2(v.x()), round2(v.y()), round2(v.z())};
+}
+
+json timingsJson(const tracking::StopTimings& t, double floorS) {
+    return {{"compute_ms",
+             {{"detection", round2(t.detectionMs)},
+              {"triangulation", round2(t.localizationMs)},
+              {"planning", round2(t.planningMs)},
+              {"total", round2(t.computeMs())}}},
+            {"wall_s",
+             {{"led_switching", round2(t.ledSwitchingS)},
+              {"frames", round2(t.framesS)},
+              {"ptu_travel", round2(t.ptuTravelS)},
+              {"total", round2(t.wallS)},
+              {"physical_floor", round2(floorS)}}},
+            {"frames_used", t.framesUsed},
+            {"frames_dropped_stale", t.framesDropped},
+            {"led_commands", t.ledCommands}};
+}
+
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos)
+        return s;
+    std::string out = "\"";
+    for (char c : s)
+        out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+}
+
+}  // namespace
+
+json toJson(const MissionResult& result, const MissionOptions& options) {
+    json stops = json::array();
+    double computeTotal = 0, wallTotal = 0, floorTotal = 0;
+    for (const StopReport& s : result.stops) {
+        const tracking::StopRecord& r = s.record;
+        json j{{"index", s.index},
+               {"label", s.label},
+               {"planned_mm", {round2(s.plannedXMm), round2(s.plannedYMm)}},
+               {"true_base_mm", vec(s.trueBaseMm)},
+               {"range_mm", round2(s.rangeMm)},
+               {"pan_deg", round2(r.after.panDeg)},
+               {"tilt_deg", round2(r.after.tiltDeg)},
+               {"drive", s.drive},
+               {"follow",
+                {{"steps", r.followSteps},
+                 {"pan_before_deg", round2(r.before.panDeg)},
+                 {"tilt_before_deg", round2(r.before.tiltDeg)},
+                 {"pan_move_deg", round2(r.panMoveDeg)},
+                 {"tilt_move_deg", round2(r.tiltMoveDeg)}}},
+               {"timing", timingsJson(r.timings, s.floorS)}};
+        if (r.middleBefore)
+            j["follow"]["middle_left_before_px"] = {round2(r.middleBefore->x),
+                                                    round2(r.middleBefore->y)};
+        if (r.leftAfter)
+            j["follow"]["middle_left_after_px"] = {round2(r.leftAfter->x), round2(r.leftAfter->y)};
+        if (r.rightAfter)
+            j["follow"]["middle_right_after_px"] = {round2(r.rightAfter->x),
+                                                    round2(r.rightAfter->y)};
+        if (!r.limit.empty())
+            j["follow"]["limit"] = r.limit;
+        if (s.estimatedBaseMm) {
+            j["estimated_base_mm"] = vec(*s.estimatedBaseMm);
+            j["error_mm"] = round2(s.errorMm);
+            j["error_percent_of_range"] = round2(100.0 * s.errorMm / s.rangeMm);
+            j["localization"] = stereo::toJson(r.localization);
+        } else {
+            j["error"] = r.error;
+        }
+        if (s.trueHeadingDeg)
+            j["true_heading_deg"] = round2(*s.trueHeadingDeg);
+        if (s.estimatedHeadingDeg)
+            j["estimated_heading_deg"] = round2(*s.estimatedHeadingDeg);
+        json brightness = json::object();
+        for (const auto& [led, level] : r.brightness)
+            brightness[rosa::ledName(led)] = level;
+        j["brightness"] = brightness;
+        computeTotal += r.timings.computeMs();
+        wallTotal += r.timings.wallS;
+        floorTotal += s.floorS;
+        stops.push_back(j);
+    }
+    return {{"format", "rosa-mission-report/1"},
+            {"route", result.route},
+            {"description", options.route.description},
+            {"stops", stops},
+            {"summary",
+             {{"stops", result.stops.size()},
+              {"localized", result.localized()},
+              {"worst_error_percent_of_range", round2(result.worstErrorPercent())},
+              {"compute_ms_total", round2(computeTotal)},
+              {"tracking_wall_s_total", round2(wallTotal)},
+              {"physical_floor_s_total", round2(floorTotal)},
+              {"wall_over_floor", floorTotal > 0 ? round2(wallTotal / floorTotal) : 0.0},
+              {"mission_wall_s", round2(result.wallS)}}},
+            {"settings",
+             {{"camera_fps", options.cameraFps},
+              {"exposures", options.tracker.exposures},
+              {"cruise_mm_s", options.cruiseMmS},
+              {"hfov_deg", options.tracker.follow.hfovDeg},
+              {"vfov_deg", options.tracker.follow.vfovDeg},
+              {"one_step_per_stop", options.tracker.oneStepPerStop},
+              {"seed", options.seed}}}};
+}
+
+void writeReport(const std::filesystem::path& dir, const MissionResult& result,
+                 const MissionOptions& options) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec))
+        throw std::runtime_error("report folder " + dir.string() +
+                                 " exists and is not empty: never overwritten; choose another");
+    fs::create_directories(dir, ec);
+    if (ec)
+        throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+    const json doc = toJson(result, options);
+    rosa::writeFileAtomically(dir / "report.json", doc.dump(2) + "\n");
+
+    std::ostringstream csv;
+    csv << "index,label,true_x_mm,true_y_mm,true_z_mm,est_x_mm,est_y_mm,est_z_mm,error_mm,"
+           "range_mm,error_percent,pan_deg,tilt_deg,follow_steps,compute_ms,wall_s,floor_s,"
+           "error\n";
+    csv << std::fixed << std::setprecision(2);
+    for (const StopReport& s : result.stops) {
+        csv << s.index << "," << csvField(s.label) << "," << s.trueBaseMm.x() << ","
+            << s.trueBaseMm.y() << "," << s.trueBaseMm.z() << ",";
+        if (s.estimatedBaseMm) {
+            csv << s.estimatedBaseMm->x() << "," << s.estimatedBaseMm->y() << ","
+                << s.estimatedBaseMm->z() << "," << s.errorMm << ",";
+        } else {
+            csv << ",,,,";
+        }
+        csv << s.rangeMm << "," << (s.estimatedBaseMm ? 100 * s.errorMm / s.rangeMm : 0.0) << ","
+            << s.record.after.panDeg << "," << s.record.after.tiltDeg << ","
+            << s.record.followSteps << "," << s.record.timings.computeMs() << ","
+            << s.record.timings.wallS << "," << s.floorS << ","
+            << csvField(s.record.ok ? "" : s.record.error) << "\n";
+    }
+    rosa::writeFileAtomically(dir / "stops.csv", csv.str());
+
+    const json& sum = doc["summary"];
+    std::ostringstream html;
+    html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>ROSA mission: "
+         << result.route << "</title><style>body{font-family:sans-serif;margin:2em}"
+         << "table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;"
+         << "text-align:right}th{background:#eee}.bad{color:#b00}</style></head><body>";
+    html << "<h1>Mission " << result.route << "</h1><p>" << options.route.description << "</p>";
+    html << "<p>" << sum["localized"] << " of " << sum["stops"]
+         << " stops localized; worst error " << sum["worst_error_percent_of_range"]
+         << " % of range (target 0.5 %). Compute " << sum["compute_ms_total"]
+         << " ms in all; tracking wall time " << sum["tracking_wall_s_total"]
+         << " s against a physical floor of " << sum["physical_floor_s_total"] << " s ("
+         << sum["wall_over_floor"] << "x).</p>";
+    for (const char* png : {"top-down.png", "error-vs-range.png", "pan-tilt.png"}) {
+        if (fs::exists(dir / png))
+            html << "<img src=\"" << png << "\" style=\"max-width:32%\">";
+    }
+    html << "<table><tr><th>stop</th><th>true x, y, z (mm)</th><th>estimated (mm)</th>"
+         << "<th>error (mm)</th><th>range (m)</th><th>%</th><th>pan</th><th>tilt</th>"
+         << "<th>steps</th><th>compute (ms)</th><th>wall (s)</th><th>floor (s)</th></tr>";
+    html << std::fixed << std::setprecision(1);
+    for (const StopReport& s : result.stops) {
+        html << "<tr><td>" << s.label << "</td><td>" << s.trueBaseMm.x() << ", "
+             << s.trueBaseMm.y() << ", " << s.trueBaseMm.z() << "</td>";
+        if (s.estimatedBaseMm) {
+            html << "<td>" << s.estimatedBaseMm->x() << ", " << s.estimatedBaseMm->y() << ", "
+                 << s.estimatedBaseMm->z() << "</td><td>" << s.errorMm << "</td>";
+        } else {
+            html << "<td class=\"bad\" colspan=2>" << s.record.error << "</td>";
+        }
+        html << "<td>" << s.rangeMm / 1000 << "</td><td>"
+             << (s.estimatedBaseMm ? 100 * s.errorMm / s.rangeMm : 0.0) << "</td><td>"
+             << s.record.after.panDeg << "</td><td>" << s.record.after.tiltDeg << "</td><td>"
+             << s.record.followSteps << "</td><td>" << s.record.timings.computeMs()
+             << "</td><td>" << s.record.timings.wallS << "</td><td>" << s.floorS
+             << "</td></tr>";
+    }
+    html << "</table></body></html>\n";
+    rosa::writeFileAtomically(dir / "summary.html", html.str());
+
+    if (options.recordCaptureSets) {
+        for (const StopReport& s : result.stops) {
+            if (s.record.captureSet.images.empty())
+                continue;
+            capture::CaptureSet set = s.record.captureSet;
+            set.manifest.truth = json{{"true_base_mm", vec(s.trueBaseMm)},
+                                      {"source", "rosa mission (simulated world)"}};
+            std::ostringstream name;
+            name << "stop-" << std::setw(2) << std::setfill('0') << s.index;
+            capture::writeCaptureSet(dir / "stops" / name.str(), set);
+        }
+    }
+}
+
+}  // namespace rosa::mission

@@ -1,0 +1,124 @@
+#pragma once
+// The tracking procedure at one stop of the rover (thesis chapter 5; docs/tracking.md):
+// every LED off and the background pair; the middle LED alone and its pair; while the
+// middle LED lies outside the safe zone of the left image, a follow step of the PTU (never
+// past a limit) and the pair again; then each LED alone, and the three localized in the
+// base frame. Every frame used was exposed wholly after the LED switch it depends on.
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rosa/calib/calibration.h"
+#include "rosa/camera/frame_source.h"
+#include "rosa/capture/capture_set.h"
+#include "rosa/core/clock.h"
+#include "rosa/ptu/driver.h"
+#include "rosa/stereo/localizer.h"
+#include "rosa/tracking/follow.h"
+#include "rosa/tracking/links.h"
+
+namespace rosa::tracking {
+
+struct TrackerSettings {
+    FollowSettings follow;
+    // The thesis made one follow step per stop; by default we step until the LED is in.
+    bool oneStepPerStop = false;
+    // Follow the mean of the middle LED's left and right image positions (when the right
+    // camera sees it too), so both images hold it near their centre; the thesis followed
+    // the left image alone (false).
+    bool centreBothImages = true;
+    int maxFollowSteps = 6;
+    // Successive exposures of each state (averaged: noise / sqrt(n)).
+    int exposures = 1;
+    stereo::LocalizerSettings localizer;
+    // Marker-board brightness: start level, and whether to adapt it per LED and range
+    // (down when the blob saturates, up when it is weak).
+    int initialBrightness = 255;
+    bool adaptBrightness = true;
+    double weakContrast = 25;  // peak over noise below this: the LED is weak
+    Duration frameTimeout = std::chrono::seconds(3);
+    void validate() const;  // std::invalid_argument naming the bad value
+};
+
+// Where the time of one stop went.
+struct StopTimings {
+    // Computation (this process's own work), milliseconds.
+    double detectionMs = 0;  // the follow loop's detections
+    double localizationMs = 0;  // detection + triangulation of the three LEDs
+    double planningMs = 0;
+    // Waiting for the hardware, seconds of the clock's time.
+    double ledSwitchingS = 0;
+    double framesS = 0;
+    double ptuTravelS = 0;
+    double wallS = 0;
+    int framesUsed = 0;
+    int framesDropped = 0;  // stale frames skipped after a switch
+    int ledCommands = 0;
+    double computeMs() const { return detectionMs + localizationMs + planningMs; }
+};
+
+// One stop, with the thesis's columns (Appendix B) and ours.
+struct StopRecord {
+    bool ok = false;
+    std::string error;  // why, when !ok
+    std::optional<cv::Point2d> middleBefore;  // middle LED in the left image, before following
+    ptu::Angles before, after;                // PTU angles read back
+    double panMoveDeg = 0, tiltMoveDeg = 0;    // the follow movements in total
+    int followSteps = 0;
+    std::string limit;  // non-empty: a PTU limit stopped the following (what and where)
+    std::optional<cv::Point2d> leftAfter, rightAfter;  // middle LED after, both images
+    std::map<rosa::Led, int> brightness;               // the level each LED was lit at
+    stereo::Localization localization;
+    capture::CaptureSet captureSet;  // the frames localized, with the PTU angles
+    StopTimings timings;
+};
+
+class Tracker {
+  public:
+    Tracker(const calib::Calibration& calibration, camera::FrameSource& left,
+            camera::FrameSource& right, ptu::Driver& ptu, MarkerLink& marker,
+            Clock& clock = SteadyClock::instance(), TrackerSettings settings = {});
+
+    // Tracks and localizes once. `predicted`: where the LEDs are expected (base frame), to
+    // choose between candidate blobs and the brightness by range; may be null.
+    StopRecord trackStop(const stereo::Predictions* predicted = nullptr);
+
+    // Told each step in words ("background", "middle LED lit", "following: pan -3.2",
+    // "fix"), for a window or a log.
+    void setObserver(std::function<void(const std::string&)> observer) {
+        observer_ = std::move(observer);
+    }
+    const TrackerSettings& settings() const { return settings_; }
+    // The remembered brightness of `led` for a range (1 m bins).
+    int brightnessFor(rosa::Led led, std::optional<double> rangeMm) const;
+
+  private:
+    struct Pair {
+        std::vector<cv::Mat> left, right;
+    };
+    Pair takePair(TimePoint after, StopTimings& timings);
+    void switchLed(rosa::Led led, bool on, int brightness, StopTimings& timings,
+                   TimePoint& switched);
+    void note(const std::string& step) {
+        if (observer_)
+            observer_(step);
+    }
+    void learnBrightness(rosa::Led led, std::optional<double> rangeMm,
+                         const stereo::LedResult& result, int used);
+
+    calib::Calibration calibration_;
+    camera::FrameSource& left_;
+    camera::FrameSource& right_;
+    ptu::Driver& ptu_;
+    MarkerLink& marker_;
+    Clock& clock_;
+    TrackerSettings settings_;
+    stereo::Localizer localizer_;
+    std::map<std::pair<rosa::Led, int>, int> brightness_;  // (LED, range bin) -> level
+    std::function<void(const std::string&)> observer_;
+};
+
+}  // namespace rosa::tracking

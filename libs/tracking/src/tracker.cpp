@@ -1,0 +1,282 @@
+#include "rosa/tracking/tracker.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace rosa::tracking {
+
+namespace {
+
+using Stopwatch = std::chrono::steady_clock;
+
+double msSince(Stopwatch::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Stopwatch::now() - t0).count();
+}
+
+std::string fmt1(double v) {
+    std::ostringstream out;
+    out.setf(std::ios::fixed);
+    out.precision(2);
+    out << v;
+    return out.str();
+}
+
+}  // namespace
+
+void TrackerSettings::validate() const {
+    follow.validate();
+    if (maxFollowSteps < 1 || maxFollowSteps > 50)
+        throw std::invalid_argument("tracker: max follow steps must be 1..50");
+    if (exposures < 1 || exposures > 32)
+        throw std::invalid_argument("tracker: exposures must be 1..32");
+    if (initialBrightness < 1 || initialBrightness > 255)
+        throw std::invalid_argument("tracker: the initial brightness must be 1..255");
+    if (!(weakContrast > 0 && weakContrast < 1e6))
+        throw std::invalid_argument("tracker: the weak-contrast level must be positive");
+}
+
+Tracker::Tracker(const calib::Calibration& calibration, camera::FrameSource& left,
+                 camera::FrameSource& right, ptu::Driver& ptu, MarkerLink& marker, Clock& clock,
+                 TrackerSettings settings)
+    : calibration_(calibration),
+      left_(left),
+      right_(right),
+      ptu_(ptu),
+      marker_(marker),
+      clock_(clock),
+      settings_(settings),
+      localizer_(calibration, settings.localizer) {
+    settings_.validate();
+}
+
+int Tracker::brightnessFor(rosa::Led led, std::optional<double> rangeMm) const {
+    const int bin = rangeMm ? static_cast<int>(std::clamp(*rangeMm / 1000.0, 0.0, 100.0)) : -1;
+    auto it = brightness_.find({led, bin});
+    if (it != brightness_.end())
+        return it->second;
+    // Nothing learnt at this range: the nearest range learnt, else the start level.
+    int best = settings_.initialBrightness, bestDistance = 1000;
+    for (const auto& [key, level] : brightness_) {
+        if (key.first == led && std::abs(key.second - bin) < bestDistance) {
+            bestDistance = std::abs(key.second - bin);
+            best = level;
+        }
+    }
+    return best;
+}
+
+void Tracker::learnBrightness(rosa::Led led, std::optional<double> rangeMm,
+                              const stereo::LedResult& result, int used) {
+    if (!settings_.adaptBrightness)
+        return;
+    const int bin = rangeMm ? static_cast<int>(std::clamp(*rangeMm / 1000.0, 0.0, 100.0)) : -1;
+    int level = used;
+    if (result.saturated) {
+        level = std::max(8, used / 2);
+    } else if (result.ok) {
+        const double contrast = std::min(result.left.contrast, result.right.contrast);
+        if (contrast < settings_.weakContrast)
+            level = std::min(255, used * 2);
+    } else if (result.left.status == leds::DetectionStatus::NoBlob ||
+               result.right.status == leds::DetectionStatus::NoBlob) {
+        level = std::min(255, used * 2);
+    }
+    brightness_[{led, bin}] = level;
+}
+
+void Tracker::switchLed(rosa::Led led, bool on, int brightness, StopTimings& timings,
+                        TimePoint& switched) {
+    const TimePoint t0 = clock_.now();
+    marker_.setLed(led, on, brightness);
+    switched = clock_.now();
+    timings.ledSwitchingS += toSeconds(switched - t0);
+    ++timings.ledCommands;
+}
+
+Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings) {
+    const TimePoint t0 = clock_.now();
+    Pair pair;
+    for (int i = 0; i < settings_.exposures; ++i) {
+        int droppedLeft = 0, droppedRight = 0;
+        // The first exposure must begin after the switch; later ones follow it.
+        camera::Frame l = left_.frameExposedAfter(after, settings_.frameTimeout, &droppedLeft);
+        camera::Frame r = right_.frameExposedAfter(after, settings_.frameTimeout, &droppedRight);
+        pair.left.push_back(l.image);
+        pair.right.push_back(r.image);
+        timings.framesDropped += droppedLeft + droppedRight;
+        timings.framesUsed += 2;
+    }
+    timings.framesS += toSeconds(clock_.now() - t0);
+    return pair;
+}
+
+StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
+    StopRecord record;
+    StopTimings& t = record.timings;
+    const TimePoint start = clock_.now();
+    std::optional<double> rangeMm;
+    if (predicted) {
+        auto it = predicted->find(rosa::Led::Middle);
+        if (it != predicted->end())
+            rangeMm = it->second.head<2>().norm();
+    }
+    try {
+        record.before = ptu_.position();
+        TimePoint switched{};
+        // Background, then the middle LED alone.
+        note("all LEDs off");
+        marker_.allOff();
+        switched = clock_.now();
+        t.ledCommands += 3;
+        note("background pair");
+        Pair background = takePair(switched, t);
+        const int middleLevel = brightnessFor(rosa::Led::Middle, rangeMm);
+        switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
+        note("middle LED lit");
+        Pair middle = takePair(switched, t);
+        bool middleOn = true;
+        ptu::Angles at = record.before;
+
+        // Follow until the middle LED is inside the safe zone of the left image.
+        for (int step = 0;; ++step) {
+            const auto d0 = Stopwatch::now();
+            const leds::Detection d =
+                leds::detectLed(background.left, middle.left, settings_.localizer.detector);
+            t.detectionMs += msSince(d0);
+            if (!d.ok()) {
+                record.error = std::string("the middle LED was not found in the left image: ") +
+                               leds::toString(d.status) +
+                               (d.message.empty() ? "" : " (" + d.message + ")");
+                marker_.allOff();
+                record.timings.wallS = toSeconds(clock_.now() - start);
+                return record;
+            }
+            if (step == 0)
+                record.middleBefore = cv::Point2d(d.centroid.x, d.centroid.y);
+            cv::Point2d aim = d.centroid;
+            if (settings_.centreBothImages) {
+                const auto r0 = Stopwatch::now();
+                const leds::Detection r =
+                    leds::detectLed(background.right, middle.right, settings_.localizer.detector);
+                t.detectionMs += msSince(r0);
+                if (r.ok())
+                    aim = (d.centroid + r.centroid) * 0.5;
+            }
+            const auto p0 = Stopwatch::now();
+            const FollowStep move = followStep(aim, settings_.follow);
+            t.planningMs += msSince(p0);
+            if (move.inside() || step >= settings_.maxFollowSteps ||
+                (settings_.oneStepPerStop && step >= 1)) {
+                break;
+            }
+            // Clamp to what the PTU may do; a target beyond a limit goes to the limit, said.
+            const ptu::AngleRange panRange = ptu_.panRange(), tiltRange = ptu_.tiltRange();
+            double pan = at.panDeg + move.panMoveDeg, tilt = at.tiltDeg + move.tiltMoveDeg;
+            std::string limit;
+            if (pan < panRange.min || pan > panRange.max) {
+                limit = "pan " + fmt1(pan) + " deg is beyond the limit [" + fmt1(panRange.min) +
+                        ", " + fmt1(panRange.max) + "]";
+                pan = std::clamp(pan, panRange.min, panRange.max);
+            }
+            if (tilt < tiltRange.min || tilt > tiltRange.max) {
+                limit += std::string(limit.empty() ? "" : "; ") + "tilt " + fmt1(tilt) +
+                         " deg is beyond the limit [" + fmt1(tiltRange.min) + ", " +
+                         fmt1(tiltRange.max) + "]";
+                tilt = std::clamp(tilt, tiltRange.min, tiltRange.max);
+            }
+            if (!limit.empty()) {
+                record.limit = limit;
+                spdlog::warn("tracker: {}: moving to the limit only", limit);
+            }
+            if (std::abs(pan - at.panDeg) < 0.01 && std::abs(tilt - at.tiltDeg) < 0.01)
+                break;  // already at the limit: nothing left to do
+            note("following: pan " + fmt1(pan - at.panDeg) + ", tilt " + fmt1(tilt - at.tiltDeg));
+            const TimePoint m0 = clock_.now();
+            ptu_.moveTo(pan, tilt);
+            ptu_.awaitMotion();
+            at = ptu_.position();
+            t.ptuTravelS += toSeconds(clock_.now() - m0);
+            record.panMoveDeg += move.panMoveDeg;
+            record.tiltMoveDeg += move.tiltMoveDeg;
+            ++record.followSteps;
+            // The view moved: the lit pair at once (the LED is on), then the background.
+            middle = takePair(clock_.now(), t);
+            switchLed(rosa::Led::Middle, false, -1, t, switched);
+            middleOn = false;
+            background = takePair(switched, t);
+            switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
+            middleOn = true;
+            if (!record.limit.empty())
+                break;
+        }
+        record.after = ptu_.position();
+
+        // Each LED alone: the middle one is lit now.
+        std::map<rosa::Led, Pair> lit;
+        lit[rosa::Led::Middle] = middle;
+        record.brightness[rosa::Led::Middle] = middleLevel;
+        if (middleOn)
+            switchLed(rosa::Led::Middle, false, -1, t, switched);
+        for (rosa::Led led : {rosa::Led::Rear, rosa::Led::Front}) {
+            const int level = brightnessFor(led, rangeMm);
+            switchLed(led, true, level, t, switched);
+            note(std::string(rosa::ledName(led)) + " LED lit");
+            lit[led] = takePair(switched, t);
+            switchLed(led, false, -1, t, switched);
+            record.brightness[led] = level;
+        }
+
+        // The capture set of this stop, as a recording would hold it.
+        capture::CaptureSet& set = record.captureSet;
+        set.manifest.imageSize = left_.frameSize();
+        set.manifest.panDeg = record.after.panDeg;
+        set.manifest.tiltDeg = record.after.tiltDeg;
+        const auto add = [&set](capture::Camera camera, std::vector<rosa::Led> on,
+                                const std::vector<cv::Mat>& images) {
+            for (std::size_t i = 0; i < images.size(); ++i) {
+                capture::Frame f;
+                f.camera = camera;
+                f.lit = on;
+                f.file = std::string(capture::toString(camera)) + "-" +
+                         (on.empty() ? std::string("off") : rosa::ledName(on.front())) + "-" +
+                         std::to_string(i) + ".png";
+                set.manifest.frames.push_back(f);
+                set.images.push_back(images[i]);
+            }
+        };
+        add(capture::Camera::Left, {}, background.left);
+        add(capture::Camera::Right, {}, background.right);
+        for (const auto& [led, pair] : lit) {
+            add(capture::Camera::Left, {led}, pair.left);
+            add(capture::Camera::Right, {led}, pair.right);
+        }
+        note("localizing");
+        const auto l0 = Stopwatch::now();
+        record.localization = localizer_.localize(set, predicted);
+        t.localizationMs = msSince(l0);
+        for (const auto& [led, result] : record.localization.leds) {
+            learnBrightness(led, rangeMm, result, record.brightness[led]);
+        }
+        const auto& middleResult = record.localization.leds[rosa::Led::Middle];
+        if (middleResult.ok) {
+            record.leftAfter = cv::Point2d(middleResult.left.centroid.x, middleResult.left.centroid.y);
+            record.rightAfter =
+                cv::Point2d(middleResult.right.centroid.x, middleResult.right.centroid.y);
+        }
+        record.ok = record.localization.positionOk;
+        if (!record.ok)
+            record.error = "the middle LED was not localized: " + middleResult.error;
+        note(record.ok ? "fix" : "no fix: " + record.error);
+    } catch (const std::exception& e) {
+        record.ok = false;
+        record.error = e.what();
+        note("failed: " + record.error);
+    }
+    t.wallS = toSeconds(clock_.now() - start);
+    return record;
+}
+
+}  // namespace rosa::tracking
