@@ -8,7 +8,7 @@ packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev clang-format
   # libraries
-  qtbase5-dev libopencv-dev libeigen3-dev libserialport-dev
+  qtbase5-dev libqt5charts5-dev libopencv-dev libeigen3-dev libserialport-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libzmq3-dev libssl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev

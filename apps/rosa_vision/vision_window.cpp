@@ -108,7 +108,8 @@ VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
             secret_->setText(path);
     });
     connect(chooseFolder, &QPushButton::clicked, this, [this] {
-        const QString path = QFileDialog::getExistingDirectory(this, "Store images in", folder_->text());
+        const QString path =
+            QFileDialog::getExistingDirectory(this, "Store images in", folder_->text());
         if (!path.isEmpty()) {
             folder_->setText(path);
             takeSettings();
@@ -170,6 +171,22 @@ void VisionWindow::showButtons() {
 
 void VisionWindow::showFrame() {
     const auto& frame = controller_.lastFrame();
+    if (frame) {
+        // The capture time and pose show whether or not the picture does.
+        const auto& h = frame->header;
+        const QString when = QDateTime::fromMSecsSinceEpoch(h.captureTimeUs / 1000, Qt::UTC)
+                                 .toString("yyyy-MM-dd hh:mm:ss.zzz 'UTC'");
+        const QString pose = h.pose.valid ? QString("x %1 mm, y %2 mm, heading %3 deg")
+                                                .arg(h.pose.xMm, 0, 'f', 0)
+                                                .arg(h.pose.yMm, 0, 'f', 0)
+                                                .arg(h.pose.headingDeg, 0, 'f', 1)
+                                          : QString("pose unknown (no odometry)");
+        frameInfo_->setText(QString("#%1  %2x%3  taken %4  at %5")
+                                .arg(h.sequence)
+                                .arg(h.width)
+                                .arg(h.height)
+                                .arg(when, pose));
+    }
     if (!controller_.show() || !frame) {
         image_->setPixmap({});
         image_->setText(controller_.show() ? "No image" : "Show is off");
@@ -181,20 +198,7 @@ void VisionWindow::showFrame() {
         return;
     }
     image_->setPixmap(QPixmap::fromImage(image).scaled(image_->size(), Qt::KeepAspectRatio,
-                                                      Qt::SmoothTransformation));
-    const auto& h = frame->header;
-    const QString when = QDateTime::fromMSecsSinceEpoch(h.captureTimeUs / 1000, Qt::UTC)
-                             .toString("yyyy-MM-dd hh:mm:ss.zzz 'UTC'");
-    const QString pose = h.pose.valid ? QString("x %1 mm, y %2 mm, heading %3 deg")
-                                            .arg(h.pose.xMm, 0, 'f', 0)
-                                            .arg(h.pose.yMm, 0, 'f', 0)
-                                            .arg(h.pose.headingDeg, 0, 'f', 1)
-                                      : QString("pose unknown (no odometry)");
-    frameInfo_->setText(QString("#%1  %2x%3  taken %4  at %5")
-                            .arg(h.sequence)
-                            .arg(h.width)
-                            .arg(h.height)
-                            .arg(when, pose));
+                                                       Qt::SmoothTransformation));
 }
 
 void VisionWindow::showStats() {

@@ -39,11 +39,13 @@ Eigen::Isometry3d leftToRight(const calib::Calibration& c) {
 }
 
 std::vector<calibrate::Detected> detect(const scene::ChessboardRenderer& r,
-                                        const std::vector<Eigen::Isometry3d>& poses, uint64_t seed) {
+                                        const std::vector<Eigen::Isometry3d>& poses,
+                                        uint64_t seed) {
     std::vector<calibrate::Detected> out;
     for (size_t i = 0; i < poses.size(); ++i) {
-        out.push_back({std::to_string(i),
-                       calibrate::detectBoard(r.render(boardSpec(), poses[i], seed + i), spec(boardSpec()))});
+        out.push_back(
+            {std::to_string(i),
+             calibrate::detectBoard(r.render(boardSpec(), poses[i], seed + i), spec(boardSpec()))});
     }
     return out;
 }
@@ -80,7 +82,8 @@ calibrate::StereoResult stereoSession(const calib::Calibration& truth, uint64_t 
     return calibrate::calibrateStereo(left, right, truth.left.imageSize, spec(board), options);
 }
 
-calib::Calibration estimatedFrom(const calib::Calibration& truth, const calibrate::StereoResult& s) {
+calib::Calibration estimatedFrom(const calib::Calibration& truth,
+                                 const calibrate::StereoResult& s) {
     calib::Calibration c = truth;
     c.left = s.left.camera;
     c.right = s.right.camera;
@@ -112,13 +115,15 @@ int main(int argc, char** argv) {
     const std::vector<double> ranges{1000, 2000, 3000, 5000, 7000, 10000, 13000};
 
     std::printf("# Calibration on rendered chessboards (truth: %s)\n\n", calibFile.c_str());
-    std::printf("Board 9x6 inner corners, 25 mm squares; 640x480; PSF sigma 0.7 px, read noise "
-                "1.5 DN, shot noise, uneven light; %d sessions of 34 moments each.\n\n",
-                seeds);
+    std::printf(
+        "Board 9x6 inner corners, 25 mm squares; 640x480; PSF sigma 0.7 px, read noise "
+        "1.5 DN, shot noise, uneven light; %d sessions of 34 moments each.\n\n",
+        seeds);
     std::printf("## Stereo (individual intrinsics, then extrinsics with them fixed)\n\n");
-    std::printf("| seed | left RMS px | right RMS px | stereo RMS px | epipolar L/R px | "
-                "baseline error %% | R error deg | left fx err (sigma) | left ox err (sigma) "
-                "| right fx err (sigma) | right oy err (sigma) |\n");
+    std::printf(
+        "| seed | left RMS px | right RMS px | stereo RMS px | epipolar L/R px | "
+        "baseline error %% | R error deg | left fx err (sigma) | left ox err (sigma) "
+        "| right fx err (sigma) | right oy err (sigma) |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<double> predSq(ranges.size(), 0), measSq(ranges.size(), 0);
     calibrate::StereoResult first;
@@ -128,16 +133,17 @@ int main(int argc, char** argv) {
             first = r;
         }
         const auto est = estimatedFrom(truth, r);
-        const double baselineErr = 100 * (r.baselineMm - truth.stereo.T.norm()) / truth.stereo.T.norm();
+        const double baselineErr =
+            100 * (r.baselineMm - truth.stereo.T.norm()) / truth.stereo.T.norm();
         const double rotErr =
             Eigen::AngleAxisd(r.extrinsics.R * truth.stereo.R.transpose()).angle() * 180 / M_PI;
-        std::printf("| %d | %.3f | %.3f | %.3f | %.3f / %.3f | %+.3f | %.4f | %+.2f (%.2f) | "
-                    "%+.2f (%.2f) | %+.2f (%.2f) | %+.2f (%.2f) |\n",
-                    s, r.left.rmsPx, r.right.rmsPx, r.stereoRmsPx, r.epipolarLeftPx,
-                    r.epipolarRightPx, baselineErr, rotErr, r.left.camera.fx - truth.left.fx,
-                    r.left.sigma[0], r.left.camera.ox - truth.left.ox, r.left.sigma[2],
-                    r.right.camera.fx - truth.right.fx, r.right.sigma[0],
-                    r.right.camera.oy - truth.right.oy, r.right.sigma[3]);
+        std::printf(
+            "| %d | %.3f | %.3f | %.3f | %.3f / %.3f | %+.3f | %.4f | %+.2f (%.2f) | "
+            "%+.2f (%.2f) | %+.2f (%.2f) | %+.2f (%.2f) |\n",
+            s, r.left.rmsPx, r.right.rmsPx, r.stereoRmsPx, r.epipolarLeftPx, r.epipolarRightPx,
+            baselineErr, rotErr, r.left.camera.fx - truth.left.fx, r.left.sigma[0],
+            r.left.camera.ox - truth.left.ox, r.left.sigma[2], r.right.camera.fx - truth.right.fx,
+            r.right.sigma[0], r.right.camera.oy - truth.right.oy, r.right.sigma[3]);
         const auto predicted = calibrate::predictLedError(est, r.covariance, {}, ranges);
         for (size_t i = 0; i < ranges.size(); ++i) {
             predSq[i] += predicted[i].predictedMm * predicted[i].predictedMm;
@@ -145,12 +151,15 @@ int main(int argc, char** argv) {
             measSq[i] += m * m;
         }
     }
-    std::printf("\n## Predicted LED error (from the covariance) against the error measured with "
-                "the renderer's truth\n\n");
-    std::printf("RMS over the %d sessions, a point straight ahead of the head, calibration error "
-                "only (no centroid noise).\n\n",
-                seeds);
-    std::printf("| range m | predicted mm | measured mm | measured / predicted |\n|---|---|---|---|\n");
+    std::printf(
+        "\n## Predicted LED error (from the covariance) against the error measured with "
+        "the renderer's truth\n\n");
+    std::printf(
+        "RMS over the %d sessions, a point straight ahead of the head, calibration error "
+        "only (no centroid noise).\n\n",
+        seeds);
+    std::printf(
+        "| range m | predicted mm | measured mm | measured / predicted |\n|---|---|---|---|\n");
     for (size_t i = 0; i < ranges.size(); ++i) {
         const double p = std::sqrt(predSq[i] / seeds), m = std::sqrt(measSq[i] / seeds);
         std::printf("| %.0f | %.1f | %.1f | %.2f |\n", ranges[i] / 1000, p, m, m / p);
@@ -177,8 +186,8 @@ int main(int argc, char** argv) {
             calibrate::PtuView v;
             v.source = std::to_string(n);
             v.angles = a;
-            v.left = calibrate::detectBoard(lr.render(board, toLeft, 900 + static_cast<uint64_t>(n)),
-                                            spec(board));
+            v.left = calibrate::detectBoard(
+                lr.render(board, toLeft, 900 + static_cast<uint64_t>(n)), spec(board));
             v.right = calibrate::detectBoard(
                 rr.render(board, l2r * toLeft, 950 + static_cast<uint64_t>(n)), spec(board));
             views.push_back(v);
@@ -190,16 +199,19 @@ int main(int argc, char** argv) {
     const auto ptu = calibrate::calibratePtu(views, spec(board), calibrated);
     calib::Calibration after = calibrated;
     after.lander = ptu.chain;
-    std::printf("\n## PTU calibration (true camera %.0f mm from where the measured chain puts "
-                "it)\n\n",
-                offset.norm());
-    std::printf("%zu board views, pan -8..8, tilt -28..-12; reprojection RMS %.2f px before, "
-                "%.3f px after; camera centre error %.1f mm before, %.1f mm after.\n\n",
-                ptu.used.size(), ptu.rmsBeforePx, ptu.rmsAfterPx,
-                (ptu.cameraCentreInPtuBefore - truthFrames.leftCameraCentreInPtu()).norm(),
-                (ptu.cameraCentreInPtuAfter - truthFrames.leftCameraCentreInPtu()).norm());
-    std::printf("Appendix A: one point localized by stereo from pan 0 and from pan 10 deg, "
-                "tilt -30 deg, both mapped to the base frame.\n\n");
+    std::printf(
+        "\n## PTU calibration (true camera %.0f mm from where the measured chain puts "
+        "it)\n\n",
+        offset.norm());
+    std::printf(
+        "%zu board views, pan -8..8, tilt -28..-12; reprojection RMS %.2f px before, "
+        "%.3f px after; camera centre error %.1f mm before, %.1f mm after.\n\n",
+        ptu.used.size(), ptu.rmsBeforePx, ptu.rmsAfterPx,
+        (ptu.cameraCentreInPtuBefore - truthFrames.leftCameraCentreInPtu()).norm(),
+        (ptu.cameraCentreInPtuAfter - truthFrames.leftCameraCentreInPtu()).norm());
+    std::printf(
+        "Appendix A: one point localized by stereo from pan 0 and from pan 10 deg, "
+        "tilt -30 deg, both mapped to the base frame.\n\n");
     std::printf("| range m | disagreement without PTU calibration mm | with mm |\n|---|---|---|\n");
     const stereo::Triangulator trueCams(ptuTruth), estCams(calibrated);
     for (double range : {3000.0, 4000.0, 5000.0}) {
@@ -213,18 +225,21 @@ int main(int argc, char** argv) {
             for (int o = 0; o < 2; ++o) {
                 const frames::PtuAngles a{o == 0 ? 0.0 : 10.0, -30};
                 const Eigen::Vector3d x = truthFrames.baseToLeftCamera(a) * pointBase;
-                const auto p = estCams.triangulate(trueCams.projectLeft(x), trueCams.projectRight(x));
+                const auto p =
+                    estCams.triangulate(trueCams.projectLeft(x), trueCams.projectRight(x));
                 seen[o] = frames::LanderFrames(chain).leftCameraToBase(a) * p.leftCamera;
             }
             d[k] = (seen[0] - seen[1]).norm();
         }
         std::printf("| %.0f | %.1f | %.1f |\n", range / 1000, d[0], d[1]);
     }
-    const auto predictedPtu = calibrate::predictLedError(after, first.covariance, ptu.covariance, ranges);
+    const auto predictedPtu =
+        calibrate::predictLedError(after, first.covariance, ptu.covariance, ranges);
     std::printf("\nPredicted LED error in the base frame after both calibrations: ");
     for (const auto& e : predictedPtu) {
         std::printf("%.0f m %.1f mm; ", e.rangeMm / 1000, e.predictedMm);
     }
-    std::printf("\n\n(%.0f s)\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    std::printf("\n\n(%.0f s)\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     return 0;
 }

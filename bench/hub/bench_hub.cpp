@@ -125,6 +125,23 @@ Bytes makeJpeg() {
     return Bytes(jpeg.begin(), jpeg.end());
 }
 
+// Waits until fewer than kWindow messages are in flight; false if none arrives for 3 s
+// (the broker dropped one, so the window would never open again).
+bool windowOpens(int sent, const std::atomic<int>& received) {
+    auto deadline = Clock::now() + 3s;
+    int seen = received;
+    while (sent - received >= kWindow) {
+        if (received != seen) {
+            seen = received;
+            deadline = Clock::now() + 3s;
+        } else if (Clock::now() > deadline) {
+            return false;
+        }
+        std::this_thread::yield();
+    }
+    return true;
+}
+
 // ---- broker child processes ----
 
 struct Child {
@@ -287,8 +304,8 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         const auto start = Clock::now();
         int sent = 0;
         while (sent < settings.throughputMessages) {
-            while (sent - received >= kWindow)
-                std::this_thread::yield();
+            if (!windowOpens(sent, received))
+                break;  // a message was lost: the rest would wait for ever
             if (pub->publish(12, 0, Bytes(64, 2), Delivery::Reliable))
                 ++sent;
         }
@@ -489,8 +506,8 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         const auto start = Clock::now();
         int sent = 0;
         while (sent < settings.throughputMessages) {
-            while (sent - received >= kWindow)
-                std::this_thread::yield();
+            if (!windowOpens(sent, received))
+                break;  // a message was lost: the rest would wait for ever
             pub.send('T', Bytes(64, 2));
             ++sent;
         }

@@ -77,7 +77,8 @@ std::vector<double> commandRoundTrips(hub::Client& ground, double seconds) {
         while (auto reply = ground.receive({rosa::msg::MobilityReply, std::nullopt, "rosad"}, 1s)) {
             const json j = json::parse(reply->payloadText());
             if (j.value("command_id", std::uint64_t{0}) == commandId) {
-                ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - sent).count());
+                ms.push_back(
+                    std::chrono::duration<double, std::milli>(Clock::now() - sent).count());
                 break;
             }
         }
@@ -126,8 +127,9 @@ void view(hub::Client& client, Viewer& v, const std::atomic<bool>& quit) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"bench_vision_stream: the rover camera through the hub, with the Ground "
-                 "Station's commands alongside"};
+    CLI::App app{
+        "bench_vision_stream: the rover camera through the hub, with the Ground "
+        "Station's commands alongside"};
     double seconds = 10;
     app.add_option("--seconds", seconds, "Length of each phase")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
@@ -164,8 +166,9 @@ int main(int argc, char** argv) {
     std::atomic<bool> quit{false};
     std::thread viewing([&] { view(*viewerClient, viewer, quit); });
     auto startStream = [&](double rate) {
-        viewerClient->send("rosad", rosa::msg::CameraCommand, cam::Start,
-                           hub::Message::bytes(json{{"rate_hz", rate}, {"width", 640}, {"height", 480}}.dump()));
+        viewerClient->send(
+            "rosad", rosa::msg::CameraCommand, cam::Start,
+            hub::Message::bytes(json{{"rate_hz", rate}, {"width", 640}, {"height", 480}}.dump()));
     };
     std::printf("phase stream: 640x480 at 15 fps, %.0f s, commands alongside\n", seconds);
     startStream(15);
@@ -187,9 +190,10 @@ int main(int argc, char** argv) {
                     percentile(viewer.latencyMs, 0.5), percentile(viewer.latencyMs, 0.99),
                     percentile(viewer.latencyMs, 1.0));
     }
-    std::printf("  commands: %zu, round trip p50 %.2f ms, p99 %.2f ms, max %.2f ms (target p99 < 5 ms)\n",
-                streaming.size(), percentile(streaming, 0.5), percentile(streaming, 0.99),
-                percentile(streaming, 1.0));
+    std::printf(
+        "  commands: %zu, round trip p50 %.2f ms, p99 %.2f ms, max %.2f ms (target p99 < 5 ms)\n",
+        streaming.size(), percentile(streaming, 0.5), percentile(streaming, 0.99),
+        percentile(streaming, 1.0));
 
     std::printf("phase cpu: 640x480 at 5 fps, %.0f s\n", seconds);
     startStream(5);
@@ -213,9 +217,10 @@ int main(int argc, char** argv) {
     const double renderMs = (threadCpuSeconds() - r0) * 1000 / 30;
     const double percent = 100 * (cpu1 - cpu0) / wall;
     std::printf("  camera module capture thread: %.1f %% of one core (target < 15 %%)\n", percent);
-    std::printf("  of which the simulated camera's rendering: %.1f ms a frame = %.1f %% at 5 fps; "
-                "JPEG + publish: %.1f %%\n",
-                renderMs, renderMs * 5 / 10, percent - renderMs * 5 / 10);
+    std::printf(
+        "  of which the simulated camera's rendering: %.1f ms a frame = %.1f %% at 5 fps; "
+        "JPEG + publish: %.1f %%\n",
+        renderMs, renderMs * 5 / 10, percent - renderMs * 5 / 10);
     std::printf("  rendering alone at 15 fps would be %.1f %% of one core\n", renderMs * 15 / 10);
 
     viewerClient->send("rosad", rosa::msg::CameraCommand, cam::Stop, {});

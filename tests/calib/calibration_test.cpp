@@ -1,11 +1,14 @@
 #include "rosa/calib/calibration.h"
 #include "rosa/core/atomic_file.h"
+#include "rosa/core/bounded_file.h"
 #include "rosa/testing/paths.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <regex>
+#include <fstream>
+#include <sys/stat.h>
 
 using namespace rosa::calib;
 
@@ -129,4 +132,60 @@ TEST(Calibration, UndistortInvertsTheLensModel) {
     // moves the pixel by a few pixels: distortion is real.
     const Eigen::Vector3d corner(-0.42, -0.34, 1.0);
     EXPECT_GT((c.left.project(corner) - c.left.projectIdeal(corner)).norm(), 1.0);
+}
+
+// Issue 11: --calib at a FIFO or /dev/zero hung with memory growing; a YAML nested 50,000
+// deep crashed the parser (SIGSEGV).
+TEST(Calibration, RefusesFifosDevicesAndHugeFiles) {
+    rosa::testing::TempDir dir;
+    const auto fifo = dir.path() / "calib.yaml";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    try {
+        loadCalibration(fifo);
+        ADD_FAILURE() << "a FIFO loaded";
+    } catch (const CalibrationError& e) {
+        EXPECT_NE(std::string(e.what()).find(fifo.string() + ": is a FIFO"), std::string::npos)
+            << e.what();
+    }
+    try {
+        loadCalibration("/dev/zero");
+        ADD_FAILURE() << "/dev/zero loaded";
+    } catch (const CalibrationError& e) {
+        EXPECT_NE(std::string(e.what()).find("character device"), std::string::npos) << e.what();
+    }
+    const auto big = dir.path() / "big.yaml";
+    std::ofstream(big) << "%YAML:1.0\n---\n# " << std::string(rosa::kMaxCalibrationBytes, 'x');
+    try {
+        loadCalibration(big);
+        ADD_FAILURE() << "a file over the limit loaded";
+    } catch (const CalibrationError& e) {
+        EXPECT_NE(std::string(e.what()).find("more than the limit of 1048576 bytes"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(Calibration, RefusesDeepNestingInsteadOfCrashing) {
+    const std::string flow = "%YAML:1.0\n---\nformat: " + std::string(50000, '[') + "1" +
+                             std::string(50000, ']') + "\n";
+    std::string dashes = "%YAML:1.0\n---\nformat:\n";
+    for (int i = 0; i < 50000; ++i)
+        dashes += "- ";
+    dashes += "1\n";
+    std::string blocks = "%YAML:1.0\n---\n";
+    for (int i = 0; i < 40; ++i)
+        blocks += std::string(static_cast<std::size_t>(i), ' ') + "k:\n";
+    for (const std::string* text : {&flow, &dashes, &blocks}) {
+        try {
+            parseCalibration(*text, "deep.yaml");
+            ADD_FAILURE() << "a deep document parsed";
+        } catch (const CalibrationError& e) {
+            EXPECT_NE(std::string(e.what()).find("deep.yaml: nested"), std::string::npos)
+                << e.what();
+            EXPECT_NE(std::string(e.what()).find("more than the limit of 16"), std::string::npos)
+                << e.what();
+        }
+    }
+    // The real file nests 3 and loads.
+    EXPECT_NO_THROW(loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml"));
 }

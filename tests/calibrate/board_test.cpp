@@ -41,7 +41,8 @@ TEST(Chessboard, UpsideDownBoardKeepsTheImageTopLeftFirst) {
     Eigen::Isometry3d flip = Eigen::Isometry3d::Identity();
     flip.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     flip.translation() = centre - flip.linear() * centre;
-    const auto corners = calibrate::detectBoard(renderer.render(board, pose * flip, 2), boardSpec(board));
+    const auto corners =
+        calibrate::detectBoard(renderer.render(board, pose * flip, 2), boardSpec(board));
     ASSERT_TRUE(corners);
     EXPECT_LT(corners->front().x + corners->front().y, corners->back().x + corners->back().y);
 }
@@ -66,7 +67,8 @@ TEST(Coverage, SaysWhatToCaptureNext) {
     // Only square-on views in the middle of the image.
     for (int i = 0; i < 3; ++i) {
         const auto pose = scene::boardFacing(cam, board, {320, 240}, 700 + 50 * i, 0, 0);
-        coverage.add(*calibrate::detectBoard(renderer.render(board, pose, 3 + i), boardSpec(board)));
+        coverage.add(
+            *calibrate::detectBoard(renderer.render(board, pose, 3 + i), boardSpec(board)));
     }
     const auto missing = coverage.missing(10);
     const auto has = [&](const std::string& word) {
@@ -106,6 +108,30 @@ TEST(CalibrationView, RoundTripsThroughTheCaptureSetFormat) {
     EXPECT_EQ(back.right.at<uint8_t>(5, 5), 20);
     EXPECT_EQ(back.truth["purpose"], "calibration-view");
     // Never over an existing view.
-    EXPECT_THROW(calibrate::writeCalibrationView(dir.path() / "v1", view), calibrate::CalibrateError);
+    EXPECT_THROW(calibrate::writeCalibrationView(dir.path() / "v1", view),
+                 calibrate::CalibrateError);
     EXPECT_THROW(calibrate::readCalibrationView(dir.path() / "missing"), calibrate::CalibrateError);
+}
+
+TEST(CaptureSession, WritesEveryViewAndKeepsCoverage) {
+    rosa::testing::TempDir dir;
+    const auto& cam = thesisCalibration().left;
+    const scene::ChessboardRenderer renderer(cam);
+    const auto board = testBoard();
+    calibrate::CaptureSession session(dir.path(), boardSpec(board), cam.imageSize);
+    const auto pose = scene::boardFacing(cam, board, {320, 240}, 700, 25, 0);
+    const auto a = session.add(renderer.render(board, pose, 1),
+                               cv::Mat(480, 640, CV_8U, cv::Scalar(50)), {0, -20});
+    EXPECT_TRUE(a.leftFound);
+    EXPECT_FALSE(a.rightFound);
+    const auto b = session.add(cv::Mat(480, 640, CV_8U, cv::Scalar(50)), cv::Mat(), {5, -20});
+    EXPECT_FALSE(b.leftFound);
+    const auto status = session.status();
+    EXPECT_EQ(status["views"], 2);
+    EXPECT_EQ(status["left"]["views"], 1);
+    ASSERT_EQ(status["not_found"].size(), 1u);
+    EXPECT_EQ(status["not_found"][0], b.dir.string());
+    // Both written, with their angles.
+    EXPECT_DOUBLE_EQ(calibrate::readCalibrationView(b.dir).angles.panDeg, 5);
+    EXPECT_FALSE(calibrate::readCalibrationView(a.dir).right.empty());
 }

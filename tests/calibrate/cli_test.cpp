@@ -4,8 +4,8 @@
 #include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +30,8 @@ struct Outcome {
 
 Outcome run(const std::string& args) {
     Outcome r;
-    const std::string command = (buildDir() / "apps/rosa/rosa").string() + " " + args + " 2>/dev/null";
+    const std::string command =
+        (buildDir() / "apps/rosa/rosa").string() + " " + args + " 2>/dev/null";
     FILE* pipe = popen(command.c_str(), "r");
     if (pipe == nullptr) {
         return r;
@@ -50,19 +51,20 @@ TEST(CalibrateCli, StereoThenPtuOnRenderedViews) {
     const std::string thesis = rosa::testing::thesisCalibrationFile().string();
     const std::string board = " --board 9x6 --square 25";
     const fs::path views = dir.path() / "stereo";
-    ASSERT_EQ(run("calibrate render --kind stereo --calib " + thesis + board + " --out " +
-                  views.string())
-                  .status,
-              0);
+    ASSERT_EQ(
+        run("calibrate render --kind stereo --calib " + thesis + board + " --out " + views.string())
+            .status,
+        0);
 
     const fs::path out = dir.path() / "stereo.yaml";
-    const auto stereo = run("calibrate stereo --left '" + (views / "left-*.png").string() +
-                            "' --right '" + (views / "right-*.png").string() + "'" + board +
-                            " --calib " + thesis + " --out " + out.string() + " --camera-info " +
-                            (dir.path() / "ros").string() + " --json");
+    const auto stereo =
+        run("calibrate stereo --left '" + (views / "left-*.png").string() + "' --right '" +
+            (views / "right-*.png").string() + "'" + board + " --calib " + thesis + " --out " +
+            out.string() + " --camera-info " + (dir.path() / "ros").string() + " --json");
     ASSERT_EQ(stereo.status, 0) << stereo.out;
     const auto doc = nlohmann::json::parse(stereo.out);
-    for (const char* key : {"left_rms_px", "right_rms_px", "stereo_rms_px", "epipolar_px", "baseline"}) {
+    for (const char* key :
+         {"left_rms_px", "right_rms_px", "stereo_rms_px", "epipolar_px", "baseline"}) {
         ASSERT_TRUE(doc.contains(key)) << key;
     }
     EXPECT_LT(doc["stereo_rms_px"].get<double>(), 0.5);

@@ -90,8 +90,8 @@ TEST(StereoCalibration, RecoversTheRenderedPairAndPredictsItsError) {
     const auto& truth = thesisCalibration();
     const auto session = renderSession(truth, 11);
     cv::Size size = truth.left.imageSize;
-    const auto result = calibrate::calibrateStereo(session.left, session.right, size,
-                                                   boardSpec(testBoard()));
+    const auto result =
+        calibrate::calibrateStereo(session.left, session.right, size, boardSpec(testBoard()));
     EXPECT_GE(result.pairs, 8u);
     EXPECT_LT(result.left.rmsPx, 0.5);
     EXPECT_LT(result.right.rmsPx, 0.5);

@@ -82,3 +82,18 @@ TEST(PtuCalibration, OneTiltIsNotEnough) {
         EXPECT_NE(std::string(e.what()).find("tilt"), std::string::npos) << e.what();
     }
 }
+
+TEST(WorldCalibration, RecoversTable4FromOneBoardImage) {
+    // The board where Table 4 puts it relative to the initial left camera, but nearer, so
+    // that the small test board fills part of the image.
+    const calib::Calibration& truth = thesisCalibration();
+    const auto board = testBoard();
+    Eigen::Isometry3d pose = scene::boardFacing(truth.left, board, {300, 260}, 800, 15, -25);
+    const scene::ChessboardRenderer renderer(truth.left);
+    const auto corners = calibrate::detectBoard(renderer.render(board, pose, 77), boardSpec(board));
+    ASSERT_TRUE(corners);
+    const auto w = calibrate::calibrateWorld(*corners, boardSpec(board), truth.left);
+    EXPECT_LT(w.rmsPx, 0.2);
+    EXPECT_LT(Eigen::AngleAxisd(w.R1 * pose.linear().transpose()).angle() * 180 / M_PI, 0.2);
+    EXPECT_LT((w.T1 - pose.translation()).norm(), 3.0);
+}

@@ -1,10 +1,15 @@
 #include "rosa/capture/capture_set.h"
 #include "rosa/core/atomic_file.h"
+#include "rosa/core/bounded_file.h"
 #include "rosa/testing/paths.h"
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdint>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 
 using namespace rosa::capture;
 using rosa::Led;
@@ -233,4 +238,134 @@ TEST(CaptureSet, RegionErrorsNameTheFrame) {
     wrong.images[4] = cv::Mat(24, 32, CV_8U, cv::Scalar(0));
     EXPECT_THROW(writeCaptureSet(m.tmp.path() / "w", wrong), CaptureError);
     EXPECT_FALSE(std::filesystem::exists(m.tmp.path() / "w" / "capture.json"));
+}
+
+// --- issue 11: inputs that hung or crashed, frames accepted silently ---------------------
+
+namespace {
+
+// A manifest of one all-off frame per camera, `size` pixels.
+void writeManifest(const std::filesystem::path& dir, const std::string& ptu, int width = 32,
+                   int height = 24) {
+    writeText(dir / kManifestName,
+              R"({"format": "rosa-capture/1", "image_size": [)" + std::to_string(width) + ", " +
+                  std::to_string(height) + R"(], "ptu": )" + ptu +
+                  R"(, "frames": [{"camera": "left", "lit": [], "file": "left-off.png"}]})");
+}
+
+std::string readError(const std::filesystem::path& dir) {
+    try {
+        readCaptureSet(dir);
+    } catch (const CaptureError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+}  // namespace
+
+TEST(CaptureSet, ManifestAtAFifoOrADeviceIsRefusedWithoutBlocking) {
+    TempDir tmp;
+    ASSERT_EQ(::mkfifo((tmp.path() / kManifestName).c_str(), 0600), 0);
+    EXPECT_NE(readError(tmp.path()).find("capture.json: is a FIFO"), std::string::npos);
+    TempDir dev;
+    std::filesystem::create_symlink("/dev/zero", dev.path() / kManifestName);
+    EXPECT_NE(readError(dev.path()).find("capture.json: is a character device"),
+              std::string::npos)
+        << readError(dev.path());
+    // A frame file that is a FIFO is refused too.
+    TempDir frame;
+    writeManifest(frame.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
+    ASSERT_EQ(::mkfifo((frame.path() / "left-off.png").c_str(), 0600), 0);
+    EXPECT_NE(readError(frame.path()).find("left-off.png: is a FIFO"), std::string::npos)
+        << readError(frame.path());
+}
+
+TEST(CaptureSet, DeepNestingAndHugeManifestsAreRefused) {
+    TempDir tmp;
+    writeText(tmp.path() / kManifestName, std::string(100000, '[') + std::string(100000, ']'));
+    EXPECT_NE(readError(tmp.path()).find("nested more than 32 levels"), std::string::npos)
+        << readError(tmp.path());
+    // A deep "truth" parsed elsewhere (the fuzz target) is refused by manifestFromJson.
+    nlohmann::json deep = 1;
+    for (int i = 0; i < 40; ++i)
+        deep = nlohmann::json{{"x", deep}};
+    nlohmann::json doc = toJson(smallSet().manifest);
+    doc["truth"] = deep;
+    EXPECT_THROW(manifestFromJson(doc, "deep"), CaptureError);
+    TempDir big;
+    writeText(big.path() / kManifestName,
+              R"({"format": "rosa-capture/1", "pad": ")" + std::string(rosa::kMaxManifestBytes, 'x') +
+                  "\"}");
+    EXPECT_NE(readError(big.path()).find("more than the limit of 4194304 bytes"), std::string::npos)
+        << readError(big.path());
+}
+
+TEST(CaptureSet, PtuAnglesAreRangeChecked) {
+    for (const char* ptu : {R"({"pan_deg": 1e308, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": -1e308})",
+                            R"({"pan_deg": 181, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": 90.5})"}) {
+        TempDir tmp;
+        writeManifest(tmp.path(), ptu);
+        const std::string e = readError(tmp.path());
+        EXPECT_NE(e.find("is not an angle a PTU reports"), std::string::npos) << ptu << ": " << e;
+    }
+}
+
+TEST(CaptureSet, ImageSizeIsCheckedFromTheHeaderBeforeDecoding) {
+    // A PNG signature and an IHDR that claims 20000x20000: refused from the header (the old
+    // reader handed the file to the decoder).
+    TempDir tmp;
+    writeManifest(tmp.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
+    std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+    for (std::uint32_t v : {20000u, 20000u}) {
+        for (int shift = 24; shift >= 0; shift -= 8)
+            png.push_back(static_cast<char>((v >> shift) & 0xff));
+    }
+    png += std::string("\x08\x00\x00\x00\x00", 5);
+    writeText(tmp.path() / "left-off.png", png);
+    const std::string e = readError(tmp.path());
+    EXPECT_NE(e.find("left-off.png: its header says 20000x20000 pixels, more than the limit of 8192"),
+              std::string::npos)
+        << e;
+    // Within the limit but not the manifest's size: named from the header too.
+    TempDir pgm;
+    writeManifest(pgm.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
+    writeText(pgm.path() / "left-off.png", "P5\n# a comment\n4000 3000\n255\n");
+    EXPECT_NE(readError(pgm.path()).find("image is 4000x3000, the manifest says 32x24"),
+              std::string::npos)
+        << readError(pgm.path());
+    // Formats whose size cannot be read from a header are refused.
+    TempDir other;
+    writeManifest(other.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
+    writeText(other.path() / "left-off.png", "GIF89a....");
+    EXPECT_NE(readError(other.path()).find("not a PNG or binary PGM file"), std::string::npos);
+    // The manifest's own size is bounded.
+    TempDir huge;
+    writeManifest(huge.path(), R"({"pan_deg": 0, "tilt_deg": 0})", 20000, 20000);
+    EXPECT_NE(readError(huge.path()).find("1 to 8192 each"), std::string::npos);
+}
+
+TEST(CaptureSet, SixteenBitAndColourFramesAreConvertedWithANote) {
+    TempDir tmp;
+    writeManifest(tmp.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
+    cv::imwrite((tmp.path() / "left-off.png").string(), cv::Mat(24, 32, CV_16U, cv::Scalar(51400)));
+    CaptureSet set = readCaptureSet(tmp.path());
+    ASSERT_EQ(set.notes.size(), 1u);
+    EXPECT_NE(set.notes[0].find("16-bit frame converted to 8-bit grey"), std::string::npos)
+        << set.notes[0];
+    EXPECT_EQ(set.images[0].type(), CV_8UC1);
+    EXPECT_EQ(set.images[0].at<uchar>(0, 0), 200);
+
+    std::filesystem::remove(tmp.path() / "left-off.png");
+    cv::imwrite((tmp.path() / "left-off.png").string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
+    set = readCaptureSet(tmp.path());
+    ASSERT_EQ(set.notes.size(), 1u);
+    EXPECT_NE(set.notes[0].find("colour frame converted"), std::string::npos) << set.notes[0];
+    EXPECT_EQ(set.images[0].type(), CV_8UC1);
+    EXPECT_EQ(set.images[0].at<uchar>(0, 0), 90);
+
+    // 8-bit grey needs no note.
+    std::filesystem::remove(tmp.path() / "left-off.png");
+    cv::imwrite((tmp.path() / "left-off.png").string(), cv::Mat(24, 32, CV_8U, cv::Scalar(7)));
+    EXPECT_TRUE(readCaptureSet(tmp.path()).notes.empty());
 }

@@ -45,9 +45,7 @@ class RosaVisionTest : public ::testing::Test {
   protected:
     void SetUp() override {
         secretPath_ = dir_.path() / "hub.secret";
-        {
-            std::ofstream(secretPath_) << kSecret;
-        }
+        { std::ofstream(secretPath_) << kSecret; }
         ::chmod(secretPath_.c_str(), 0600);
         startHub(0);
         rosad::DaemonConfig config;
@@ -65,8 +63,8 @@ class RosaVisionTest : public ::testing::Test {
         daemon_->addModule(rosad_camera::makeCameraModule(camera));
         loop_ = std::thread([this] { daemon_->run(); });
         ASSERT_TRUE(eventually([&] { return daemon_->running(); }));
-        settings_ = std::make_unique<QSettings>(QString::fromStdString((dir_.path() / "vision.ini").string()),
-                                                QSettings::IniFormat);
+        settings_ = std::make_unique<QSettings>(
+            QString::fromStdString((dir_.path() / "vision.ini").string()), QSettings::IniFormat);
     }
 
     void TearDown() override {
@@ -116,7 +114,8 @@ class RosaVisionTest : public ::testing::Test {
     fs::path secretPath_;
     std::unique_ptr<hub::Server> server_;
     std::uint16_t port_ = 0;
-    std::shared_ptr<rosad_camera::CameraFaults> faults_ = std::make_shared<rosad_camera::CameraFaults>();
+    std::shared_ptr<rosad_camera::CameraFaults> faults_ =
+        std::make_shared<rosad_camera::CameraFaults>();
     std::unique_ptr<rosad::Daemon> daemon_;
     std::thread loop_;
     std::unique_ptr<QSettings> settings_;
@@ -133,7 +132,8 @@ TEST_F(RosaVisionTest, TheWindowShowsTheSimulatedRoverCameraWithItsPoseAndFigure
     const auto& frame = controller_->lastFrame();
     ASSERT_TRUE(frame);
     QImage image;
-    ASSERT_TRUE(image.loadFromData(frame->jpeg.data(), static_cast<int>(frame->jpeg.size()), "JPG"));
+    ASSERT_TRUE(
+        image.loadFromData(frame->jpeg.data(), static_cast<int>(frame->jpeg.size()), "JPG"));
     EXPECT_EQ(image.size(), QSize(640, 480));
     // Sky on top, regolith below (the simulated world, not a blank frame).
     const QColor sky = image.pixelColor(320, 10), ground = image.pixelColor(320, 470);
@@ -159,6 +159,9 @@ TEST_F(RosaVisionTest, TheWindowShowsTheSimulatedRoverCameraWithItsPoseAndFigure
     window_->showButton()->setChecked(false);
     EXPECT_TRUE(window_->imageLabel()->pixmap(Qt::ReturnByValue).isNull());
     ASSERT_TRUE(framesCome(2));
+    EXPECT_NE(window_->frameInfoLabel()->text().indexOf(
+                  QString("#%1 ").arg(controller_->lastFrame()->header.sequence)),
+              -1);  // the frame's data still follow
     // Stop turns the rover's camera off.
     window_->stopButton()->click();
     EXPECT_FALSE(controller_->receiving());
@@ -177,7 +180,8 @@ TEST_F(RosaVisionTest, StoredImagesAreNumberedAndASecondRunContinuesTheNumbers) 
     const std::uint64_t firstRun = controller_->framesStored();
     for (std::uint64_t n = 0; n < firstRun; ++n) {
         QImage stored;
-        EXPECT_TRUE(stored.load(QString::fromStdString((folder / ("rover" + std::to_string(n) + ".jpg")).string())))
+        EXPECT_TRUE(stored.load(
+            QString::fromStdString((folder / ("rover" + std::to_string(n) + ".jpg")).string())))
             << n;
     }
     window_.reset();

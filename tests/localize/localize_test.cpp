@@ -23,6 +23,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <regex>
 
 using namespace rosa;
 using capture::Camera;
@@ -307,4 +310,61 @@ TEST(LocalizeCli, ExposuresAndCropsThroughTheCommandLine) {
     EXPECT_EQ(bad.status, 2);
     EXPECT_NE(bad.out.find("--exposures"), std::string::npos) << bad.out;
     EXPECT_FALSE(std::filesystem::exists(tmp.path() / "bad"));
+}
+
+// Issue 11: a PTU angle of 1e308 made `rosa localize` print null coordinates and exit 0;
+// frames of another size than the calibration's were never noticed; a colour frame was
+// converted silently.
+TEST(LocalizeCli, BadAnglesSizesAndFramesAreNamed) {
+    rosa::testing::TempDir tmp;
+    const std::string calib = rosa::testing::thesisCalibrationFile().string();
+    const std::string dir = (tmp.path() / "set").string();
+    ASSERT_EQ(run("render --calib " + calib + " --rover -3000,400,120 --aim --leds middle --seed 9 --out " +
+                  dir)
+                  .status,
+              0);
+    const std::filesystem::path manifest = tmp.path() / "set" / capture::kManifestName;
+    const std::string original = rosa::readFile(manifest);
+    auto rewrite = [&](const std::string& text) {
+        std::filesystem::remove(manifest);
+        rosa::writeFileAtomically(manifest, text);
+    };
+    auto doc = nlohmann::json::parse(original);
+    doc["ptu"]["pan_deg"] = 1e308;
+    rewrite(doc.dump());
+    const Shell huge = run("localize --calib " + calib + " --json " + dir);
+    EXPECT_EQ(huge.status, 1) << huge.out;
+    EXPECT_NE(huge.out.find("pan_deg"), std::string::npos) << huge.out;
+    EXPECT_EQ(huge.out.find("null"), std::string::npos) << huge.out;
+
+    // A calibration for 320x240 cameras against 640x480 frames.
+    rewrite(original);
+    std::string text = rosa::readFile(calib);
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"image_width: 640", "image_width: 320"},
+                                   {"image_height: 480", "image_height: 240"}}) {
+        for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from))
+            text.replace(at, from.size(), to);
+    }
+    text = std::regex_replace(text, std::regex("o([xy]): [0-9.]+"), "o$1: 100.0");
+    const auto small = tmp.path() / "small.yaml";
+    rosa::writeFileAtomically(small, text);
+    const Shell sizes = run("localize --calib " + small.string() + " " + dir);
+    EXPECT_EQ(sizes.status, 1) << sizes.out;
+    EXPECT_NE(sizes.out.find("the frames are 640x480 but the calibration's left camera is 320x240"),
+              std::string::npos)
+        << sizes.out;
+
+    // A colour frame: converted, with a note on stderr and in the JSON.
+    const auto frame = tmp.path() / "set" / "left-off.png";
+    cv::Mat grey = cv::imread(frame.string(), cv::IMREAD_GRAYSCALE);
+    cv::Mat colour;
+    cv::cvtColor(grey, colour, cv::COLOR_GRAY2BGR);
+    std::filesystem::remove(frame);
+    cv::imwrite(frame.string(), colour);
+    const Shell noted = run("localize --calib " + calib + " --json " + dir + " 2>/dev/null");
+    EXPECT_EQ(noted.status, 0) << noted.out;
+    const auto result = nlohmann::json::parse(noted.out);
+    ASSERT_TRUE(result.contains("notes")) << noted.out;
+    EXPECT_NE(result["notes"][0].get<std::string>().find("left-off.png: colour frame converted"),
+              std::string::npos);
 }

@@ -221,6 +221,8 @@ TEST(LocalizationFix, RefusalsNameTheField) {
     refused({{"frame", "site"}, {"x_mm", 0}, {"y_mm", 0}, {"residual_px", 5000}}, "residual_px");
     refused({{"frame", "site"}, {"x_mm", 0}, {"y_mm", 0}, {"residual_px", -1}}, "residual_px");
     refused({{"frame", "site"}, {"x_mm", 0}, {"y_mm", 0}, {"time_ms", -1}}, "time_ms");
+    refused({{"frame", "site"}, {"x_mm", 0}, {"y_mm", 0}, {"inclination_deg", 1e300}},
+            "inclination_deg");
     refused({{"frame", "rover"}, {"x_mm", 0}, {"y_mm", 0}}, "only \"site\"");
     refused({{"frame", "site"}, {"y_mm", 0}}, "needs x_mm");
     refused({{"frame", "site"}, {"x_mm", "1"}, {"y_mm", 0}}, "x_mm must be a number");

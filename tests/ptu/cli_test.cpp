@@ -9,8 +9,6 @@
 #include <fcntl.h>
 
 #include <cstdio>
-#include <cstdlib>
-#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -176,9 +174,10 @@ TEST(PtuCli, StatusMoveRefusalRawAndCleanShutdown) {
 TEST(PtuCli, MoveWaitNeverReportsAWrongArrivalWhenBytesAreDropped) {
     rosa::testing::TempDir dir;
     int arrived = 0, failed = 0;
-    std::vector<int> list = {61, 67, 71, 73, 79, 83, 89, 97};
-    if (const char* e = std::getenv("H2_DROPS")) { list.clear(); std::stringstream ss(e); int v; while (ss >> v) list.push_back(v); }
-    for (const int every : list) {
+    // The drop patterns are deterministic; before the fix these gave one wrong "arrived" (303:
+    // the pan position read as "* 556" for "* 1556", 7.15 degrees reported at 20) and errors
+    // that did not say the PTU may be moving (the others). None of them loses the reply to `A` (a 41 s wait).
+    for (const int every : {163, 296, 303, 310, 317, 324, 331, 338}) {
         ScaledClock clock(20.0);
         SimulatorConfig config;
         config.faults = serial::parseFaults("drop=" + std::to_string(every));
@@ -208,6 +207,7 @@ TEST(PtuCli, MoveWaitNeverReportsAWrongArrivalWhenBytesAreDropped) {
             }
         }
     }
+    EXPECT_GE(arrived, 1);  // the line is lossy, not dead: most moves get through
     std::printf("drop runs: %d arrived, %d failed\n", arrived, failed);
 }
 

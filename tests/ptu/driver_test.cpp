@@ -299,5 +299,51 @@ TEST(PtuDriver, RawCommandsKeepTheDriverInStep) {
     EXPECT_THROW(driver->raw("PP TP"), PtuError);
 }
 
+// Issue 11: a unit left in pure velocity mode by another program is put back into
+// independent mode at start-up, and the driver never enters velocity mode itself: an axis
+// running at a speed would stop only at the controller's limits, not at the suite's.
+TEST(PtuDriver, SpeedControlModeIndependentAndVelocityModeRefused) {
+    ScaledClock clock(20.0);
+    Simulator sim({}, clock);
+    {
+        auto other = serial::openSerialPort(sim.devicePath(), serial::ptuSerialSettings());
+        other->write("CV ");
+        testing::readUntil(*other, "*\r\n");
+    }
+    ASSERT_TRUE(sim.state().velocityMode);
+    auto driver = driverFor(sim.devicePath());
+    EXPECT_FALSE(sim.state().velocityMode);
+    EXPECT_EQ(driver->info().speedMode, SpeedMode::Independent);
+    EXPECT_EQ(driver->raw("C"), "* Speed control mode is INDEPENDENT");
+    EXPECT_THROW(driver->raw("CV"), LimitError);
+    EXPECT_THROW(driver->raw("cv"), LimitError);
+    EXPECT_FALSE(sim.state().velocityMode);  // nothing was sent
+    driver->moveTo(5.0, -2.0);
+    const Angles at = driver->awaitArrival();
+    EXPECT_NEAR(at.panDeg, 5.0, 0.0065);
+    EXPECT_NEAR(at.tiltDeg, -2.0, 0.0065);
+}
+
+// A move stopped short (a halt from elsewhere) is not an arrival.
+TEST(PtuDriver, AwaitArrivalRefusesAMoveThatStoppedShort) {
+    ScaledClock clock(1.0);
+    Simulator sim({}, clock);
+    auto driver = driverFor(sim.devicePath());
+    driver->moveTo(100.0, std::nullopt);
+    ASSERT_TRUE(testing::eventually([&] { return sim.state().panPosition > 500; }));
+    {
+        auto other = serial::openSerialPort(sim.devicePath(), serial::ptuSerialSettings());
+        other->write("H ");
+    }
+    try {
+        driver->awaitArrival();
+        ADD_FAILURE() << "a halted move counted as arrived";
+    } catch (const PtuError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("that was commanded"));
+        EXPECT_THAT(e.what(), HasSubstr("may be moving"));
+    }
+    EXPECT_LT(sim.state().panPosition, driver->toPositions(Axis::Pan, 100.0));
+}
+
 }  // namespace
 }  // namespace rosa::ptu

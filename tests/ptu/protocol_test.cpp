@@ -20,7 +20,7 @@ TEST(PtuProtocol, EveryMnemonicIsUniqueAndParsesToItself) {
         EXPECT_FALSE(parsed.value);
         EXPECT_FALSE(parsed.illegalArgument);
     }
-    EXPECT_EQ(seen.size(), 40u);
+    EXPECT_EQ(seen.size(), 43u);  // 40, and C CI CV (speed control modes)
 }
 
 struct ParseCase {
@@ -57,7 +57,9 @@ INSTANTIATE_TEST_SUITE_P(
         ParseCase{"ed", "ED", std::nullopt, false}, ParseCase{"FT", "FT", std::nullopt, false},
         ParseCase{"XYZ", nullptr, std::nullopt, false},
         ParseCase{"P", nullptr, std::nullopt, false},
-        ParseCase{"Q", nullptr, std::nullopt, false}));
+        ParseCase{"Q", nullptr, std::nullopt, false}, ParseCase{"ci", "CI", std::nullopt, false},
+        ParseCase{"CV", "CV", std::nullopt, false}, ParseCase{"C", "C", std::nullopt, false},
+        ParseCase{"CX", "C", std::nullopt, true}));
 
 TEST(PtuProtocol, FormatsCommandsWithTheSpaceDelimiter) {
     EXPECT_EQ(formatCommand(CommandId::Position, Axis::Pan, -500), "PP-500 ");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "rosa/core/clock.h"
+#include "rosa/ptu/protocol.h"
 #include "rosa/ptu/simulator.h"
 #include "rosa/serial/byte_stream.h"
 #include "sim_helpers.h"
@@ -174,6 +175,52 @@ TEST(PtuSimulator, FaultsAtTheWire) {
     const std::string got = readUntil(*port, "ED *\r\n");
     EXPECT_THAT(got, HasSubstr("!T!T!P!P*"));  // junk first
     EXPECT_THAT(got, ::testing::EndsWith("ED *\r\n"));
+}
+
+// Issue 11: Player's (and ROS's) PTU-46 driver sends `ci` at start-up and `cv` with signed
+// PS/TS for velocity control; the simulator answered "! Illegal command" to both.
+TEST(PtuSimulator, SpeedControlModesAsOpenSourceDriversUseThem) {
+    ScaledClock clock(20.0);
+    Simulator sim({}, clock);
+    auto port = openSim(sim);
+    port->write("ED FT ");
+    readUntil(*port, "*\r\n*\r\n");
+    port->write("ci C ");
+    EXPECT_EQ(readUntil(*port, "INDEPENDENT\r\n"), "*\r\n* Speed control mode is INDEPENDENT\r\n");
+    port->write("cv C ");
+    EXPECT_EQ(readUntil(*port, "VELOCITY\r\n"), "*\r\n* Speed control mode is PURE VELOCITY\r\n");
+    EXPECT_TRUE(sim.state().velocityMode);
+
+    // Signed speeds; the size still within PL..PU; positions are not commanded meanwhile.
+    port->write("PS5000 PS-10 PP100 ");
+    EXPECT_EQ(readUntil(*port, "(CI first)\r\n"),
+              "! Pan speed cannot exceed 2902 positions/sec\r\n"
+              "! Motor speed cannot be less than 31 pos/sec\r\n" +
+                  std::string(kPositionInVelocityMode) + "\r\n");
+    port->write("PS-500 TS300 PS ");
+    EXPECT_EQ(readUntil(*port, "* -500\r\n"), "*\r\n*\r\n* -500\r\n");
+    EXPECT_TRUE(testing::eventually(
+        [&] { return sim.state().panPosition < -300 && sim.state().tiltPosition > 150; }));
+
+    // A halt is speed 0: the axes come to rest.
+    port->write("H ");
+    readUntil(*port, "*\r\n");
+    EXPECT_TRUE(testing::eventually([&] { return !sim.state().moving; }));
+    const long restedAt = sim.state().panPosition;
+    EXPECT_LT(restedAt, -300);
+
+    // Running into the soft limit: the axis stops there and says !T.
+    port->write("TS2000 ");
+    EXPECT_THAT(readUntil(*port, "!T", 5000ms), HasSubstr("!T"));
+    EXPECT_TRUE(testing::eventually([&] { return !sim.state().moving; }));
+    EXPECT_EQ(sim.state().tiltPosition, sim.state().tiltMax);
+
+    // Back to independent mode: positions again, speeds unsigned.
+    port->write("CI PP100 ");
+    readUntil(*port, "*\r\n*\r\n");
+    EXPECT_FALSE(sim.state().velocityMode);
+    EXPECT_TRUE(testing::eventually([&] { return sim.state().panPosition == 100; }));
+    EXPECT_EQ(sim.state().panSpeed, 1000);  // the independent speed was kept
 }
 
 }  // namespace

@@ -57,7 +57,9 @@ class CameraModuleTest : public ::testing::Test {
         rosad::SimulatedRover& world = daemon_->simulatedRover();
         auto faults = faults_;
         CameraModuleOptions options;
-        options.source = [&world, faults] { return withFaults(makeSimulatedSource(world), faults); };
+        options.source = [&world, faults] {
+            return withFaults(makeSimulatedSource(world), faults);
+        };
         daemon_->addModule(makeCameraModule(options));
         loop_ = std::thread([this] { daemon_->run(); });
         ASSERT_TRUE(waitFor([&] { return daemon_->running(); }));
@@ -81,8 +83,9 @@ class CameraModuleTest : public ::testing::Test {
     }
 
     void command(std::uint16_t minor, const json& body = json::object()) {
-        ASSERT_EQ(ground_->send("rosad", msg::CameraCommand, minor, hub::Message::bytes(body.dump())),
-                  hub::SendStatus::Queued);
+        ASSERT_EQ(
+            ground_->send("rosad", msg::CameraCommand, minor, hub::Message::bytes(body.dump())),
+            hub::SendStatus::Queued);
     }
 
     std::optional<CameraFrame> nextFrame(Duration timeout = 5s) {
@@ -165,7 +168,8 @@ TEST_F(CameraModuleTest, ACameraUnpluggedMidStreamIsReportedRetriedAndFoundAgain
     EXPECT_NE(failed->reason.find("unplugged"), std::string::npos) << failed->reason;
     EXPECT_GE(failed->failures, 1u);
     // It keeps retrying while unplugged (each attempt counts) ...
-    ASSERT_TRUE(statusWhere([&](const CameraStatus& s) { return s.failures >= failed->failures + 2; }));
+    ASSERT_TRUE(
+        statusWhere([&](const CameraStatus& s) { return s.failures >= failed->failures + 2; }));
     // ... and the rest of rosad keeps working: the marker board still answers.
     while (ground_->tryReceive({msg::MarkerState, std::nullopt, "rosad"})) {
     }

@@ -101,7 +101,7 @@ TEST(RosaVisionCli, NoHubIsAFailure) {
     std::ofstream(secret) << kSecret;
     ::chmod(secret.c_str(), 0600);
     const CliRun r = run("vision --hub 127.0.0.1:1 --secret-file " + secret.string() + " --store " +
-                      dir.path().string());
+                         dir.path().string());
     EXPECT_EQ(r.status, 1);
 }
 

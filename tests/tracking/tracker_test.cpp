@@ -85,8 +85,7 @@ TEST(Tracker, ATargetBeyondThePanLimitIsReportedNotChased) {
     EXPECT_NE(r.limit.find("pan"), std::string::npos) << r.limit;
     EXPECT_GE(r.after.panDeg, -160.0 - 1e-6);
     EXPECT_LE(rig.world->ptuState().panPosition, 0);
-    const double degPerPosition =
-        ptu::geometryFor(ptu::Model::Ptu46_70).arcsecPerPosition / 3600.0;
+    const double degPerPosition = ptu::geometryFor(ptu::Model::Ptu46_70).arcsecPerPosition / 3600.0;
     EXPECT_GE(rig.world->ptuState().panPosition * degPerPosition, -160.0 - degPerPosition);
     EXPECT_TRUE(r.ok) << r.error;  // still in view at the limit, so still localized
 }

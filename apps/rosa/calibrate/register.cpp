@@ -144,7 +144,8 @@ void printPrediction(const std::vector<calibrate::ErrorAtRange>& errors, const c
 void writeCalibration(const std::string& file, const calib::Calibration& c,
                       const nlohmann::json& report, const Eigen::MatrixXd& stereoCovariance) {
     calib::validate(c);
-    rosa::writeFileAtomically(file, calib::toYaml(c) + calibrate::reportYaml(report, stereoCovariance));
+    rosa::writeFileAtomically(file,
+                              calib::toYaml(c) + calibrate::reportYaml(report, stereoCovariance));
 }
 
 // ---- mono ----
@@ -188,10 +189,10 @@ struct StereoCmdOptions {
 int runStereo(const StereoCmdOptions& o) {
     const auto b = board(o.common);
     cv::Size size;
-    const auto left = calibrate::detectImages(expandGlob(o.left, "--left"), b, size,
-                                              progress("left images"));
-    const auto right = calibrate::detectImages(expandGlob(o.right, "--right"), b, size,
-                                               progress("right images"));
+    const auto left =
+        calibrate::detectImages(expandGlob(o.left, "--left"), b, size, progress("left images"));
+    const auto right =
+        calibrate::detectImages(expandGlob(o.right, "--right"), b, size, progress("right images"));
     calibrate::StereoOptions options;
     options.joint = o.joint;
     options.mono.fixK3 = !o.k3;
@@ -223,8 +224,9 @@ int runStereo(const StereoCmdOptions& o) {
     writeCalibration(o.common.out, c, report, s.covariance);
     if (!o.cameraInfo.empty()) {
         const auto rect = calibrate::rectifyStereo(c);
-        rosa::writeFileAtomically(o.cameraInfo + "-left.yaml",
-                                  calibrate::cameraInfoYaml("left", c.left, rect.leftR, &rect.leftP));
+        rosa::writeFileAtomically(
+            o.cameraInfo + "-left.yaml",
+            calibrate::cameraInfoYaml("left", c.left, rect.leftR, &rect.leftP));
         rosa::writeFileAtomically(
             o.cameraInfo + "-right.yaml",
             calibrate::cameraInfoYaml("right", c.right, rect.rightR, &rect.rightP));
@@ -237,13 +239,14 @@ int runStereo(const StereoCmdOptions& o) {
     } else {
         printMonoText("left", s.left);
         printMonoText("right", s.right);
-        std::printf("stereo: %zu pairs, RMS %.3f px, epipolar %.3f px (left) %.3f px (right), "
-                    "baseline %.2f\n",
-                    s.pairs, s.stereoRmsPx, s.epipolarLeftPx, s.epipolarRightPx, s.baselineMm);
+        std::printf(
+            "stereo: %zu pairs, RMS %.3f px, epipolar %.3f px (left) %.3f px (right), "
+            "baseline %.2f\n",
+            s.pairs, s.stereoRmsPx, s.epipolarLeftPx, s.epipolarRightPx, s.baselineMm);
         printPrediction(predicted, "left camera frame");
-        std::printf("wrote %s%s\n", o.common.out.c_str(),
-                    o.lander.empty() ? " (lander chain a placeholder: run rosa calibrate world)"
-                                     : "");
+        std::printf(
+            "wrote %s%s\n", o.common.out.c_str(),
+            o.lander.empty() ? " (lander chain a placeholder: run rosa calibrate world)" : "");
     }
     return 0;
 }
@@ -276,9 +279,8 @@ int runWorld(const WorldOptions& o) {
         c.lander.T3 = parseVector(o.t3, "--t3");
     }
     const Eigen::Vector3d centre = frames::LanderFrames(c.lander).leftCameraCentreInPtu();
-    nlohmann::json report = {{"tool", "rosa calibrate world"},
-                             {"world_rms_px", w.rmsPx},
-                             {"image", o.image}};
+    nlohmann::json report = {
+        {"tool", "rosa calibrate world"}, {"world_rms_px", w.rmsPx}, {"image", o.image}};
     const auto covariance = calibrate::readStereoCovariance(o.calib);
     writeCalibration(o.common.out, c, report, covariance ? *covariance : Eigen::MatrixXd());
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> r1 = w.R1;
@@ -293,11 +295,11 @@ int runWorld(const WorldOptions& o) {
     } else {
         std::printf("board to initial left camera (Table 4), RMS %.3f px\n", w.rmsPx);
         for (int i = 0; i < 3; ++i) {
-            std::printf("  R1 [% .4f % .4f % .4f]   T1 %9.2f\n", w.R1(i, 0), w.R1(i, 1),
-                        w.R1(i, 2), w.T1[i]);
+            std::printf("  R1 [% .4f % .4f % .4f]   T1 %9.2f\n", w.R1(i, 0), w.R1(i, 1), w.R1(i, 2),
+                        w.T1[i]);
         }
-        std::printf("left camera centre from the PTU rotation centre: %.1f %.1f %.1f\n",
-                    centre.x(), centre.y(), centre.z());
+        std::printf("left camera centre from the PTU rotation centre: %.1f %.1f %.1f\n", centre.x(),
+                    centre.y(), centre.z());
         std::printf("wrote %s\n", o.common.out.c_str());
     }
     return 0;
@@ -360,14 +362,16 @@ int runPtu(const PtuCmdOptions& o) {
                                          : "joint refinement from the given chain");
         std::printf("  reprojection RMS: before %.2f px, after %.3f px\n", p.rmsBeforePx,
                     p.rmsAfterPx);
-        std::printf("  one point seen from every orientation: spread %.1f mm before, %.1f mm "
-                    "after (largest pair)\n",
-                    p.before.maxPairMm, p.after.maxPairMm);
-        std::printf("  left camera centre from the PTU rotation centre: before %.1f %.1f %.1f, "
-                    "after %.1f %.1f %.1f\n",
-                    p.cameraCentreInPtuBefore.x(), p.cameraCentreInPtuBefore.y(),
-                    p.cameraCentreInPtuBefore.z(), p.cameraCentreInPtuAfter.x(),
-                    p.cameraCentreInPtuAfter.y(), p.cameraCentreInPtuAfter.z());
+        std::printf(
+            "  one point seen from every orientation: spread %.1f mm before, %.1f mm "
+            "after (largest pair)\n",
+            p.before.maxPairMm, p.after.maxPairMm);
+        std::printf(
+            "  left camera centre from the PTU rotation centre: before %.1f %.1f %.1f, "
+            "after %.1f %.1f %.1f\n",
+            p.cameraCentreInPtuBefore.x(), p.cameraCentreInPtuBefore.y(),
+            p.cameraCentreInPtuBefore.z(), p.cameraCentreInPtuAfter.x(),
+            p.cameraCentreInPtuAfter.y(), p.cameraCentreInPtuAfter.z());
         for (size_t i = 0; i < p.used.size(); ++i) {
             std::printf("  %-40s %.3f px\n", p.used[i].c_str(), p.perViewRmsPx[i]);
         }
@@ -377,9 +381,10 @@ int runPtu(const PtuCmdOptions& o) {
         if (stereoCov) {
             printPrediction(predicted, "base frame, pan 0 tilt 0");
         } else {
-            std::printf("no stereo covariance in %s (not written by rosa calibrate stereo): no "
-                        "error prediction\n",
-                        o.calib.c_str());
+            std::printf(
+                "no stereo covariance in %s (not written by rosa calibrate stereo): no "
+                "error prediction\n",
+                o.calib.c_str());
         }
         std::printf("wrote %s\n", o.common.out.c_str());
     }
@@ -438,7 +443,8 @@ int runRender(const RenderOptions& o) {
         truth.lander.T1 -= truth.lander.R1 * offset;
         const frames::LanderFrames f(truth.lander);
         const Eigen::Isometry3d boardToBase =
-            f.leftCameraToBase({0, -20}) * scene::boardFacing(truth.left, spec, {420, 240}, 900, 0, 0);
+            f.leftCameraToBase({0, -20}) *
+            scene::boardFacing(truth.left, spec, {420, 240}, 900, 0, 0);
         for (double pan : {-8.0, -3.0, 3.0, 8.0}) {
             for (double tilt : {-28.0, -20.0, -12.0}) {
                 calibrate::CalibrationView view;
@@ -482,8 +488,9 @@ void registerCalibrateCommands(CLI::App& app) {
     setAction(m, [mono] { return runMono(*mono); });
 
     auto stereo = std::make_shared<StereoCmdOptions>();
-    CLI::App* s = group->add_subcommand("stereo", "The stereo pair (each camera alone, then the "
-                                                  "extrinsics with those intrinsics fixed)");
+    CLI::App* s = group->add_subcommand("stereo",
+                                        "The stereo pair (each camera alone, then the "
+                                        "extrinsics with those intrinsics fixed)");
     s->add_option("--left", stereo->left, "Glob of the left images (quote it)")->required();
     s->add_option("--right", stereo->right, "Glob of the right images, same moments in order")
         ->required();
@@ -502,8 +509,10 @@ void registerCalibrateCommands(CLI::App& app) {
     w->add_option("--image", world->image, "Left image of the board, PTU at pan 0, tilt 0")
         ->required();
     w->add_option("--calib", world->calib, "Calibration file (cameras, stereo)")->required();
-    w->add_option("--t2", world->t2, "Measured T2 X,Y,Z mm (PTU frame to board); default: the file's");
-    w->add_option("--t3", world->t3, "Measured T3 X,Y,Z mm (base to PTU frame); default: the file's");
+    w->add_option("--t2", world->t2,
+                  "Measured T2 X,Y,Z mm (PTU frame to board); default: the file's");
+    w->add_option("--t3", world->t3,
+                  "Measured T3 X,Y,Z mm (base to PTU frame); default: the file's");
     addCommon(w, world->common);
     setAction(w, [world] { return runWorld(*world); });
 
@@ -521,7 +530,8 @@ void registerCalibrateCommands(CLI::App& app) {
     CLI::App* r = group->add_subcommand(
         "render", "Rendered calibration views with a known truth (to try the procedure)");
     r->add_option("--calib", render->calib, "The true calibration to render with")->required();
-    r->add_option("--kind", render->kind, "stereo (left-NN.png, right-NN.png) or ptu (view folders)");
+    r->add_option("--kind", render->kind,
+                  "stereo (left-NN.png, right-NN.png) or ptu (view folders)");
     r->add_option("--offset", render->offset,
                   "ptu: the true camera moved by X,Y,Z mm (PTU frame) from the file's mount");
     r->add_option("--seed", render->seed, "Noise and pose seed");

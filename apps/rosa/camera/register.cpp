@@ -119,18 +119,20 @@ int runVision(const VisionOptions& o, bool asJson) {
         }
         latencies.push_back(latencyMs);
         const auto& p = frame.header.pose;
-        json entry{{"path", path},
-                   {"sequence", frame.header.sequence},
-                   {"capture_time_us", frame.header.captureTimeUs},
-                   {"width", frame.header.width},
-                   {"height", frame.header.height},
-                   {"bytes", frame.jpeg.size()},
-                   {"latency_ms", std::round(latencyMs * 10) / 10},
-                   {"pose", p.valid ? json{{"x_mm", p.xMm}, {"y_mm", p.yMm}, {"heading_deg", p.headingDeg}}
-                                    : json(nullptr)}};
+        json entry{
+            {"path", path},
+            {"sequence", frame.header.sequence},
+            {"capture_time_us", frame.header.captureTimeUs},
+            {"width", frame.header.width},
+            {"height", frame.header.height},
+            {"bytes", frame.jpeg.size()},
+            {"latency_ms", std::round(latencyMs * 10) / 10},
+            {"pose", p.valid ? json{{"x_mm", p.xMm}, {"y_mm", p.yMm}, {"heading_deg", p.headingDeg}}
+                             : json(nullptr)}};
         if (!asJson)
             std::cout << path << "  #" << frame.header.sequence << "  " << frame.header.width << "x"
-                      << frame.header.height << "  latency " << entry["latency_ms"].dump() << " ms\n";
+                      << frame.header.height << "  latency " << entry["latency_ms"].dump()
+                      << " ms\n";
         stored.push_back(entry);
         deadline = std::chrono::steady_clock::now() + fromSeconds(o.timeout_s);
     }

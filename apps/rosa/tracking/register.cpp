@@ -12,6 +12,10 @@
 #include "rosa/mission/sim_world.h"
 #include "rosa/tracking/follow.h"
 
+#ifdef ROSA_WITH_PLOTS
+#include "plots.h"
+#endif
+
 namespace rosa::cli {
 
 namespace {
@@ -41,9 +45,10 @@ calib::Calibration loadCalib(const std::string& path) {
 }
 
 void registerFollowStep(CLI::App& app) {
-    auto* cmd = app.add_subcommand(
-        "follow-step", "One PTU follow step for an LED at pixel X Y of the left image (thesis "
-                       "eqs. 5.1-5.2, signs per docs/seed-errata.md)");
+    auto* cmd =
+        app.add_subcommand("follow-step",
+                           "One PTU follow step for an LED at pixel X Y of the left image (thesis "
+                           "eqs. 5.1-5.2, signs per docs/seed-errata.md)");
     auto x = std::make_shared<double>(0), y = std::make_shared<double>(0);
     auto hfov = std::make_shared<double>(45), vfov = std::make_shared<double>(35);
     auto image = std::make_shared<std::string>("640x480");
@@ -74,8 +79,7 @@ void registerFollowStep(CLI::App& app) {
         } else if (step.inside()) {
             std::cout << "inside the safe zone: no move\n";
         } else {
-            std::cout << "pan " << step.panMoveDeg << " deg, tilt " << step.tiltMoveDeg
-                      << " deg\n";
+            std::cout << "pan " << step.panMoveDeg << " deg, tilt " << step.tiltMoveDeg << " deg\n";
         }
         return 0;
     });
@@ -121,11 +125,11 @@ void registerSim(CLI::App& app) {
         std::signal(SIGINT, onStopSignal);
         std::signal(SIGTERM, onStopSignal);
         std::cout << "rosa sim: running\n"
-                  << "  hub       " << world.hubEndpoint().toString() << " (secret "
-                  << *secretFile << ")\n"
+                  << "  hub       " << world.hubEndpoint().toString() << " (secret " << *secretFile
+                  << ")\n"
                   << "  PTU       " << world.ptuDevice() << "\n"
-                  << "  rosad     simulated tracks and marker board, rover at (" << *startX
-                  << ", " << *startY << ") mm heading " << *startHeading << " deg\n"
+                  << "  rosad     simulated tracks and marker board, rover at (" << *startX << ", "
+                  << *startY << ") mm heading " << *startHeading << " deg\n"
                   << "Ctrl-C stops it.\n"
                   << std::flush;
         while (!stopRequested)
@@ -137,9 +141,10 @@ void registerSim(CLI::App& app) {
 
 void registerMission(CLI::App& app) {
     auto* cmd = app.add_subcommand(
-        "mission", "Drive the simulated rover along a route, tracking and localizing it at every "
-                   "stop, and write a report (report.json, stops.csv, summary.html, plots, "
-                   "the capture sets)");
+        "mission",
+        "Drive the simulated rover along a route, tracking and localizing it at every "
+        "stop, and write a report (report.json, stops.csv, summary.html, plots, "
+        "the capture sets)");
     auto route = std::make_shared<std::string>("line");
     auto out = std::make_shared<std::string>();
     auto calibPath = std::make_shared<std::string>("data/calib/thesis-lander.yaml");
@@ -195,6 +200,11 @@ void registerMission(CLI::App& app) {
         }
         const mission::MissionResult result = mission::runMission(
             o, [&](const std::string& line) { std::cerr << "mission: " << line << "\n"; });
+        // Plots first: the summary page links the ones that exist.
+        fs::create_directories(*out, ec);
+#ifdef ROSA_WITH_PLOTS
+        writeMissionPlots(*out, result);
+#endif
         mission::writeReport(*out, result, o);
         const json doc = mission::toJson(result, o);
         if (*asJson) {

@@ -25,8 +25,8 @@ BoardSpec parseBoard(const std::string& text, double squareMm) {
             throw std::invalid_argument(text);
         }
     } catch (const std::exception&) {
-        throw CalibrateError("--board: expected COLSxROWS inner corners such as 9x6, got '" +
-                             text + "'");
+        throw CalibrateError("--board: expected COLSxROWS inner corners such as 9x6, got '" + text +
+                             "'");
     }
     if (b.cols < 3 || b.rows < 3 || b.cols > 50 || b.rows > 50) {
         throw CalibrateError("--board: " + text + ": 3 to 50 inner corners each way");
@@ -89,10 +89,10 @@ void Coverage::add(const std::vector<cv::Point2f>& corners) {
     }
     ++views_;
     for (const auto& c : corners) {
-        const int cx = std::clamp(static_cast<int>(c.x * kGridCols / imageSize_.width), 0,
-                                  kGridCols - 1);
-        const int cy = std::clamp(static_cast<int>(c.y * kGridRows / imageSize_.height), 0,
-                                  kGridRows - 1);
+        const int cx =
+            std::clamp(static_cast<int>(c.x * kGridCols / imageSize_.width), 0, kGridCols - 1);
+        const int cy =
+            std::clamp(static_cast<int>(c.y * kGridRows / imageSize_.height), 0, kGridRows - 1);
         ++cellHits_[static_cast<size_t>(cy * kGridCols + cx)];
     }
     // The board's pose through a nominal pinhole: its tilt only needs to be roughly right.
@@ -106,7 +106,8 @@ void Coverage::add(const std::vector<cv::Point2f>& corners) {
         // vertical axis, its y part a turn about the horizontal axis.
         const cv::Vec3d n(r(0, 2), r(1, 2), r(2, 2));
         const double toDeg = 180.0 / M_PI;
-        maxTiltVertical_ = std::max(maxTiltVertical_, std::abs(std::atan2(n[0], std::abs(n[2]))) * toDeg);
+        maxTiltVertical_ =
+            std::max(maxTiltVertical_, std::abs(std::atan2(n[0], std::abs(n[2]))) * toDeg);
         maxTiltHorizontal_ =
             std::max(maxTiltHorizontal_, std::abs(std::atan2(n[1], std::abs(n[2]))) * toDeg);
     }
@@ -139,8 +140,10 @@ std::vector<std::string> Coverage::missing(size_t minViews) const {
     }
     const size_t last = static_cast<size_t>(kGridCols - 1);
     const size_t bottom = static_cast<size_t>((kGridRows - 1) * kGridCols);
-    const std::pair<size_t, const char*> corners[] = {
-        {0, "top-left"}, {last, "top-right"}, {bottom, "bottom-left"}, {bottom + last, "bottom-right"}};
+    const std::pair<size_t, const char*> corners[] = {{0, "top-left"},
+                                                      {last, "top-right"},
+                                                      {bottom, "bottom-left"},
+                                                      {bottom + last, "bottom-right"}};
     for (const auto& [cell, name] : corners) {
         if (cellHits_[cell] == 0) {
             out.push_back(std::string("hold the board into the ") + name +

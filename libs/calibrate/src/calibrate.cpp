@@ -90,8 +90,8 @@ std::string listOf(const std::vector<std::string>& names) {
 
 // One camera's observations for the covariance problem.
 struct Observation {
-    int camera;  // 0 left, 1 right
-    int pose;    // index of the board pose parameter block
+    int camera;       // 0 left, 1 right
+    int pose;         // index of the board pose parameter block
     bool poseInLeft;  // the pose is board->left and the right camera sees it through stereo
     const Corners* corners;
 };
@@ -157,8 +157,7 @@ MonoResult calibrateMono(const std::vector<Detected>& views, cv::Size imageSize,
     }
     const calib::CameraModel base = result.camera;
     const auto residuals = [&](const Eigen::VectorXd& p) {
-        const calib::CameraModel c =
-            detail::withIntrinsics(base, p.head<kIntrinsicCount>());
+        const calib::CameraModel c = detail::withIntrinsics(base, p.head<kIntrinsicCount>());
         Eigen::VectorXd r(static_cast<Eigen::Index>(images.size() * points.size() * 2));
         Eigen::Index at = 0;
         for (size_t v = 0; v < images.size(); ++v) {
@@ -338,8 +337,8 @@ WorldResult calibrateWorld(const Corners& corners, const BoardSpec& board,
         throw CalibrateError("world: corner count does not match the board");
     }
     cv::Vec3d rvec, tvec;
-    if (!cv::solvePnP(boardPoints(board), corners, cameraMatrix(left), distortion(left), rvec,
-                      tvec, false, cv::SOLVEPNP_ITERATIVE)) {
+    if (!cv::solvePnP(boardPoints(board), corners, cameraMatrix(left), distortion(left), rvec, tvec,
+                      false, cv::SOLVEPNP_ITERATIVE)) {
         throw CalibrateError("world: the board's pose could not be solved");
     }
     cv::solvePnPRefineLM(boardPoints(board), corners, cameraMatrix(left), distortion(left), rvec,

@@ -8,8 +8,8 @@ namespace rosa::calibrate::detail {
 
 Eigen::Matrix<double, 9, 1> intrinsicVector(const calib::CameraModel& c) {
     Eigen::Matrix<double, 9, 1> v;
-    v << c.fx, c.fy, c.ox, c.oy, c.distortion[0], c.distortion[1], c.distortion[2],
-        c.distortion[3], c.distortion[4];
+    v << c.fx, c.fy, c.ox, c.oy, c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3],
+        c.distortion[4];
     return v;
 }
 

@@ -35,8 +35,8 @@ using Residuals = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
 
 struct LsqResult {
     Eigen::VectorXd x;
-    double rms = 0;               // RMS of the residuals
-    Eigen::MatrixXd covariance;   // sigma^2 (J'J)^+, sigma^2 = SSE / (m - n)
+    double rms = 0;              // RMS of the residuals
+    Eigen::MatrixXd covariance;  // sigma^2 (J'J)^+, sigma^2 = SSE / (m - n)
 };
 
 // Minimises |f(x)|^2 from x0 (maxIterations 0: only evaluates the covariance at x0).

@@ -14,8 +14,9 @@ calib::Calibration perturbStereo(const calib::Calibration& c, const Eigen::Vecto
     calib::Calibration out = c;
     out.left = detail::withIntrinsics(
         c.left, detail::intrinsicVector(c.left) + delta.segment<kIntrinsicCount>(0));
-    out.right = detail::withIntrinsics(
-        c.right, detail::intrinsicVector(c.right) + delta.segment<kIntrinsicCount>(kIntrinsicCount));
+    out.right =
+        detail::withIntrinsics(c.right, detail::intrinsicVector(c.right) +
+                                            delta.segment<kIntrinsicCount>(kIntrinsicCount));
     Eigen::Isometry3d l2r = Eigen::Isometry3d::Identity();
     l2r.linear() = c.stereo.R;
     l2r.translation() = c.stereo.T;
@@ -42,7 +43,8 @@ std::vector<ErrorAtRange> predictLedError(const calib::Calibration& calibration,
                                           const Eigen::MatrixXd& stereoCovariance,
                                           const Eigen::MatrixXd& mountCovariance,
                                           const std::vector<double>& rangesMm) {
-    if (stereoCovariance.rows() != kStereoParamCount || stereoCovariance.cols() != kStereoParamCount) {
+    if (stereoCovariance.rows() != kStereoParamCount ||
+        stereoCovariance.cols() != kStereoParamCount) {
         throw CalibrateError("predictLedError: the stereo covariance must be 24 x 24");
     }
     const bool withMount = mountCovariance.size() > 0;
@@ -78,7 +80,8 @@ std::vector<ErrorAtRange> predictLedError(const calib::Calibration& calibration,
         Eigen::Matrix3d cov = jPoint * stereoCovariance * jPoint.transpose();
         if (withMount) {
             // The point in the base frame at pan 0, tilt 0 moves with the mount too.
-            const Eigen::Isometry3d mount = frames::LanderFrames(calibration.lander).ptuToLeftCamera();
+            const Eigen::Isometry3d mount =
+                frames::LanderFrames(calibration.lander).ptuToLeftCamera();
             const Eigen::Matrix<double, 6, 1> m0 = detail::poseVector(mount);
             Eigen::Matrix<double, 3, 6> jm;
             for (int i = 0; i < 6; ++i) {

@@ -264,7 +264,8 @@ PtuResult calibratePtu(const std::vector<PtuView>& allViews, const BoardSpec& bo
         handEye.segment<6>(0) = detail::poseVector(mount);
         handEye.segment<6>(6) = detail::poseVector(baseToPtu.inverse() * ptuToBoard.inverse());
         const Eigen::VectorXd r = residuals(handEye);
-        if (handEye.allFinite() && r.allFinite() && r.squaredNorm() < residuals(init).squaredNorm()) {
+        if (handEye.allFinite() && r.allFinite() &&
+            r.squaredNorm() < residuals(init).squaredNorm()) {
             init = handEye;
             result.handEyeInitialised = true;
         }

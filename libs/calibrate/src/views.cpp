@@ -2,6 +2,8 @@
 
 #include "rosa/capture/capture_set.h"
 
+#include <cstdio>
+
 namespace rosa::calibrate {
 
 void writeCalibrationView(const std::filesystem::path& dir, const CalibrationView& view) {
@@ -88,6 +90,53 @@ std::vector<PtuView> detectPtuViews(const std::vector<std::filesystem::path>& di
         }
     }
     return out;
+}
+
+}  // namespace rosa::calibrate
+
+namespace rosa::calibrate {
+
+CaptureSession::CaptureSession(std::filesystem::path folder, BoardSpec board, cv::Size imageSize)
+    : folder_(std::move(folder)),
+      board_(board),
+      left_(imageSize, board),
+      right_(imageSize, board) {}
+
+CaptureSession::Added CaptureSession::add(const cv::Mat& left, const cv::Mat& right,
+                                          const frames::PtuAngles& angles) {
+    Added added;
+    char name[32];
+    std::snprintf(name, sizeof name, "view-%03zu", views_);
+    added.dir = folder_ / name;
+    CalibrationView view;
+    view.angles = angles;
+    view.left = left;
+    view.right = right;
+    writeCalibrationView(added.dir, view);
+    ++views_;
+    if (!left.empty()) {
+        if (const auto c = detectBoard(left, board_)) {
+            left_.add(*c);
+            added.leftFound = true;
+        }
+    }
+    if (!right.empty()) {
+        if (const auto c = detectBoard(right, board_)) {
+            right_.add(*c);
+            added.rightFound = true;
+        }
+    }
+    if (!added.leftFound && !added.rightFound) {
+        notFound_.push_back(added.dir.string());
+    }
+    return added;
+}
+
+nlohmann::json CaptureSession::status(size_t minViews) const {
+    return {{"views", views_},
+            {"left", left_.toJson(minViews)},
+            {"right", right_.toJson(minViews)},
+            {"not_found", notFound_}};
 }
 
 }  // namespace rosa::calibrate

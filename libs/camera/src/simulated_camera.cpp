@@ -76,10 +76,17 @@ Frame SimulatedCamera::render(std::uint64_t k) {
     scene::RoverPose pose = world->rover;
     if (!world->roverPresent)
         pose.xMm = 1e6;  // nowhere to be seen
-    frame.image = renderer_->render(which_, world->ptu, pose, world->leds,
-                                    options_.seed * 1000003ULL + k * 2 +
-                                        (which_ == capture::Camera::Left ? 0 : 1));
+    frame.image = renderer_->render(
+        which_, world->ptu, pose, world->leds,
+        options_.seed * 1000003ULL + k * 2 + (which_ == capture::Camera::Left ? 0 : 1));
     return frame;
+}
+
+TimePoint SimulatedCamera::exposuresEndAfter(TimePoint t, int frames) const {
+    // The first frame whose exposure starts at or after t: end_k - exposure >= t.
+    const double k = std::ceil(toSeconds(t + exposure_ - origin_) / toSeconds(period_));
+    const auto first = static_cast<std::uint64_t>(std::max(1.0, k));
+    return exposureEndOf(first + static_cast<std::uint64_t>(std::max(1, frames)) - 1);
 }
 
 Frame SimulatedCamera::nextFrame(Duration timeout) {

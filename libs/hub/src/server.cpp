@@ -215,7 +215,10 @@ class Server::Impl {
     std::size_t freedSinceTrim_ = 0;
 
     TimePoint now() const { return clock_.now(); }
-    bool logAllowed(const char* kind, TimePoint t) { return log_.allow(kind, t); }
+    // Lines below the log level are neither written nor counted.
+    bool logAllowed(const char* kind, spdlog::level::level_enum level, TimePoint t) {
+        return spdlog::should_log(level) && log_.allow(kind, t);
+    }
 
     void charge(Connection& c, const Shared& f) { c.chargedBytes += f->size() + kFrameOverhead; }
     void release(Connection& c, const Shared& f) {
@@ -413,7 +416,7 @@ void Server::Impl::acceptAll(TimePoint t) {
             // the socket stays readable, so stop polling it for a while instead of spinning.
             ++acceptErrors_;
             acceptPausedUntil_ = t + options_.acceptPause;
-            if (logAllowed("accept failed", t)) {
+            if (logAllowed("accept failed", spdlog::level::warn, t)) {
                 spdlog::warn("hub: accept failed: {}; pausing accepts for {:.1f} s",
                              std::strerror(errno), toSeconds(options_.acceptPause));
             }
@@ -423,7 +426,7 @@ void Server::Impl::acceptAll(TimePoint t) {
         if (connections_.size() >= options_.maxConnections) {
             ::close(fd);
             ++refusedConnectionCap_;
-            if (logAllowed("connection cap", t)) {
+            if (logAllowed("connection cap", spdlog::level::warn, t)) {
                 spdlog::warn("hub: refused {}: {} connections are open (the limit)", peer,
                              connections_.size());
             }
@@ -433,7 +436,7 @@ void Server::Impl::acceptAll(TimePoint t) {
             budget != nullptr && budget->tokens < 1) {
             ::close(fd);
             ++refusedRateLimited_;
-            if (logAllowed("rate limited", t)) {
+            if (logAllowed("rate limited", spdlog::level::warn, t)) {
                 spdlog::warn("hub: refused {}: too many failed handshakes from {}", peer,
                              addressOf(peer));
             }
@@ -445,7 +448,7 @@ void Server::Impl::acceptAll(TimePoint t) {
         c->peer = peer;
         c->acceptedAt = c->lastHeard = c->lastSent = c->lastWriteProgress = t;
         ++accepted_;
-        if (logAllowed("connection", t))
+        if (logAllowed("connection", spdlog::level::info, t))
             spdlog::info("hub: connection from {}", c->peer);
         connections_.emplace(fd, std::move(c));
     }
@@ -493,7 +496,7 @@ void Server::Impl::decodeFrames(Connection& c, TimePoint t) {
 
 void Server::Impl::refuseProtocol(Connection& c, const ProtocolError& e, TimePoint t) {
     ++protocolErrors_;
-    if (logAllowed("protocol error", t)) {
+    if (logAllowed("protocol error", spdlog::level::warn, t)) {
         spdlog::warn("hub: refused {}{}: protocol error: {}", c.peer,
                      c.name.empty() ? "" : " (" + c.name + ")", e.what());
     }
@@ -510,7 +513,7 @@ void Server::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
             ++refusedAuth_;
             if (AddressBudget* budget = budgetOf(addressOf(c.peer), t); budget != nullptr)
                 budget->tokens = std::max(0.0, budget->tokens - 1);
-            if (logAllowed("refused", t))
+            if (logAllowed("refused", spdlog::level::warn, t))
                 spdlog::warn("hub: refused {}: {}", c.peer, c.handshake.refusal());
             c.deathReason = c.handshake.refusal();
             c.closeAfterFlush = true;
@@ -691,7 +694,7 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
     if (Connection* holder = findLive(kNoModule, body.name); holder != nullptr) {
         if (!hasToken || body.token != holder->token || body.reclaimId != holder->id) {
             ++refusedName_;
-            if (logAllowed("refused", t))
+            if (logAllowed("refused", spdlog::level::warn, t))
                 spdlog::warn("hub: refused {}: name '{}' is held by live module {}", c.peer, body.name,
                          holder->id);
             refuse(ErrorCode::NameTaken, "the name '" + body.name + "' is held by a live module");
@@ -741,7 +744,7 @@ void Server::Impl::handleRegister(Connection& c, const RegisterBody& body) {
                 encodeFrame(FrameType::Registered,
                             encode(RegisteredBody{body.requestId, id, token, heartbeatMs})),
                 t);
-    if (logAllowed("module", t)) {
+    if (logAllowed("module", spdlog::level::info, t)) {
         spdlog::info("hub: registered '{}' as ID {} from {}{}", c.name, id, c.peer,
                      reclaimed ? " (ID reclaimed)" : "");
     }
@@ -876,7 +879,7 @@ void Server::Impl::timers(TimePoint t) {
         if (c.state != Connection::State::Registered) {
             if (t - c.acceptedAt > options_.handshakeTimeout) {
                 ++handshakeTimeouts_;
-                if (logAllowed("handshake deadline", t))
+                if (logAllowed("handshake deadline", spdlog::level::warn, t))
                     spdlog::warn("hub: refused {}: no registration within the handshake deadline",
                              c.peer);
                 drop(c, "handshake deadline passed");
@@ -885,13 +888,13 @@ void Server::Impl::timers(TimePoint t) {
         }
         if (t - c.lastHeard > options_.peerTimeout) {
             ++silentDropped_;
-            if (logAllowed("module", t))
+            if (logAllowed("module", spdlog::level::warn, t))
                 spdlog::warn("hub: dropping '{}' ({}): silent for {:.1f} s", c.name, c.id,
                          toSeconds(t - c.lastHeard));
             drop(c, "silent peer");
         } else if (c.hasOutput() && t - c.lastWriteProgress > options_.writeTimeout) {
             ++stalledDropped_;
-            if (logAllowed("module", t))
+            if (logAllowed("module", spdlog::level::warn, t))
                 spdlog::warn("hub: dropping '{}' ({}): {} bytes waiting, none read for {:.1f} s",
                          c.name, c.id, c.pendingBytes(), toSeconds(t - c.lastWriteProgress));
             drop(c, "stalled receiver");
@@ -956,7 +959,7 @@ void Server::Impl::removeDead() {
             continue;
         }
         if (c.state == Connection::State::Registered) {
-            if (logAllowed("module", t))
+            if (logAllowed("module", spdlog::level::info, t))
                 spdlog::info("hub: module '{}' ({}) left: {}", c.name, c.id, c.deathReason);
             auto byId = byId_.find(c.id);
             if (byId != byId_.end() && byId->second == &c) {
@@ -966,7 +969,7 @@ void Server::Impl::removeDead() {
             auto byName = byName_.find(c.name);
             if (byName != byName_.end() && byName->second == &c)
                 byName_.erase(byName);
-        } else if (logAllowed("connection", t)) {
+        } else if (logAllowed("connection", spdlog::level::info, t)) {
             spdlog::info("hub: connection from {} closed: {}", c.peer,
                          c.deathReason.empty() ? "before registering" : c.deathReason);
         }

@@ -80,9 +80,9 @@ std::pair<double, double> backgroundStatistics(const cv::Mat& off, const cv::Mat
 // plateau says nothing about the height of the spot, while its unclipped rim still follows
 // the Gaussian and carries the centre.
 template <typename Pixel>
-bool fitGaussian(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak,
-                 int saturationLevel, double median, const cv::Rect& window,
-                 cv::Point2d& centre, double sigma0, double amplitude0) {
+bool fitGaussian(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak, int saturationLevel,
+                 double median, const cv::Rect& window, cv::Point2d& centre, double sigma0,
+                 double amplitude0) {
     Eigen::Matrix<double, 5, 1> p;
     p << centre.x, centre.y, amplitude0, sigma0, 0.0;
     const int n = window.area();
@@ -268,8 +268,8 @@ Detection detectIn(const cv::Mat& off, const cv::Mat& on, const cv::Mat& litPeak
         d.peak = d.candidates.front().peak;
         d.contrast = noise > 0 ? d.peak / noise : INFINITY;
         why << d.blobCount << " blobs; the two strongest near (" << d.candidates[0].centroid.x
-            << ", " << d.candidates[0].centroid.y << ") and (" << d.candidates[1].centroid.x
-            << ", " << d.candidates[1].centroid.y << ") have comparable signal";
+            << ", " << d.candidates[0].centroid.y << ") and (" << d.candidates[1].centroid.x << ", "
+            << d.candidates[1].centroid.y << ") have comparable signal";
     } else {
         const auto [c, clipped] = measure(best);
         d.status = DetectionStatus::Ok;

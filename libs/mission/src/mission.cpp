@@ -164,16 +164,15 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
             if (!tracking::publishFix(hub, report.record.localization, timeMs))
                 spdlog::warn("mission: the hub did not take the fix");
         }
-        report.floorS = physicalFloorSeconds(report.record, options.cameraFps,
-                                             options.tracker.exposures);
+        report.floorS =
+            physicalFloorSeconds(report.record, options.cameraFps, options.tracker.exposures);
         std::ostringstream line;
         line.setf(std::ios::fixed);
         line.precision(1);
         if (report.record.ok) {
-            line << head.str() << ": error " << report.errorMm << " mm at "
-                 << report.rangeMm / 1000 << " m (" << 100 * report.errorMm / report.rangeMm
-                 << " %), pan " << report.record.after.panDeg << ", tilt "
-                 << report.record.after.tiltDeg;
+            line << head.str() << ": error " << report.errorMm << " mm at " << report.rangeMm / 1000
+                 << " m (" << 100 * report.errorMm / report.rangeMm << " %), pan "
+                 << report.record.after.panDeg << ", tilt " << report.record.after.tiltDeg;
         } else {
             line << head.str() << ": FAILED: " << report.record.error;
         }

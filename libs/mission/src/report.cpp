@@ -127,9 +127,9 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
                  const MissionOptions& options) {
     namespace fs = std::filesystem;
     std::error_code ec;
-    if (fs::exists(dir, ec) && !fs::is_empty(dir, ec))
+    if (fs::exists(dir / "report.json", ec))
         throw std::runtime_error("report folder " + dir.string() +
-                                 " exists and is not empty: never overwritten; choose another");
+                                 " already holds a report: never overwritten; choose another");
     fs::create_directories(dir, ec);
     if (ec)
         throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
@@ -151,10 +151,9 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
             csv << ",,,,";
         }
         csv << s.rangeMm << "," << (s.estimatedBaseMm ? 100 * s.errorMm / s.rangeMm : 0.0) << ","
-            << s.record.after.panDeg << "," << s.record.after.tiltDeg << ","
-            << s.record.followSteps << "," << s.record.timings.computeMs() << ","
-            << s.record.timings.wallS << "," << s.floorS << ","
-            << csvField(s.record.ok ? "" : s.record.error) << "\n";
+            << s.record.after.panDeg << "," << s.record.after.tiltDeg << "," << s.record.followSteps
+            << "," << s.record.timings.computeMs() << "," << s.record.timings.wallS << ","
+            << s.floorS << "," << csvField(s.record.ok ? "" : s.record.error) << "\n";
     }
     rosa::writeFileAtomically(dir / "stops.csv", csv.str());
 
@@ -165,12 +164,11 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
          << "table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;"
          << "text-align:right}th{background:#eee}.bad{color:#b00}</style></head><body>";
     html << "<h1>Mission " << result.route << "</h1><p>" << options.route.description << "</p>";
-    html << "<p>" << sum["localized"] << " of " << sum["stops"]
-         << " stops localized; worst error " << sum["worst_error_percent_of_range"]
-         << " % of range (target 0.5 %). Compute " << sum["compute_ms_total"]
-         << " ms in all; tracking wall time " << sum["tracking_wall_s_total"]
-         << " s against a physical floor of " << sum["physical_floor_s_total"] << " s ("
-         << sum["wall_over_floor"] << "x).</p>";
+    html << "<p>" << sum["localized"] << " of " << sum["stops"] << " stops localized; worst error "
+         << sum["worst_error_percent_of_range"] << " % of range (target 0.5 %). Compute "
+         << sum["compute_ms_total"] << " ms in all; tracking wall time "
+         << sum["tracking_wall_s_total"] << " s against a physical floor of "
+         << sum["physical_floor_s_total"] << " s (" << sum["wall_over_floor"] << "x).</p>";
     for (const char* png : {"top-down.png", "error-vs-range.png", "pan-tilt.png"}) {
         if (fs::exists(dir / png))
             html << "<img src=\"" << png << "\" style=\"max-width:32%\">";
@@ -180,8 +178,8 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
          << "<th>steps</th><th>compute (ms)</th><th>wall (s)</th><th>floor (s)</th></tr>";
     html << std::fixed << std::setprecision(1);
     for (const StopReport& s : result.stops) {
-        html << "<tr><td>" << s.label << "</td><td>" << s.trueBaseMm.x() << ", "
-             << s.trueBaseMm.y() << ", " << s.trueBaseMm.z() << "</td>";
+        html << "<tr><td>" << s.label << "</td><td>" << s.trueBaseMm.x() << ", " << s.trueBaseMm.y()
+             << ", " << s.trueBaseMm.z() << "</td>";
         if (s.estimatedBaseMm) {
             html << "<td>" << s.estimatedBaseMm->x() << ", " << s.estimatedBaseMm->y() << ", "
                  << s.estimatedBaseMm->z() << "</td><td>" << s.errorMm << "</td>";
@@ -191,9 +189,8 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
         html << "<td>" << s.rangeMm / 1000 << "</td><td>"
              << (s.estimatedBaseMm ? 100 * s.errorMm / s.rangeMm : 0.0) << "</td><td>"
              << s.record.after.panDeg << "</td><td>" << s.record.after.tiltDeg << "</td><td>"
-             << s.record.followSteps << "</td><td>" << s.record.timings.computeMs()
-             << "</td><td>" << s.record.timings.wallS << "</td><td>" << s.floorS
-             << "</td></tr>";
+             << s.record.followSteps << "</td><td>" << s.record.timings.computeMs() << "</td><td>"
+             << s.record.timings.wallS << "</td><td>" << s.floorS << "</td></tr>";
     }
     html << "</table></body></html>\n";
     rosa::writeFileAtomically(dir / "summary.html", html.str());

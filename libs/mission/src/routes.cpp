@@ -60,10 +60,11 @@ Route routeByName(const std::string& name) {
             route.stops.push_back(at(12000, 180 - k * 16.0, std::to_string(n++)));
     } else if (name == "route2") {
         // Section 6.4: inside route 1, across towards the other side of the lobby.
-        route.description = "13 stops inside route 1, across to the other side (bearing 180 -> 300)";
+        route.description =
+            "13 stops inside route 1, across to the other side (bearing 180 -> 300)";
         route.startXMm = -1500;
         for (int k = 0; k < 13; ++k) {
-            const double range = 3000 + 400.0 * k;           // 3 m -> 7.8 m
+            const double range = 3000 + 400.0 * k;                                 // 3 m -> 7.8 m
             route.stops.push_back(at(range, 185 + k * 9.0, std::to_string(n++)));  // 185 -> 293
         }
     } else {

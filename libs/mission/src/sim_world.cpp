@@ -65,8 +65,8 @@ SimWorld::SimWorld(SimWorldOptions options, Clock& clock)
     right.seed = options_.seed * 2 + 2;
     left_ = std::make_unique<camera::SimulatedCamera>(capture::Camera::Left, renderer_, *sampler_,
                                                       left);
-    right_ = std::make_unique<camera::SimulatedCamera>(capture::Camera::Right, renderer_,
-                                                       *sampler_, right);
+    right_ = std::make_unique<camera::SimulatedCamera>(capture::Camera::Right, renderer_, *sampler_,
+                                                       right);
 }
 
 SimWorld::~SimWorld() {

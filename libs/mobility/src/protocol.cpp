@@ -178,6 +178,7 @@ LocalizationFix localizationFromJson(const nlohmann::json& j) {
         heading_deg = number(j, "heading_deg", limits::kMaxHeading_deg, "deg", false);
         f.time_ms = number(j, "time_ms", 1e18, "ms", false);
         f.residual_px = number(j, "residual_px", limits::kMaxResidual_px, "px", false);
+        (void)number(j, "inclination_deg", 180.0, "deg", false);  // sent by the tracker, unused
         if (f.time_ms && *f.time_ms < 0)
             throw std::invalid_argument("localization field time_ms must not be negative");
         if (f.residual_px && *f.residual_px < 0)

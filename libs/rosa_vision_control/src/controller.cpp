@@ -30,7 +30,8 @@ const char* toString(Lamp lamp) {
 VisionController::VisionController(QObject* parent, QSettings* settings, Clock& clock)
     : QObject(parent), settings_(settings), clock_(clock) {
     if (!settings_) {
-        ownSettings_ = std::make_unique<QSettings>(QStringLiteral("ROSA"), QStringLiteral("ROSA Vision"));
+        ownSettings_ =
+            std::make_unique<QSettings>(QStringLiteral("ROSA"), QStringLiteral("ROSA Vision"));
         settings_ = ownSettings_.get();
     }
     hubHost_ = settings_->value("hub/host", hubHost_).toString();
@@ -115,7 +116,8 @@ bool VisionController::connectHub() {
     }
     qtClient_ = std::make_unique<hub_qt::QtClient>(
         *client_, hub::Filter{msg::CameraImage, std::nullopt, rover_.toStdString()});
-    connect(qtClient_.get(), &hub_qt::QtClient::messageReceived, this, &VisionController::onMessage);
+    connect(qtClient_.get(), &hub_qt::QtClient::messageReceived, this,
+            &VisionController::onMessage);
     connect(qtClient_.get(), &hub_qt::QtClient::linkStateChanged, this,
             &VisionController::onLinkState);
     linkUp_ = true;
@@ -284,7 +286,8 @@ void VisionController::onFrame(CameraFrame frame) {
 void VisionController::storeFrame(const CameraFrame& frame) {
     try {
         if (!store_)
-            store_ = std::make_unique<ImageStore>(storeFolder_.toStdString(), imageBase_.toStdString());
+            store_ =
+                std::make_unique<ImageStore>(storeFolder_.toStdString(), imageBase_.toStdString());
         lastStored_ = QString::fromStdString(store_->store(frame.jpeg).string());
         ++stored_;
         storeError_.clear();

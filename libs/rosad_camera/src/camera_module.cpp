@@ -1,8 +1,8 @@
 #include "rosa/rosad_camera/camera_module.h"
 
+#include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -126,8 +126,11 @@ class CaptureWorker {
 
     CaptureWorker(SourceFactory factory, Clock& clock, Duration retry, Publish publish,
                   PoseNow pose)
-        : factory_(std::move(factory)), clock_(clock), retry_(retry),
-          publish_(std::move(publish)), pose_(std::move(pose)) {
+        : factory_(std::move(factory)),
+          clock_(clock),
+          retry_(retry),
+          publish_(std::move(publish)),
+          pose_(std::move(pose)) {
         status_.source = factory_ ? probeDescription() : "none";
         thread_ = std::thread([this] { run(); });
     }
@@ -325,9 +328,9 @@ class CameraModule final : public rosad::Module {
 
     void start(rosad::ModuleContext& context) override {
         const json& section = context.config;
-        static const std::set<std::string> known = {
-            "enabled", "device",    "width",    "height",          "quality",
-            "rate_hz", "autostart", "retry_ms", "status_period_ms"};
+        static const std::set<std::string> known = {"enabled",   "device",   "width",
+                                                    "height",    "quality",  "rate_hz",
+                                                    "autostart", "retry_ms", "status_period_ms"};
         for (const auto& item : section.items()) {
             if (!known.count(item.key()))
                 throw std::invalid_argument("camera: unknown key \"" + item.key() + "\"");
@@ -339,7 +342,8 @@ class CameraModule final : public rosad::Module {
         }
         defaults_ = settingsFromJson(streamPart, StreamSettings{});
         const int device = intSetting(section, "device", 0, 0, 255);
-        const auto retry = std::chrono::milliseconds(intSetting(section, "retry_ms", 1000, 50, 60000));
+        const auto retry =
+            std::chrono::milliseconds(intSetting(section, "retry_ms", 1000, 50, 60000));
         statusPeriod_ =
             std::chrono::milliseconds(intSetting(section, "status_period_ms", 1000, 100, 60000));
         bool autostart = false;

@@ -67,7 +67,8 @@ StreamSettings settingsFromJson(const json& j, const StreamSettings& defaults) {
 }
 
 json toJson(const StreamSettings& s) {
-    return {{"rate_hz", s.rateHz}, {"width", s.width}, {"height", s.height}, {"quality", s.quality}};
+    return {
+        {"rate_hz", s.rateHz}, {"width", s.width}, {"height", s.height}, {"quality", s.quality}};
 }
 
 std::vector<std::uint8_t> encodeFrame(const FrameHeader& h, const std::vector<std::uint8_t>& jpeg) {

@@ -113,7 +113,8 @@ cv::Mat ChessboardRenderer::render(const ChessboardSpec& board,
                     realism_.blackDn + (realism_.whiteDn - realism_.blackDn) * (0.5 - 0.5 * g);
                 const double inSquares = filteredInside(p[0], uSquaresLo, uSquaresHi, wu) *
                                          filteredInside(p[1], vSquaresLo, vSquaresHi, wv);
-                const double boardValue = realism_.whiteDn + inSquares * (squares - realism_.whiteDn);
+                const double boardValue =
+                    realism_.whiteDn + inSquares * (squares - realism_.whiteDn);
                 const double inBoard =
                     filteredInside(p[0], uSquaresLo - border, uSquaresHi + border, wu) *
                     filteredInside(p[1], vSquaresLo - border, vSquaresHi + border, wv);
@@ -163,7 +164,8 @@ Eigen::Isometry3d boardFacing(const calib::CameraModel& camera, const Chessboard
                               const Eigen::Vector2d& pixel, double distanceMm, double yawDeg,
                               double pitchDeg) {
     const Eigen::Vector2d n = camera.undistortToNormalized(pixel);
-    const Eigen::Vector3d centreCamera = Eigen::Vector3d(n.x(), n.y(), 1.0).normalized() * distanceMm;
+    const Eigen::Vector3d centreCamera =
+        Eigen::Vector3d(n.x(), n.y(), 1.0).normalized() * distanceMm;
     const double toRad = M_PI / 180.0;
     // Board axes along the image's x and y, its normal away from the camera, then turned.
     const Eigen::Matrix3d turn = (Eigen::AngleAxisd(yawDeg * toRad, Eigen::Vector3d::UnitY()) *
@@ -201,9 +203,8 @@ std::vector<Eigen::Isometry3d> calibrationPoses(const calib::CameraModel& camera
     const double w = camera.imageSize.width, h = camera.imageSize.height;
     // Image positions for the board's centre: the four corners and edges first, then the
     // middle; the board is pushed out until it nearly touches the image edge.
-    const Eigen::Vector2d targets[] = {{0.2, 0.2}, {0.8, 0.8}, {0.8, 0.2}, {0.2, 0.8},
-                                       {0.5, 0.5}, {0.5, 0.2}, {0.5, 0.8}, {0.2, 0.5},
-                                       {0.8, 0.5}};
+    const Eigen::Vector2d targets[] = {{0.2, 0.2}, {0.8, 0.8}, {0.8, 0.2}, {0.2, 0.8}, {0.5, 0.5},
+                                       {0.5, 0.2}, {0.5, 0.8}, {0.2, 0.5}, {0.8, 0.5}};
     std::vector<Eigen::Isometry3d> poses;
     for (int i = 0, attempts = 0; static_cast<int>(poses.size()) < count && attempts < 100 * count;
          ++attempts) {
@@ -215,14 +216,14 @@ std::vector<Eigen::Isometry3d> calibrationPoses(const calib::CameraModel& camera
         const bool yaw = (i % 2) == 0;
         const Eigen::Vector2d jitter((unit(rng) - 0.5) * 0.08, (unit(rng) - 0.5) * 0.08);
         const Eigen::Vector2d pixel((t.x() + jitter.x()) * w, (t.y() + jitter.y()) * h);
-        Eigen::Isometry3d pose = boardFacing(camera, board, pixel, distance, yaw ? strong : weak,
-                                             yaw ? weak : strong);
+        Eigen::Isometry3d pose =
+            boardFacing(camera, board, pixel, distance, yaw ? strong : weak, yaw ? weak : strong);
         if (!boardInImage(camera, board, pose)) {
             // Pull it back towards the middle of the image until it fits.
             bool fitted = false;
             for (double k = 0.9; k > 0.0 && !fitted; k -= 0.1) {
-                const Eigen::Vector2d p = Eigen::Vector2d(w / 2, h / 2) +
-                                          k * (pixel - Eigen::Vector2d(w / 2, h / 2));
+                const Eigen::Vector2d p =
+                    Eigen::Vector2d(w / 2, h / 2) + k * (pixel - Eigen::Vector2d(w / 2, h / 2));
                 pose = boardFacing(camera, board, p, distance, yaw ? strong : weak,
                                    yaw ? weak : strong);
                 fitted = boardInImage(camera, board, pose);

@@ -112,9 +112,9 @@ std::vector<Box> landerBoxes() {
 RoverCameraRenderer::RoverCameraRenderer(RoverCameraOptions options) : options_(options) {
     if (options_.width < 16 || options_.width > 4096 || options_.height < 16 ||
         options_.height > 4096) {
-        throw std::invalid_argument("rover camera: image size must be 16..4096 pixels a side, not " +
-                                    std::to_string(options_.width) + "x" +
-                                    std::to_string(options_.height));
+        throw std::invalid_argument(
+            "rover camera: image size must be 16..4096 pixels a side, not " +
+            std::to_string(options_.width) + "x" + std::to_string(options_.height));
     }
     if (!(options_.horizontalFovDeg >= 10 && options_.horizontalFovDeg <= 150)) {
         throw std::invalid_argument("rover camera: field of view must be 10..150 degrees");
@@ -158,9 +158,9 @@ RoverCameraRenderer::RoverCameraRenderer(RoverCameraOptions options) : options_(
             // Sky from the horizon's haze up; the ground's haze colour where it fades.
             const double k = std::clamp(elevation / (M_PI / 4), 0.0, 1.0);
             const cv::Vec3d colour = up < -1e-6 ? haze : horizon * (1 - k) + zenith * k;
-            sky[u] = cv::Vec3b(cv::saturate_cast<uchar>(colour[0]),
-                               cv::saturate_cast<uchar>(colour[1]),
-                               cv::saturate_cast<uchar>(colour[2]));
+            sky[u] =
+                cv::Vec3b(cv::saturate_cast<uchar>(colour[0]), cv::saturate_cast<uchar>(colour[1]),
+                          cv::saturate_cast<uchar>(colour[2]));
         }
     }
     // Sensor noise: a fixed field of triangular noise, a little wider than the image, that
@@ -168,13 +168,15 @@ RoverCameraRenderer::RoverCameraRenderer(RoverCameraOptions options) : options_(
     // halves saturates as a sensor clips).
     std::mt19937 random(42);
     std::uniform_int_distribution<int> uniform(0, 255);
-    const int noiseWidth = options_.width + kNoiseMargin, noiseHeight = options_.height + kNoiseMargin;
+    const int noiseWidth = options_.width + kNoiseMargin,
+              noiseHeight = options_.height + kNoiseMargin;
     noiseUp_.create(noiseHeight, noiseWidth, CV_8UC3);
     noiseDown_.create(noiseHeight, noiseWidth, CV_8UC3);
     const double scale = options_.noiseDn / 128.0;
     for (int v = 0; v < noiseHeight; ++v) {
         for (int u = 0; u < noiseWidth; ++u) {
-            const int n = static_cast<int>(std::lround((uniform(random) + uniform(random) - 255) * scale));
+            const int n =
+                static_cast<int>(std::lround((uniform(random) + uniform(random) - 255) * scale));
             const auto up = cv::saturate_cast<uchar>(std::max(n, 0));
             const auto down = cv::saturate_cast<uchar>(std::max(-n, 0));
             noiseUp_.at<cv::Vec3b>(v, u) = cv::Vec3b(up, up, up);
@@ -235,11 +237,10 @@ cv::Mat RoverCameraRenderer::render(const RoverCameraPose& pose, std::uint64_t n
 void RoverCameraRenderer::drawLander(cv::Mat& image, const RoverCameraPose& pose) const {
     const double heading = pose.headingDeg * M_PI / 180;
     const double tilt = options_.tiltDownDeg * M_PI / 180;
-    const cv::Vec3d f(std::cos(heading), std::sin(heading), 0), l(-std::sin(heading),
-                                                                  std::cos(heading), 0),
-        up(0, 0, 1);
-    const cv::Vec3d eye = cv::Vec3d(pose.xMm, pose.yMm, options_.heightMm) +
-                          options_.forwardOffsetMm * f;
+    const cv::Vec3d f(std::cos(heading), std::sin(heading), 0),
+        l(-std::sin(heading), std::cos(heading), 0), up(0, 0, 1);
+    const cv::Vec3d eye =
+        cv::Vec3d(pose.xMm, pose.yMm, options_.heightMm) + options_.forwardOffsetMm * f;
     const cv::Vec3d right = -l;
     const cv::Vec3d forward = std::cos(tilt) * f - std::sin(tilt) * up;
     const cv::Vec3d down = -(std::sin(tilt) * f + std::cos(tilt) * up);

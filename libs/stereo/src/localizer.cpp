@@ -74,8 +74,7 @@ LedResult Localizer::localizeLed(const capture::Exposures& leftOff,
                                  const capture::Exposures& leftOn,
                                  const capture::Exposures& rightOff,
                                  const capture::Exposures& rightOn, const frames::PtuAngles& angles,
-                                 cv::Size imageSize,
-                                 const Eigen::Vector3d* predictedBaseMm) const {
+                                 cv::Size imageSize, const Eigen::Vector3d* predictedBaseMm) const {
     LedResult r;
     r.left = detect(leftOff, leftOn, imageSize);
     r.right = detect(rightOff, rightOn, imageSize);

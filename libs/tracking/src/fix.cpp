@@ -13,11 +13,8 @@ nlohmann::json fixToJson(const stereo::Localization& localization, double timeMs
     const Eigen::Vector3d& p = localization.roverBaseMm;
     if (!p.allFinite())
         throw std::invalid_argument("no fix: the position is not finite");
-    nlohmann::json fix{{"frame", "site"},
-                       {"x_mm", p.x()},
-                       {"y_mm", p.y()},
-                       {"z_mm", p.z()},
-                       {"time_ms", timeMs}};
+    nlohmann::json fix{
+        {"frame", "site"}, {"x_mm", p.x()}, {"y_mm", p.y()}, {"z_mm", p.z()}, {"time_ms", timeMs}};
     auto middle = localization.leds.find(rosa::Led::Middle);
     if (middle != localization.leds.end())
         fix["residual_px"] = middle->second.residualPx;

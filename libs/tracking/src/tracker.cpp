@@ -96,7 +96,17 @@ void Tracker::switchLed(rosa::Led led, bool on, int brightness, StopTimings& tim
     ++timings.ledCommands;
 }
 
-Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings) {
+void Tracker::awaitExposures(TimePoint switched, StopTimings& timings) {
+    const TimePoint t0 = clock_.now();
+    const TimePoint done = std::max(left_.exposuresEndAfter(switched, settings_.exposures),
+                                    right_.exposuresEndAfter(switched, settings_.exposures));
+    if (done > t0)
+        clock_.sleepFor(done - t0);
+    timings.framesS += toSeconds(clock_.now() - t0);
+}
+
+Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings,
+                                std::optional<TimePoint> before) {
     const TimePoint t0 = clock_.now();
     Pair pair;
     for (int i = 0; i < settings_.exposures; ++i) {
@@ -104,6 +114,10 @@ Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings) {
         // The first exposure must begin after the switch; later ones follow it.
         camera::Frame l = left_.frameExposedAfter(after, settings_.frameTimeout, &droppedLeft);
         camera::Frame r = right_.frameExposedAfter(after, settings_.frameTimeout, &droppedRight);
+        if (before && (l.exposureEnd > *before || r.exposureEnd > *before))
+            throw camera::CameraError(
+                "a frame of the state ended after the next LED switch began (the cameras ran "
+                "slower than their frame rate?)");
         pair.left.push_back(l.image);
         pair.right.push_back(r.image);
         timings.framesDropped += droppedLeft + droppedRight;
@@ -132,9 +146,14 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         switched = clock_.now();
         t.ledCommands += 3;
         note("background pair");
-        Pair background = takePair(switched, t);
+        // Pipelined: the middle LED goes on as soon as the background frames are exposed;
+        // they are read while the command is on the line.
+        const TimePoint backgroundFrom = switched;
+        awaitExposures(backgroundFrom, t);
+        const TimePoint middleSwitch = clock_.now();
         const int middleLevel = brightnessFor(rosa::Led::Middle, rangeMm);
         switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
+        Pair background = takePair(backgroundFrom, t, middleSwitch);
         note("middle LED lit");
         Pair middle = takePair(switched, t);
         bool middleOn = true;
@@ -194,6 +213,10 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
             if (std::abs(pan - at.panDeg) < 0.01 && std::abs(tilt - at.tiltDeg) < 0.01)
                 break;  // already at the limit: nothing left to do
             note("following: pan " + fmt1(pan - at.panDeg) + ", tilt " + fmt1(tilt - at.tiltDeg));
+            if (!middleOn) {  // lit again for the look after the move
+                switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
+                middleOn = true;
+            }
             const TimePoint m0 = clock_.now();
             ptu_.moveTo(pan, tilt);
             ptu_.awaitMotion();
@@ -203,12 +226,13 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
             record.tiltMoveDeg += move.tiltMoveDeg;
             ++record.followSteps;
             // The view moved: the lit pair at once (the LED is on), then the background.
-            middle = takePair(clock_.now(), t);
+            const TimePoint litFrom = clock_.now();
+            awaitExposures(litFrom, t);
+            const TimePoint offSwitch = clock_.now();
             switchLed(rosa::Led::Middle, false, -1, t, switched);
             middleOn = false;
+            middle = takePair(litFrom, t, offSwitch);
             background = takePair(switched, t);
-            switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
-            middleOn = true;
             if (!record.limit.empty())
                 break;
         }
@@ -218,16 +242,35 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         std::map<rosa::Led, Pair> lit;
         lit[rosa::Led::Middle] = middle;
         record.brightness[rosa::Led::Middle] = middleLevel;
+        // A follow step that ended on a limit left the middle LED off with the last lit
+        // pair taken: that pair and background are the ones to localize.
         if (middleOn)
             switchLed(rosa::Led::Middle, false, -1, t, switched);
+        // Pipelined as above: each switch goes out once the state before is exposed, and
+        // that state's frames are read while the command is on the line.
+        std::optional<std::pair<rosa::Led, TimePoint>> pending;
+        const auto finishPending = [&](TimePoint nextSwitch) {
+            if (pending)
+                lit[pending->first] = takePair(pending->second, t, nextSwitch);
+            pending.reset();
+        };
         for (rosa::Led led : {rosa::Led::Rear, rosa::Led::Front}) {
             const int level = brightnessFor(led, rangeMm);
+            if (pending)
+                awaitExposures(pending->second, t);
+            const TimePoint switchStart = clock_.now();
+            if (pending)
+                switchLed(pending->first, false, -1, t, switched);
             switchLed(led, true, level, t, switched);
             note(std::string(rosa::ledName(led)) + " LED lit");
-            lit[led] = takePair(switched, t);
-            switchLed(led, false, -1, t, switched);
+            finishPending(switchStart);
+            pending = std::pair{led, switched};
             record.brightness[led] = level;
         }
+        awaitExposures(pending->second, t);
+        const TimePoint lastSwitch = clock_.now();
+        switchLed(pending->first, false, -1, t, switched);
+        finishPending(lastSwitch);
 
         // The capture set of this stop, as a recording would hold it.
         capture::CaptureSet& set = record.captureSet;
@@ -262,7 +305,8 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         }
         const auto& middleResult = record.localization.leds[rosa::Led::Middle];
         if (middleResult.ok) {
-            record.leftAfter = cv::Point2d(middleResult.left.centroid.x, middleResult.left.centroid.y);
+            record.leftAfter =
+                cv::Point2d(middleResult.left.centroid.x, middleResult.left.centroid.y);
             record.rightAfter =
                 cv::Point2d(middleResult.right.centroid.x, middleResult.right.centroid.y);
         }

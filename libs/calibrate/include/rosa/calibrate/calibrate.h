@@ -156,7 +156,8 @@ std::vector<ErrorAtRange> predictLedError(const calib::Calibration& calibration,
                                               1000, 2000, 3000, 5000, 7000, 10000, 13000});
 
 // The calibration with the stereo parameters moved by `delta` (kStereoParamCount).
-calib::Calibration perturbStereo(const calib::Calibration& calibration, const Eigen::VectorXd& delta);
+calib::Calibration perturbStereo(const calib::Calibration& calibration,
+                                 const Eigen::VectorXd& delta);
 
 // A ROS camera_info YAML (sensor_msgs/CameraInfo, plumb_bob). For a stereo pair pass the
 // rectification and projection from rectifyStereo(); for one camera R = I, P = [K 0].

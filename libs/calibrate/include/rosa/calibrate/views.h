@@ -26,4 +26,32 @@ CalibrationView readCalibrationView(const std::filesystem::path& dir);
 std::vector<PtuView> detectPtuViews(const std::vector<std::filesystem::path>& dirs,
                                     const BoardSpec& board, const Progress& progress = {});
 
+// A calibration capture session, camera-agnostic: the caller (the LED Tracker, the command
+// line) hands it each moment's two images and PTU angles; it detects the board, keeps each
+// camera's Coverage, and writes the view as `folder/view-NNN` (a capture set). What it
+// returns is what to show live.
+class CaptureSession {
+  public:
+    CaptureSession(std::filesystem::path folder, BoardSpec board, cv::Size imageSize);
+
+    struct Added {
+        std::filesystem::path dir;
+        bool leftFound = false, rightFound = false;
+    };
+    // Writes the view even when no board is found (it is listed, not dropped).
+    Added add(const cv::Mat& left, const cv::Mat& right, const frames::PtuAngles& angles);
+
+    const Coverage& leftCoverage() const { return left_; }
+    const Coverage& rightCoverage() const { return right_; }
+    // {"views", "left": Coverage json, "right": ..., "not_found": [...]}
+    nlohmann::json status(size_t minViews = 10) const;
+
+  private:
+    std::filesystem::path folder_;
+    BoardSpec board_;
+    Coverage left_, right_;
+    size_t views_ = 0;
+    std::vector<std::string> notFound_;
+};
+
 }  // namespace rosa::calibrate

@@ -24,7 +24,7 @@ class CameraError : public std::runtime_error {
 struct Frame {
     cv::Mat image;  // 8-bit grey (converted from the camera's colour as the thesis does)
     TimePoint exposureEnd{};
-    Duration exposure{};     // how long the sensor integrated before exposureEnd
+    Duration exposure{};         // how long the sensor integrated before exposureEnd
     std::uint64_t sequence = 0;  // the camera's frame counter (gaps: frames dropped)
     TimePoint exposureStart() const { return exposureEnd - exposure; }
 };
@@ -40,6 +40,12 @@ class FrameSource {
     virtual Frame nextFrame(Duration timeout) = 0;
     // Reads (and drops) frames until one whose exposure began at or after `t`: the first
     // frame that can only show the scene as it was from `t` on (an LED switched at `t`).
+    // When `frames` whole exposures beginning at or after `t` will have ended: the moment
+    // the scene may change again without spoiling them (their delivery comes later). The
+    // default assumes nothing of the camera's phase: one frame period of slack.
+    virtual TimePoint exposuresEndAfter(TimePoint t, int frames) const {
+        return t + fromSeconds((frames + 1) / framesPerSecond());
+    }
     // Virtual so that a source can skip stale frames without decoding them.
     virtual Frame frameExposedAfter(TimePoint t, Duration timeout, int* dropped = nullptr);
 };

@@ -37,6 +37,8 @@ class SimulatedCamera final : public FrameSource {
     // Drops the stale frames unrendered (rendering is the simulation's cost, not the
     // camera's): the frames dropped and the time they take are those of a webcam.
     Frame frameExposedAfter(TimePoint t, Duration timeout, int* dropped = nullptr) override;
+    // Exact: the camera's frame phase is known.
+    TimePoint exposuresEndAfter(TimePoint t, int frames) const override;
 
     // Makes the camera fail (tests: an unplugged camera): every read throws.
     void unplug() { unplugged_ = true; }

@@ -81,7 +81,7 @@ struct Detection {
     // its centroid, for a caller that can tell them apart (both cameras together: the
     // epipolar constraint and a predicted position, rosa::stereo::Localizer).
     std::vector<Candidate> candidates;
-    std::string message;         // why, when status != Ok
+    std::string message;  // why, when status != Ok
 
     bool ok() const { return status == DetectionStatus::Ok; }
 };

@@ -22,10 +22,10 @@ struct MissionOptions {
     Route route;
     calib::Calibration calibration;
     tracking::TrackerSettings tracker;
-    double cruiseMmS = 100;       // driving speed between stops
+    double cruiseMmS = 100;  // driving speed between stops
     double cameraFps = 15;
     unsigned seed = 1;
-    bool recordCaptureSets = true;  // each stop's frames into out/stops/NN
+    bool recordCaptureSets = true;             // each stop's frames into out/stops/NN
     std::optional<std::filesystem::path> out;  // the report folder (must not exist)
 };
 

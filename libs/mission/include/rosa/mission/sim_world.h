@@ -26,8 +26,8 @@ namespace rosa::mission {
 
 struct SimWorldOptions {
     calib::Calibration calibration;
-    Endpoint hub{"127.0.0.1", 0};  // port 0: any free port
-    std::string secret;            // the hub's secret (16 bytes or more)
+    Endpoint hub{"127.0.0.1", 0};                  // port 0: any free port
+    std::string secret;                            // the hub's secret (16 bytes or more)
     std::optional<std::filesystem::path> ptuLink;  // a symlink to the PTU's pty
     rosad::SitePose roverStart{-1500, 0, 180};
     // The true tracks differ from what rosad assumes: slip it does not model.

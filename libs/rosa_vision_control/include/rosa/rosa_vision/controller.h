@@ -50,17 +50,35 @@ class VisionController : public QObject {
 
     // Settings (remembered): the hub, the secret file, rosad's name, the stream, storing.
     QString hubHost() const { return hubHost_; }
-    void setHubHost(const QString& v) { hubHost_ = v; save(); }
+    void setHubHost(const QString& v) {
+        hubHost_ = v;
+        save();
+    }
     int hubPort() const { return hubPort_; }
-    void setHubPort(int v) { hubPort_ = v; save(); }
+    void setHubPort(int v) {
+        hubPort_ = v;
+        save();
+    }
     QString secretFile() const { return secretFile_; }
-    void setSecretFile(const QString& v) { secretFile_ = v; save(); }
+    void setSecretFile(const QString& v) {
+        secretFile_ = v;
+        save();
+    }
     QString rover() const { return rover_; }
-    void setRover(const QString& v) { rover_ = v; save(); }
+    void setRover(const QString& v) {
+        rover_ = v;
+        save();
+    }
     QString moduleName() const { return moduleName_; }
-    void setModuleName(const QString& v) { moduleName_ = v; save(); }
+    void setModuleName(const QString& v) {
+        moduleName_ = v;
+        save();
+    }
     double rateHz() const { return rateHz_; }
-    void setRateHz(double v) { rateHz_ = v; save(); }
+    void setRateHz(double v) {
+        rateHz_ = v;
+        save();
+    }
     QString imageBase() const { return imageBase_; }
     void setImageBase(const QString& v);
     QString storeFolder() const { return storeFolder_; }
@@ -68,7 +86,11 @@ class VisionController : public QObject {
     bool storeImages() const { return storeImages_; }
     void setStoreImages(bool on);
     bool show() const { return show_; }
-    void setShow(bool on) { show_ = on; save(); emit frameChanged(); }
+    void setShow(bool on) {
+        show_ = on;
+        save();
+        emit frameChanged();
+    }
 
     // Joins the hub. False with lastError() when it cannot; nothing stays half open.
     bool connectHub();

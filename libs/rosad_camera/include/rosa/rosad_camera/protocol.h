@@ -31,8 +31,7 @@ struct StreamSettings {
     int height = 480;
     int quality = 80;
     bool operator==(const StreamSettings& o) const {
-        return rateHz == o.rateHz && width == o.width && height == o.height &&
-               quality == o.quality;
+        return rateHz == o.rateHz && width == o.width && height == o.height && quality == o.quality;
     }
 };
 // Fields absent from `j` keep the value in `defaults`. std::invalid_argument naming the
@@ -54,10 +53,10 @@ struct FrameHeader {
     // Counts every frame the module captured since rosad started (never reset, so a gap
     // is a frame lost on the way).
     std::uint64_t sequence = 0;
-    std::int64_t captureTimeUs = 0;   // microseconds since the Unix epoch (the rover's clock)
-    std::uint16_t width = 0;          // of the JPEG image
+    std::int64_t captureTimeUs = 0;  // microseconds since the Unix epoch (the rover's clock)
+    std::uint16_t width = 0;         // of the JPEG image
     std::uint16_t height = 0;
-    std::uint8_t quality = 0;         // JPEG quality used
+    std::uint8_t quality = 0;  // JPEG quality used
     FramePose pose;
 };
 

@@ -46,7 +46,8 @@ class HubMarkerLink final : public MarkerLink {
 // meanwhile, as the watchdog wants), stop.
 class MobilityLink {
   public:
-    MobilityLink(hub::Client& hub, std::string rover = "rosad", Clock& clock = SteadyClock::instance(),
+    MobilityLink(hub::Client& hub, std::string rover = "rosad",
+                 Clock& clock = SteadyClock::instance(),
                  Duration timeout = std::chrono::seconds(3));
     void start();
     void stop();

@@ -46,7 +46,7 @@ struct TrackerSettings {
 // Where the time of one stop went.
 struct StopTimings {
     // Computation (this process's own work), milliseconds.
-    double detectionMs = 0;  // the follow loop's detections
+    double detectionMs = 0;     // the follow loop's detections
     double localizationMs = 0;  // detection + triangulation of the three LEDs
     double planningMs = 0;
     // Waiting for the hardware, seconds of the clock's time.
@@ -63,10 +63,10 @@ struct StopTimings {
 // One stop, with the thesis's columns (Appendix B) and ours.
 struct StopRecord {
     bool ok = false;
-    std::string error;  // why, when !ok
+    std::string error;                        // why, when !ok
     std::optional<cv::Point2d> middleBefore;  // middle LED in the left image, before following
     ptu::Angles before, after;                // PTU angles read back
-    double panMoveDeg = 0, tiltMoveDeg = 0;    // the follow movements in total
+    double panMoveDeg = 0, tiltMoveDeg = 0;   // the follow movements in total
     int followSteps = 0;
     std::string limit;  // non-empty: a PTU limit stopped the following (what and where)
     std::optional<cv::Point2d> leftAfter, rightAfter;  // middle LED after, both images
@@ -99,7 +99,13 @@ class Tracker {
     struct Pair {
         std::vector<cv::Mat> left, right;
     };
-    Pair takePair(TimePoint after, StopTimings& timings);
+    // `exposures` frames of each camera exposed wholly after `after` and, when given,
+    // ended by `before` (the next switch began then: a later frame would mix two states).
+    Pair takePair(TimePoint after, StopTimings& timings,
+                  std::optional<TimePoint> before = std::nullopt);
+    // Waits until both cameras have exposed the frames of a state lit at `switched`, so the
+    // next switch can go out while those frames are still on their way.
+    void awaitExposures(TimePoint switched, StopTimings& timings);
     void switchLed(rosa::Led led, bool on, int brightness, StopTimings& timings,
                    TimePoint& switched);
     void note(const std::string& step) {
