@@ -24,7 +24,8 @@ sources() {  # the library sources and link flags each target needs
            "$root/libs/ptu/src/protocol.cpp $root/libs/core/src/led.cpp" ;;
     capture_manifest)
       echo "-I$root/libs/capture/include -I/usr/include/opencv4 $root/libs/capture/src/capture_set.cpp" \
-           "$root/libs/core/src/led.cpp $root/libs/core/src/atomic_file.cpp -lopencv_core -lopencv_imgcodecs" ;;
+           "$root/libs/core/src/led.cpp $root/libs/core/src/atomic_file.cpp $root/libs/core/src/bounded_file.cpp" \
+           "-lopencv_core -lopencv_imgcodecs -lopencv_imgproc" ;;
   esac
 }
 for target in "${targets[@]}"; do

@@ -1,8 +1,8 @@
 // bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (libzmq), in one run on loopback.
 // Each broker runs in its own child process (so its memory can be read alone): the hub
-// is the deployed rosa-hub program; the clients run here. Figures: round-trip latency of small messages (p50/p99), messages
-// per second, 640x480 JPEG frames per second to four subscribers while a fifth is
-// stalled, command latency during that image stream, and broker memory with 20 clients.
+// is the deployed rosa-hub program; the clients run here. Figures: round-trip latency of small
+// messages (p50/p99), messages per second, 640x480 JPEG frames per second to four subscribers while
+// a fifth is stalled, command latency during that image stream, and broker memory with 20 clients.
 //
 //   bench_hub [--seconds S] [--rtt-samples N] [--throughput-messages N] [--fps F]
 //             [--hub-program PATH]
@@ -188,8 +188,8 @@ Child startHub(const std::string& program, const std::string& secretFile) {
 std::string writeSecretFile() {
     char path[] = "/tmp/bench_hub_secret_XXXXXX";
     const int fd = mkstemp(path);
-    if (fd < 0 || ::write(fd, kSecret.data(), kSecret.size()) !=
-                      static_cast<ssize_t>(kSecret.size()))
+    if (fd < 0 ||
+        ::write(fd, kSecret.data(), kSecret.size()) != static_cast<ssize_t>(kSecret.size()))
         throw std::runtime_error("cannot write a secret file in /tmp");
     ::close(fd);
     return path;

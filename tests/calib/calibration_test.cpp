@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Dense>
-#include <regex>
-#include <fstream>
 #include <sys/stat.h>
+#include <Eigen/Dense>
+#include <fstream>
+#include <regex>
 
 using namespace rosa::calib;
 
@@ -166,8 +166,8 @@ TEST(Calibration, RefusesFifosDevicesAndHugeFiles) {
 }
 
 TEST(Calibration, RefusesDeepNestingInsteadOfCrashing) {
-    const std::string flow = "%YAML:1.0\n---\nformat: " + std::string(50000, '[') + "1" +
-                             std::string(50000, ']') + "\n";
+    const std::string flow =
+        "%YAML:1.0\n---\nformat: " + std::string(50000, '[') + "1" + std::string(50000, ']') + "\n";
     std::string dashes = "%YAML:1.0\n---\nformat:\n";
     for (int i = 0; i < 50000; ++i)
         dashes += "- ";
@@ -175,7 +175,8 @@ TEST(Calibration, RefusesDeepNestingInsteadOfCrashing) {
     std::string blocks = "%YAML:1.0\n---\n";
     for (int i = 0; i < 40; ++i)
         blocks += std::string(static_cast<std::size_t>(i), ' ') + "k:\n";
-    for (const std::string* text : {&flow, &dashes, &blocks}) {
+    for (const std::string* text : {&flow, static_cast<const std::string*>(&dashes),
+                                    static_cast<const std::string*>(&blocks)}) {
         try {
             parseCalibration(*text, "deep.yaml");
             ADD_FAILURE() << "a deep document parsed";

@@ -1,7 +1,7 @@
 rosa_test(NAME calibrate
   SOURCES board_test.cpp mono_stereo_test.cpp ptu_test.cpp
   LINK rosa::calibrate rosa::scene rosa::core
-  LABELS localization calibration)
+  LABELS calibration)
 rosa_test(NAME calibrate_cli
   SOURCES cli_test.cpp
   LINK rosa::calib nlohmann_json::nlohmann_json

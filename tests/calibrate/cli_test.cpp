@@ -83,6 +83,15 @@ TEST(CalibrateCli, StereoThenPtuOnRenderedViews) {
                   .status,
               1);
 
+    // The world step on one of those images (any board view serves the arithmetic).
+    const fs::path worldOut = dir.path() / "world.yaml";
+    const auto world =
+        run("calibrate world --image " + (views / "left-00.png").string() + board + " --calib " +
+            out.string() + " --t2 1000,200,300 --out " + worldOut.string() + " --json");
+    ASSERT_EQ(world.status, 0) << world.out;
+    EXPECT_LT(nlohmann::json::parse(world.out)["rms_px"].get<double>(), 0.3);
+    EXPECT_EQ(rosa::calib::loadCalibration(worldOut).lander.T2, Eigen::Vector3d(1000, 200, 300));
+
     const fs::path ptuViews = dir.path() / "ptu";
     ASSERT_EQ(run("calibrate render --kind ptu --offset=-150,20,115 --calib " + out.string() +
                   board + " --out " + ptuViews.string())

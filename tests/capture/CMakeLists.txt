@@ -1,1 +1,2 @@
-rosa_test(NAME capture SOURCES capture_test.cpp LINK rosa::capture rosa::core LABELS localization)
+rosa_test(NAME capture SOURCES capture_test.cpp LINK rosa::capture rosa::core opencv_imgcodecs
+          LABELS localization)

@@ -270,14 +270,15 @@ TEST(CaptureSet, ManifestAtAFifoOrADeviceIsRefusedWithoutBlocking) {
     EXPECT_NE(readError(tmp.path()).find("capture.json: is a FIFO"), std::string::npos);
     TempDir dev;
     std::filesystem::create_symlink("/dev/zero", dev.path() / kManifestName);
-    EXPECT_NE(readError(dev.path()).find("capture.json: is a character device"),
-              std::string::npos)
+    EXPECT_NE(readError(dev.path()).find("capture.json: is a character device"), std::string::npos)
         << readError(dev.path());
     // A frame file that is a FIFO is refused too.
     TempDir frame;
     writeManifest(frame.path(), R"({"pan_deg": 0, "tilt_deg": 0})");
     ASSERT_EQ(::mkfifo((frame.path() / "left-off.png").c_str(), 0600), 0);
-    EXPECT_NE(readError(frame.path()).find("left-off.png: is a FIFO"), std::string::npos)
+    EXPECT_NE(readError(frame.path())
+                  .find("left-off.png: image listed in capture.json is not a regular file"),
+              std::string::npos)
         << readError(frame.path());
 }
 
@@ -294,16 +295,16 @@ TEST(CaptureSet, DeepNestingAndHugeManifestsAreRefused) {
     doc["truth"] = deep;
     EXPECT_THROW(manifestFromJson(doc, "deep"), CaptureError);
     TempDir big;
-    writeText(big.path() / kManifestName,
-              R"({"format": "rosa-capture/1", "pad": ")" + std::string(rosa::kMaxManifestBytes, 'x') +
-                  "\"}");
+    writeText(big.path() / kManifestName, R"({"format": "rosa-capture/1", "pad": ")" +
+                                              std::string(rosa::kMaxManifestBytes, 'x') + "\"}");
     EXPECT_NE(readError(big.path()).find("more than the limit of 4194304 bytes"), std::string::npos)
         << readError(big.path());
 }
 
 TEST(CaptureSet, PtuAnglesAreRangeChecked) {
-    for (const char* ptu : {R"({"pan_deg": 1e308, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": -1e308})",
-                            R"({"pan_deg": 181, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": 90.5})"}) {
+    for (const char* ptu :
+         {R"({"pan_deg": 1e308, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": -1e308})",
+          R"({"pan_deg": 181, "tilt_deg": 0})", R"({"pan_deg": 0, "tilt_deg": 90.5})"}) {
         TempDir tmp;
         writeManifest(tmp.path(), ptu);
         const std::string e = readError(tmp.path());
@@ -324,8 +325,9 @@ TEST(CaptureSet, ImageSizeIsCheckedFromTheHeaderBeforeDecoding) {
     png += std::string("\x08\x00\x00\x00\x00", 5);
     writeText(tmp.path() / "left-off.png", png);
     const std::string e = readError(tmp.path());
-    EXPECT_NE(e.find("left-off.png: its header says 20000x20000 pixels, more than the limit of 8192"),
-              std::string::npos)
+    EXPECT_NE(
+        e.find("left-off.png: its header says 20000x20000 pixels, more than the limit of 8192"),
+        std::string::npos)
         << e;
     // Within the limit but not the manifest's size: named from the header too.
     TempDir pgm;
@@ -357,7 +359,8 @@ TEST(CaptureSet, SixteenBitAndColourFramesAreConvertedWithANote) {
     EXPECT_EQ(set.images[0].at<uchar>(0, 0), 200);
 
     std::filesystem::remove(tmp.path() / "left-off.png");
-    cv::imwrite((tmp.path() / "left-off.png").string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
+    cv::imwrite((tmp.path() / "left-off.png").string(),
+                cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
     set = readCaptureSet(tmp.path());
     ASSERT_EQ(set.notes.size(), 1u);
     EXPECT_NE(set.notes[0].find("colour frame converted"), std::string::npos) << set.notes[0];

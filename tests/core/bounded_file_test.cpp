@@ -62,6 +62,6 @@ TEST(BoundedFile, BracketNesting) {
     EXPECT_EQ(rosa::bracketNesting("{}", true), 1u);
     EXPECT_EQ(rosa::bracketNesting(R"({"a": [1, {"b": [[]]}]})", true), 5u);
     EXPECT_EQ(rosa::bracketNesting(R"({"a": "[[[[\"[[["})", true), 1u);  // inside a string
-    EXPECT_EQ(rosa::bracketNesting(R"({"a": "[[[["})", false), 5u);       // every bracket
+    EXPECT_EQ(rosa::bracketNesting(R"({"a": "[[[["})", false), 5u);      // every bracket
     EXPECT_EQ(rosa::bracketNesting(std::string(50000, '['), true), 50000u);
 }

@@ -239,17 +239,22 @@ TEST_F(RosaVisionTest, ALinkDroppedAndRestoredMidStreamShowsAndRecovers) {
     openAndStart(15);
     ASSERT_TRUE(framesCome(5));
     const std::uint64_t before = controller_->framesReceived();
+    const std::uint64_t lastSequence = controller_->lastFrame()->header.sequence;
     server_.reset();  // the hub goes away: both links drop
     ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Lost; }));
     EXPECT_EQ(window_->lamp()->state(), State::Alarm);
-    // Frames taken while the link is down are lost, not queued for later.
+    ASSERT_TRUE(eventually([&] { return daemon_->linkState() != hub::LinkState::Connected; }));
     startHub(port_);
     ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Live; }, 15000))
         << toString(controller_->lamp());
     ASSERT_TRUE(framesCome(5));
     EXPECT_GE(controller_->framesReceived(), before + 5);
-    EXPECT_GT(controller_->droppedFrames(), 0u);
     EXPECT_EQ(window_->lamp()->state(), State::Live);
+    // The stream goes on where the camera is now: later frames, fresh ones (frames taken
+    // while the link was down are lost, never delivered late as a backlog).
+    EXPECT_GT(controller_->lastFrame()->header.sequence, lastSequence + 5);
+    ASSERT_TRUE(controller_->latencyMs());
+    EXPECT_LT(*controller_->latencyMs(), 1000);
 }
 
 TEST_F(RosaVisionTest, ACameraThatFailsMidStreamIsShownStaleAndComesBack) {

@@ -1,6 +1,7 @@
 rosa_test(NAME hub_codec SOURCES codec_test.cpp LINK rosa::hub LABELS hub)
 rosa_test(NAME hub_server SOURCES server_test.cpp LINK rosa::hub LABELS hub TIMEOUT 60)
 rosa_test(NAME hub_limits SOURCES limits_test.cpp LINK rosa::hub LABELS hub TIMEOUT 60)
+rosa_test(NAME hub_core SOURCES routing_core_test.cpp LINK rosa::hub LABELS hub)
 rosa_test(NAME hub_qt SOURCES qt_client_test.cpp LINK rosa::hub_qt LABELS hub)
 rosa_test(NAME hub_cli SOURCES cli_test.cpp LINK rosa::hub nlohmann_json::nlohmann_json LABELS hub)
 add_dependencies(test_hub_cli rosa)

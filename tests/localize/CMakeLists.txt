@@ -1,4 +1,5 @@
-rosa_test(NAME localize SOURCES localize_test.cpp LINK rosa::stereo rosa::core LABELS localization)
+rosa_test(NAME localize SOURCES localize_test.cpp LINK rosa::stereo rosa::core opencv_imgcodecs
+          opencv_imgproc LABELS localization)
 add_dependencies(test_localize rosa)
 # The CLI under test, by its real path (independent of the test's environment).
 target_compile_definitions(test_localize PRIVATE ROSA_CLI_PATH="$<TARGET_FILE:rosa>")

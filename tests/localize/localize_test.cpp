@@ -319,8 +319,8 @@ TEST(LocalizeCli, BadAnglesSizesAndFramesAreNamed) {
     rosa::testing::TempDir tmp;
     const std::string calib = rosa::testing::thesisCalibrationFile().string();
     const std::string dir = (tmp.path() / "set").string();
-    ASSERT_EQ(run("render --calib " + calib + " --rover -3000,400,120 --aim --leds middle --seed 9 --out " +
-                  dir)
+    ASSERT_EQ(run("render --calib " + calib +
+                  " --rover -3000,400,120 --aim --leds middle --seed 9 --out " + dir)
                   .status,
               0);
     const std::filesystem::path manifest = tmp.path() / "set" / capture::kManifestName;
@@ -340,8 +340,9 @@ TEST(LocalizeCli, BadAnglesSizesAndFramesAreNamed) {
     // A calibration for 320x240 cameras against 640x480 frames.
     rewrite(original);
     std::string text = rosa::readFile(calib);
-    for (const auto& [from, to] : {std::pair<std::string, std::string>{"image_width: 640", "image_width: 320"},
-                                   {"image_height: 480", "image_height: 240"}}) {
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"image_width: 640", "image_width: 320"},
+          {"image_height: 480", "image_height: 240"}}) {
         for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from))
             text.replace(at, from.size(), to);
     }
@@ -361,9 +362,10 @@ TEST(LocalizeCli, BadAnglesSizesAndFramesAreNamed) {
     cv::cvtColor(grey, colour, cv::COLOR_GRAY2BGR);
     std::filesystem::remove(frame);
     cv::imwrite(frame.string(), colour);
-    const Shell noted = run("localize --calib " + calib + " --json " + dir + " 2>/dev/null");
+    const Shell noted = run("localize --calib " + calib + " --json " + dir);  // stderr too
     EXPECT_EQ(noted.status, 0) << noted.out;
-    const auto result = nlohmann::json::parse(noted.out);
+    EXPECT_NE(noted.out.find("rosa: note: "), std::string::npos) << noted.out;
+    const auto result = nlohmann::json::parse(noted.out.substr(noted.out.find("\n{") + 1));
     ASSERT_TRUE(result.contains("notes")) << noted.out;
     EXPECT_NE(result["notes"][0].get<std::string>().find("left-off.png: colour frame converted"),
               std::string::npos);

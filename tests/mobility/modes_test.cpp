@@ -1,6 +1,8 @@
 // The seven drive modes on the simulated tracks (ManualClock: no sleeping).
 #include <gtest/gtest.h>
 
+#include <deque>
+
 #include <cmath>
 
 #include "rig.h"
@@ -287,13 +289,19 @@ TEST(ClosedLoop, LocalizationFixesCorrectUnmodelledSlip) {
         d.speed_mm_s = 150;
         EXPECT_TRUE(rig.engine.drive(d, 1).ok);
         int tick = 0;
+        std::deque<std::pair<rosa::TimePoint, Pose>> truth;  // where the rover really was
         rig.runToEnd(1, 300, [&] {
-            // A fix every 0.5 s, 200 ms old, with 3 mm / 0.3 deg of noise-free bias.
+            truth.emplace_back(rig.clock.now(), rig.drive.truePose());
+            // A fix every 0.5 s, 200 ms old (the truth of then: the engine carries it
+            // forward by its odometry since), with 3 mm / 0.3 deg of noise-free bias.
             if (withFixes && ++tick % 25 == 0) {
-                Pose p = rig.drive.truePose();
+                const rosa::TimePoint measured = rig.clock.now() - std::chrono::milliseconds(200);
+                while (truth.size() > 1 && truth[1].first <= measured)
+                    truth.pop_front();
+                Pose p = truth.front().second;
                 p.x_mm += 3;
                 p.heading_rad += degToRad(0.3);
-                rig.engine.positionFix(p, rig.clock.now() - std::chrono::milliseconds(200));
+                rig.engine.positionFix(p, measured);
             }
         });
         if (withFixes) {

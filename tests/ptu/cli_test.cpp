@@ -176,16 +176,17 @@ TEST(PtuCli, MoveWaitNeverReportsAWrongArrivalWhenBytesAreDropped) {
     int arrived = 0, failed = 0;
     // The drop patterns are deterministic; before the fix these gave one wrong "arrived" (303:
     // the pan position read as "* 556" for "* 1556", 7.15 degrees reported at 20) and errors
-    // that did not say the PTU may be moving (the others). None of them loses the reply to `A` (a 41 s wait).
+    // that did not say the PTU may be moving (the others). None of them loses the reply to `A` (a
+    // 41 s wait).
     for (const int every : {163, 296, 303, 310, 317, 324, 331, 338}) {
         ScaledClock clock(20.0);
         SimulatorConfig config;
         config.faults = serial::parseFaults("drop=" + std::to_string(every));
         const fs::path link = dir.path() / ("ptu" + std::to_string(every));
         Simulator sim(config, clock, link);
-        const FullOutcome r = runFull("ptu --port " + link.string() +
-                                          " --timeout 0.4 move --pan 20 --tilt -5 --wait --json",
-                                      dir.path());
+        const FullOutcome r = runFull(
+            "ptu --port " + link.string() + " --timeout 0.4 move --pan 20 --tilt -5 --wait --json",
+            dir.path());
         const SimulatorState s = sim.state();
         if (r.status == 0) {
             ++arrived;

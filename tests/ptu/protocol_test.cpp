@@ -56,10 +56,9 @@ INSTANTIATE_TEST_SUITE_P(
         ParseCase{"LX", "L", std::nullopt, true}, ParseCase{"HP", "HP", std::nullopt, false},
         ParseCase{"ed", "ED", std::nullopt, false}, ParseCase{"FT", "FT", std::nullopt, false},
         ParseCase{"XYZ", nullptr, std::nullopt, false},
-        ParseCase{"P", nullptr, std::nullopt, false},
-        ParseCase{"Q", nullptr, std::nullopt, false}, ParseCase{"ci", "CI", std::nullopt, false},
-        ParseCase{"CV", "CV", std::nullopt, false}, ParseCase{"C", "C", std::nullopt, false},
-        ParseCase{"CX", "C", std::nullopt, true}));
+        ParseCase{"P", nullptr, std::nullopt, false}, ParseCase{"Q", nullptr, std::nullopt, false},
+        ParseCase{"ci", "CI", std::nullopt, false}, ParseCase{"CV", "CV", std::nullopt, false},
+        ParseCase{"C", "C", std::nullopt, false}, ParseCase{"CX", "C", std::nullopt, true}));
 
 TEST(PtuProtocol, FormatsCommandsWithTheSpaceDelimiter) {
     EXPECT_EQ(formatCommand(CommandId::Position, Axis::Pan, -500), "PP-500 ");

@@ -197,6 +197,57 @@ TEST_F(CameraModuleTest, ABadStartIsRefusedAndSaidInTheStatus) {
     EXPECT_FALSE(nextFrame(300ms));
 }
 
+TEST(V4l2Source, WithoutACameraTheErrorNamesTheDevice) {
+    auto source = makeV4l2Source(63);
+    EXPECT_EQ(source->description(), "V4L2 device 63 (/dev/video63)");
+    try {
+        source->open(640, 480);
+        ADD_FAILURE() << "opened /dev/video63";
+    } catch (const CameraError& e) {
+        EXPECT_NE(std::string(e.what()).find("/dev/video63"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(source->grab(), CameraError);
+}
+
+TEST(CameraModuleConfig, AMissingRealCameraIsReportedAndRosadRunsOn) {
+    hub::ServerOptions options;
+    options.listen = {"127.0.0.1", 0};
+    options.secret = kSecret;
+    hub::Server server(options);
+    server.start();
+    rosad::DaemonConfig config;
+    config.hub = {"127.0.0.1", server.port()};
+    config.modules = {{"camera", {{"device", 63}, {"retry_ms", 100}, {"status_period_ms", 100}}}};
+    rosad::Daemon daemon(config, kSecret);
+    daemon.addModule(makeCameraModule());
+    std::thread loop([&] { daemon.run(); });
+    ASSERT_TRUE(waitFor([&] { return daemon.running(); }));
+    hub::ClientOptions ground;
+    ground.hub = config.hub;
+    ground.secret = kSecret;
+    ground.moduleName = "viewer";
+    hub::Client client(ground);
+    client.connect();
+    client.subscribe({msg::CameraImage, std::nullopt, "rosad"});
+    client.send("rosad", msg::CameraCommand, Start, hub::Message::bytes("{}"));
+    std::optional<CameraStatus> failed;
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (!failed && std::chrono::steady_clock::now() < deadline) {
+        if (auto m = client.receive({msg::CameraImage, Status, "rosad"}, 100ms)) {
+            const auto s = statusFromJson(json::parse(m->payloadText()));
+            if (s.state == "failed")
+                failed = s;
+        }
+    }
+    ASSERT_TRUE(failed);
+    EXPECT_NE(failed->reason.find("/dev/video63"), std::string::npos) << failed->reason;
+    EXPECT_EQ(failed->source, "V4L2 device 63 (/dev/video63)");
+    EXPECT_TRUE(daemon.running());
+    client.close();
+    daemon.requestStop();
+    loop.join();
+}
+
 TEST(CameraModuleConfig, UnknownKeysAndBadValuesStopRosadFromStarting) {
     hub::ServerOptions options;
     options.listen = {"127.0.0.1", 0};

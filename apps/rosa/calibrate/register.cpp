@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <glob.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
@@ -72,10 +73,14 @@ calibrate::BoardSpec board(const Common& c) {
 }
 
 calibrate::Progress progress(const std::string& what) {
-    return [what](size_t done, size_t total) {
-        std::fprintf(stderr, "\r%s: %zu/%zu", what.c_str(), done, total);
-        if (done == total) {
-            std::fputc('\n', stderr);
+    // One line rewritten in place on a terminal; every tenth and the last into a log.
+    const bool terminal = ::isatty(STDERR_FILENO) != 0;
+    return [what, terminal](size_t done, size_t total) {
+        if (terminal) {
+            std::fprintf(stderr, "\r%s: %zu/%zu%s", what.c_str(), done, total,
+                         done == total ? "\n" : "");
+        } else if (done % 10 == 0 || done == total) {
+            std::fprintf(stderr, "%s: %zu/%zu\n", what.c_str(), done, total);
         }
     };
 }

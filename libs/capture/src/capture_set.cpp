@@ -115,7 +115,8 @@ HeaderSize headerSize(const std::string& bytes) {
             while (i < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[i])) &&
                    i - first < 9)
                 n = n * 10 + (bytes[i++] - '0');
-            if (i == first || (i < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[i])))) {
+            if (i == first ||
+                (i < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[i])))) {
                 h.error = "a PGM file whose header is not \"P5 width height maxval\"";
                 return h;
             }
@@ -130,8 +131,9 @@ HeaderSize headerSize(const std::string& bytes) {
         h.height = static_cast<int>(numbers[1]);
         return h;
     }
-    h.error = "not a PNG or binary PGM file (the only formats whose size is checked before "
-              "decoding)";
+    h.error =
+        "not a PNG or binary PGM file (the only formats whose size is checked before "
+        "decoding)";
     return h;
 }
 
@@ -216,13 +218,15 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
     m.tiltDeg = ptu["tilt_deg"].get<double>();
     if (!std::isfinite(m.panDeg) || std::fabs(m.panDeg) > kMaxPanDeg) {
         fail(origin, "\"ptu\".\"pan_deg\" " + nlohmann::json(m.panDeg).dump() +
-                         " is not an angle a PTU reports (-" + std::to_string(static_cast<int>(kMaxPanDeg)) +
-                         " to " + std::to_string(static_cast<int>(kMaxPanDeg)) + " degrees)");
+                         " is not an angle a PTU reports (-" +
+                         std::to_string(static_cast<int>(kMaxPanDeg)) + " to " +
+                         std::to_string(static_cast<int>(kMaxPanDeg)) + " degrees)");
     }
     if (!std::isfinite(m.tiltDeg) || std::fabs(m.tiltDeg) > kMaxTiltDeg) {
         fail(origin, "\"ptu\".\"tilt_deg\" " + nlohmann::json(m.tiltDeg).dump() +
-                         " is not an angle a PTU reports (-" + std::to_string(static_cast<int>(kMaxTiltDeg)) +
-                         " to " + std::to_string(static_cast<int>(kMaxTiltDeg)) + " degrees)");
+                         " is not an angle a PTU reports (-" +
+                         std::to_string(static_cast<int>(kMaxTiltDeg)) + " to " +
+                         std::to_string(static_cast<int>(kMaxTiltDeg)) + " degrees)");
     }
     const auto& frames = doc.value("frames", nlohmann::json());
     if (!frames.is_array()) {
@@ -330,9 +334,15 @@ Manifest readManifest(const std::filesystem::path& dir) {
     }
     Manifest m = manifestFromJson(doc, file.string());
     for (const auto& f : m.frames) {
-        if (!std::filesystem::is_regular_file(dir / f.file)) {
+        std::error_code ec;
+        const auto status = std::filesystem::status(dir / f.file, ec);
+        if (!std::filesystem::exists(status)) {
             fail((dir / f.file).string(),
                  std::string("image listed in ") + kManifestName + " is missing");
+        }
+        if (!std::filesystem::is_regular_file(status)) {
+            fail((dir / f.file).string(), std::string("image listed in ") + kManifestName +
+                                              " is not a regular file; refused without reading");
         }
     }
     return m;
@@ -382,7 +392,8 @@ cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Fra
         fail(file.string(), "pixels are neither 8-bit nor 16-bit");
     }
     if (image.channels() == 3 || image.channels() == 4) {
-        cv::cvtColor(image, image, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+        cv::cvtColor(image, image,
+                     image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
         converted += converted.empty() ? "colour" : " colour";
     } else if (image.channels() != 1) {
         fail(file.string(), "has " + std::to_string(image.channels()) + " channels");

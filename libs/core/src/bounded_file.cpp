@@ -84,7 +84,8 @@ std::string readBoundedFile(const std::filesystem::path& path, std::size_t maxBy
         used += static_cast<std::size_t>(n);
     }
     if (used > maxBytes)
-        refuse(path, "grew past the limit of " + std::to_string(maxBytes) + " bytes while being read");
+        refuse(path,
+               "grew past the limit of " + std::to_string(maxBytes) + " bytes while being read");
     out.resize(used);
     return out;
 }

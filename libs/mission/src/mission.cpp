@@ -161,7 +161,11 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
                 report.estimatedHeadingDeg = report.record.localization.attitude->headingDeg;
             const double timeMs =
                 std::chrono::duration<double, std::milli>(clock.now().time_since_epoch()).count();
-            if (!tracking::publishFix(hub, report.record.localization, timeMs))
+            std::optional<double> ageMs;
+            if (auto it = report.record.litAt.find(rosa::Led::Middle);
+                it != report.record.litAt.end())
+                ageMs = std::clamp(toSeconds(clock.now() - it->second) * 1000, 0.0, 10000.0);
+            if (!tracking::publishFix(hub, report.record.localization, timeMs, ageMs))
                 spdlog::warn("mission: the hub did not take the fix");
         }
         report.floorS =

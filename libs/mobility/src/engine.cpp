@@ -283,10 +283,31 @@ MobilityEngine::Result MobilityEngine::positionFix(double x_mm, double y_mm,
         return {false, "the fix is " + std::to_string(millis(clock_.now() - measured)) +
                            " ms old (limit " + std::to_string(millis(config_.fix_max_age)) +
                            " ms)"};
-    estimate_.x_mm = x_mm;
-    estimate_.y_mm = y_mm;
+    // Where the estimate was when the fix was measured: the motion since then, in the
+    // rover's frame at that time, is added to the fix.
+    Pose then = estimate_;
+    for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+        if (it->first <= measured) {
+            then = it->second;
+            break;
+        }
+    }
+    const double dx = estimate_.x_mm - then.x_mm, dy = estimate_.y_mm - then.y_mm;
+    const double fwd = dx * std::cos(then.heading_rad) + dy * std::sin(then.heading_rad);
+    const double left = -dx * std::sin(then.heading_rad) + dy * std::cos(then.heading_rad);
+    const double turned = wrapAngle(estimate_.heading_rad - then.heading_rad);
+    const double fixHeading = heading_rad ? wrapAngle(*heading_rad) : then.heading_rad;
+    Pose fixed;
+    fixed.x_mm = x_mm + fwd * std::cos(fixHeading) - left * std::sin(fixHeading);
+    fixed.y_mm = y_mm + fwd * std::sin(fixHeading) + left * std::cos(fixHeading);
+    fixed.heading_rad = wrapAngle(fixHeading + turned);
+    if (!finite(fixed))
+        return {false, "the fix carried forward is not a finite pose"};
+    estimate_.x_mm = fixed.x_mm;
+    estimate_.y_mm = fixed.y_mm;
     if (heading_rad)
-        estimate_.heading_rad = wrapAngle(*heading_rad);
+        estimate_.heading_rad = fixed.heading_rad;
+    history_.clear();  // the old estimates no longer describe this one's past
     fromLocalization_ = true;
     return {};
 }
@@ -351,6 +372,9 @@ std::vector<MotionEvent> MobilityEngine::tick() {
         fwd * std::sin(estimate_.heading_rad) + left * std::cos(estimate_.heading_rad);
     estimate_.heading_rad = wrapAngle(estimate_.heading_rad + dh);
     lastOdometry_ = o;
+    history_.emplace_back(now, estimate_);
+    while (!history_.empty() && now - history_.front().first > config_.fix_max_age)
+        history_.pop_front();
     average_.add(odometry_.speed_mm_s());
     if (!finite(estimate_)) {
         // Cannot happen with inputs in range; if it does, fall back to odometry and stop.

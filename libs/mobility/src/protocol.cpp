@@ -177,6 +177,9 @@ LocalizationFix localizationFromJson(const nlohmann::json& j) {
         f.z_mm = number(j, "z_mm", kMaxCoordinate_mm, "mm", false);
         heading_deg = number(j, "heading_deg", limits::kMaxHeading_deg, "deg", false);
         f.time_ms = number(j, "time_ms", 1e18, "ms", false);
+        f.age_ms = number(j, "age_ms", 10000.0, "ms", false);
+        if (f.age_ms && *f.age_ms < 0)
+            throw std::invalid_argument("localization field age_ms must not be negative");
         f.residual_px = number(j, "residual_px", limits::kMaxResidual_px, "px", false);
         (void)number(j, "inclination_deg", 180.0, "deg", false);  // sent by the tracker, unused
         if (f.time_ms && *f.time_ms < 0)

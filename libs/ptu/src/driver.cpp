@@ -210,7 +210,7 @@ void Driver::readInfo() {
             .text.find("ENABLED") != std::string::npos;
     const Reply mode =
         transact(formatCommand(CommandId::SpeedMode, std::nullopt), options_.replyTimeout);
-    info.speedMode = !mode.ok ? SpeedMode::Unknown
+    info.speedMode = !mode.ok                                          ? SpeedMode::Unknown
                      : mode.text.find("VELOCITY") != std::string::npos ? SpeedMode::Velocity
                                                                        : SpeedMode::Independent;
     info.firmware =
@@ -511,8 +511,9 @@ Angles Driver::awaitArrival(std::optional<Ms> timeout) {
             at[i] = agreedNumber(formatCommand(CommandId::Position, axis));
             const long target = agreedNumber(formatCommand(CommandId::Offset, axis));
             if (axes[i].commanded && target != *axes[i].commanded) {
-                throw PtuError("the PTU's " + name + " target is " + degText(toDegrees(axis, target)) +
-                               "° (position " + std::to_string(target) + "), not the " +
+                throw PtuError("the PTU's " + name + " target is " +
+                               degText(toDegrees(axis, target)) + "° (position " +
+                               std::to_string(target) + "), not the " +
                                degText(toDegrees(axis, *axes[i].commanded)) + "° (" +
                                std::to_string(*axes[i].commanded) + ") that was commanded");
             }

@@ -7,7 +7,8 @@
 
 namespace rosa::tracking {
 
-nlohmann::json fixToJson(const stereo::Localization& localization, double timeMs) {
+nlohmann::json fixToJson(const stereo::Localization& localization, double timeMs,
+                         std::optional<double> ageMs) {
     if (!localization.positionOk)
         throw std::invalid_argument("no fix: the middle LED was not localized");
     const Eigen::Vector3d& p = localization.roverBaseMm;
@@ -15,6 +16,11 @@ nlohmann::json fixToJson(const stereo::Localization& localization, double timeMs
         throw std::invalid_argument("no fix: the position is not finite");
     nlohmann::json fix{
         {"frame", "site"}, {"x_mm", p.x()}, {"y_mm", p.y()}, {"z_mm", p.z()}, {"time_ms", timeMs}};
+    if (ageMs) {
+        if (!(*ageMs >= 0 && *ageMs <= 10000))
+            throw std::invalid_argument("no fix: its age must be 0..10000 ms");
+        fix["age_ms"] = *ageMs;
+    }
     auto middle = localization.leds.find(rosa::Led::Middle);
     if (middle != localization.leds.end())
         fix["residual_px"] = middle->second.residualPx;
@@ -25,8 +31,9 @@ nlohmann::json fixToJson(const stereo::Localization& localization, double timeMs
     return fix;
 }
 
-bool publishFix(hub::Client& hub, const stereo::Localization& localization, double timeMs) {
-    const nlohmann::json fix = fixToJson(localization, timeMs);
+bool publishFix(hub::Client& hub, const stereo::Localization& localization, double timeMs,
+                std::optional<double> ageMs) {
+    const nlohmann::json fix = fixToJson(localization, timeMs, ageMs);
     return hub.publish(msg::Localization, kFixMinor, hub::Message::bytes(fix.dump()));
 }
 

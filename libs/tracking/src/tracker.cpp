@@ -118,6 +118,10 @@ Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings,
             throw camera::CameraError(
                 "a frame of the state ended after the next LED switch began (the cameras ran "
                 "slower than their frame rate?)");
+        if (i == 0)
+            pair.midExposure = l.exposureStart();
+        if (i + 1 == settings_.exposures)
+            pair.midExposure += (l.exposureEnd - pair.midExposure) / 2;
         pair.left.push_back(l.image);
         pair.right.push_back(r.image);
         timings.framesDropped += droppedLeft + droppedRight;
@@ -293,6 +297,7 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         add(capture::Camera::Left, {}, background.left);
         add(capture::Camera::Right, {}, background.right);
         for (const auto& [led, pair] : lit) {
+            record.litAt[led] = pair.midExposure;
             add(capture::Camera::Left, {led}, pair.left);
             add(capture::Camera::Right, {led}, pair.right);
         }

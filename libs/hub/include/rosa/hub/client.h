@@ -63,7 +63,6 @@ struct Filter {
     bool matches(const Message& message) const;
 };
 
-
 enum class LinkState : std::uint8_t {
     Disconnected = 0,  // before connect() or after close()
     Connected = 1,     // authenticated and registered

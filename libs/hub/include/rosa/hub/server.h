@@ -1,7 +1,9 @@
 #pragma once
-// The hub itself, runnable in-process: `rosa hub` wraps one, and tests run one on
-// 127.0.0.1:0 and ask for its port. One thread with poll() serves every connection; no
-// client can block it (non-blocking sockets, bounded queues per receiver, deadlines).
+// The hub itself, runnable in-process: `rosa-hub` (and its alias `rosa hub`) wraps one,
+// and tests run one on 127.0.0.1:0 and ask for its port. One thread with poll() serves
+// every connection; no client can block it (non-blocking sockets, bounded queues per
+// receiver, deadlines). The loop only moves bytes: routing, queue policy, limits, IDs and
+// time-outs are the socket-free RoutingCore's (routing_core.h), on ServerOptions::clock.
 
 #include <chrono>
 #include <cstdint>

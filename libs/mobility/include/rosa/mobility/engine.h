@@ -8,6 +8,7 @@
 // "stopping" (ramping down to rest), and back to "idle". A track-drive fault stops the
 // rover and leaves it "fault" until activate() is called again.
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -130,6 +131,10 @@ class MobilityEngine {
     std::string fault_;
     std::optional<TimePoint> stoppedRampSince_;  // stopping, with the ramp at zero
     std::optional<EncoderReading> lastReading_;
+    // The estimate at each tick of the last few seconds, so a fix measured in the past
+    // (the tracker's frames are older than the message) is carried forward by the
+    // odometry's motion since then.
+    std::deque<std::pair<TimePoint, Pose>> history_;
 };
 
 // Throws InvalidParameter naming the first field of `config` out of its range.

@@ -86,6 +86,9 @@ struct LocalizationFix {
     std::optional<double> z_mm;
     std::optional<double> heading_rad;  // wrapped to (-pi, pi]
     std::optional<double> time_ms;      // when the tracker took the frames (its clock)
+    // How long before sending the frames were exposed (the tracker's own duration, so no
+    // clock sync is needed): rosad carries the fix forward by its odometry since then.
+    std::optional<double> age_ms;
     std::optional<double> residual_px;
 };
 // Throws std::invalid_argument naming the field that is missing, not a finite number, out

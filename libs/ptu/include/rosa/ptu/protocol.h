@@ -14,33 +14,33 @@ enum class Axis { Pan, Tilt };
 std::string_view axisName(Axis axis);  // "Pan", "Tilt"
 
 enum class CommandId {
-    Position,       // PP TP: query / set absolute target
-    Offset,         // PO TO: set target as offset / query target
-    Resolution,     // PR TR
-    MinPosition,    // PN TN
-    MaxPosition,    // PX TX
-    Speed,          // PS TS
-    Acceleration,   // PA TA
-    BaseSpeed,      // PB TB
-    UpperSpeed,     // PU TU
-    LowerSpeed,     // PL TL
-    Halt,           // H (both), HP HT
-    Limits,         // L
-    LimitsEnable,   // LE
-    LimitsDisable,  // LD
-    Immediate,      // I
-    Slaved,         // S
-    Await,          // A
-    Reset,          // R
-    Echo,           // E
-    EchoEnable,     // EE
-    EchoDisable,    // ED
-    Feedback,       // F
-    Verbose,        // FV
-    Terse,          // FT
-    Version,        // V
-    SaveSettings,   // DS
-    RestoreSaved,   // DR
+    Position,          // PP TP: query / set absolute target
+    Offset,            // PO TO: set target as offset / query target
+    Resolution,        // PR TR
+    MinPosition,       // PN TN
+    MaxPosition,       // PX TX
+    Speed,             // PS TS
+    Acceleration,      // PA TA
+    BaseSpeed,         // PB TB
+    UpperSpeed,        // PU TU
+    LowerSpeed,        // PL TL
+    Halt,              // H (both), HP HT
+    Limits,            // L
+    LimitsEnable,      // LE
+    LimitsDisable,     // LD
+    Immediate,         // I
+    Slaved,            // S
+    Await,             // A
+    Reset,             // R
+    Echo,              // E
+    EchoEnable,        // EE
+    EchoDisable,       // ED
+    Feedback,          // F
+    Verbose,           // FV
+    Terse,             // FT
+    Version,           // V
+    SaveSettings,      // DS
+    RestoreSaved,      // DR
     RestoreFactory,    // DF
     SpeedMode,         // C: query the speed control mode
     SpeedIndependent,  // CI: independent (default): unsigned speeds, positions commanded

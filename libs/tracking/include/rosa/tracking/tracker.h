@@ -71,6 +71,9 @@ struct StopRecord {
     std::string limit;  // non-empty: a PTU limit stopped the following (what and where)
     std::optional<cv::Point2d> leftAfter, rightAfter;  // middle LED after, both images
     std::map<rosa::Led, int> brightness;               // the level each LED was lit at
+    // The middle of the exposures each LED was localized from (the rover may be driving:
+    // the three LEDs are seen at different times).
+    std::map<rosa::Led, TimePoint> litAt;
     stereo::Localization localization;
     capture::CaptureSet captureSet;  // the frames localized, with the PTU angles
     StopTimings timings;
@@ -98,6 +101,7 @@ class Tracker {
   private:
     struct Pair {
         std::vector<cv::Mat> left, right;
+        TimePoint midExposure{};  // of the exposures taken
     };
     // `exposures` frames of each camera exposed wholly after `after` and, when given,
     // ended by `before` (the next switch began then: a later frame would mix two states).
