@@ -163,8 +163,8 @@ Figures run(double speedMmS, int fixesWanted, const calib::Calibration& calibrat
         if (speedMmS > 0) {
             const bool aged = f.fixes % 2 == 0;
             const double age = toSeconds(SteadyClock::instance().now() - tm) * 1000;
-            tracking::publishFix(hub, r.localization, 0, aged ? std::optional<double>(age)
-                                                           : std::nullopt);
+            tracking::publishFix(hub, r.localization, 0,
+                                 aged ? std::optional<double>(age) : std::nullopt);
             std::this_thread::sleep_for(300ms);  // rosad takes it and drives on
             const auto status = driver.status(1s);
             const auto truePose = world.trueRoverPose();
@@ -203,13 +203,13 @@ int main(int argc, char** argv) {
     for (double speed : {0.0, 50.0, 100.0}) {
         const Figures f = run(speed, fixes, calibration);
         const double n = std::max(1, f.fixes), m = std::max(1, f.spacingCount);
-        std::printf("%10.0f | %2d/%-2d | %7.2f | %14.1f / %5.1f | %14.1f / %5.1f | %16.1f / %5.1f | "
-                    "%14.2f / %5.2f | %10.1f / %5.1f%s\n",
-                    f.speed, f.fixes, f.attempts, f.fixes / f.seconds, f.naiveSum / n, f.naiveMax,
-                    f.stampedSum / n, f.stampedMax, f.spacingRawSum / m, f.spacingCompSum / m,
-                    f.headingRawSum / m, f.headingCompSum / m,
-                    f.roverAsNowSum / std::max(1, f.roverAsNow),
-                    f.roverAgedSum / std::max(1, f.roverAged), speed == 0 ? "   (baseline: stopped)" : "");
+        std::printf(
+            "%10.0f | %2d/%-2d | %7.2f | %14.1f / %5.1f | %14.1f / %5.1f | %16.1f / %5.1f | "
+            "%14.2f / %5.2f | %10.1f / %5.1f%s\n",
+            f.speed, f.fixes, f.attempts, f.fixes / f.seconds, f.naiveSum / n, f.naiveMax,
+            f.stampedSum / n, f.stampedMax, f.spacingRawSum / m, f.spacingCompSum / m,
+            f.headingRawSum / m, f.headingCompSum / m, f.roverAsNowSum / std::max(1, f.roverAsNow),
+            f.roverAgedSum / std::max(1, f.roverAged), speed == 0 ? "   (baseline: stopped)" : "");
     }
     return 0;
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -243,7 +244,31 @@ TEST(HubLimits, TheMemoryOfAGoneReceiversQueuesIsReturned) {
         << "resident " << (residentBytes() >> 20) << " MiB, before " << (before >> 20) << " MiB";
 }
 
+// Reads exactly `size` bytes from `fd` within `timeout` (a child that hung fails the test).
+bool readWithin(int fd, void* data, std::size_t size, Duration timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    auto* out = static_cast<char*>(data);
+    std::size_t done = 0;
+    while (done < size) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              deadline - std::chrono::steady_clock::now())
+                              .count();
+        pollfd p{fd, POLLIN, 0};
+        if (left <= 0 || poll(&p, 1, static_cast<int>(left)) <= 0)
+            return false;
+        const ssize_t n = ::read(fd, out + done, size - done);
+        if (n <= 0)
+            return false;
+        done += static_cast<std::size_t>(n);
+    }
+    return true;
+}
+
 TEST(HubLimits, OutOfDescriptorsTheHubPausesAcceptsInsteadOfSpinning) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    GTEST_SKIP() << "the sanitizer runtime needs descriptors of its own (it checks memory "
+                    "through a pipe), so it cannot run out of them";
+#endif
     // The hub runs in a child whose descriptor limit is then used up; the parent
     // connects (the kernel queues it in the backlog) and the child reports its CPU time
     // and log lines over one second, then frees descriptors so the hub accepts again.
@@ -291,12 +316,12 @@ TEST(HubLimits, OutOfDescriptorsTheHubPausesAcceptsInsteadOfSpinning) {
         _exit(0);
     }
     std::uint16_t port = 0;
-    ASSERT_EQ(::read(toParent[0], &port, sizeof port), static_cast<ssize_t>(sizeof port));
+    ASSERT_TRUE(readWithin(toParent[0], &port, sizeof port, 10s));
     RawPeer waiting({"127.0.0.1", port});
     const char go = 1;
     ASSERT_EQ(::write(toChild[1], &go, 1), 1);
     long long report[2] = {0, 0};
-    ASSERT_EQ(::read(toParent[0], report, sizeof report), static_cast<ssize_t>(sizeof report));
+    ASSERT_TRUE(readWithin(toParent[0], report, sizeof report, 10s)) << "the child hung";
     EXPECT_LT(report[0], 300000) << "CPU microseconds in one second without descriptors";
     EXPECT_LE(report[1], 6) << "log lines in one second without descriptors";
     // With descriptors back, the waiting connection is accepted and served.

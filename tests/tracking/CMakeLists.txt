@@ -1,2 +1,2 @@
-rosa_test(NAME tracking SOURCES follow_test.cpp camera_test.cpp tracker_test.cpp
+rosa_test(NAME tracking SOURCES follow_test.cpp camera_test.cpp tracker_test.cpp choose_test.cpp
   LINK rosa::mission rosa::tracking rosa::camera LABELS tracking TIMEOUT 300)

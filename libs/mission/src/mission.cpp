@@ -37,8 +37,8 @@ double physicalFloorSeconds(const tracking::StopRecord& record, double fps, int 
     // Each state (background, each LED, each follow step's two) needs `exposures` frames.
     const int states = 4 + 2 * record.followSteps;
     const double frames = states * exposures / fps;
-    // A marker command and its reply: about 4 + 6 bytes of 10 bits at 2400 baud.
-    const double switching = record.timings.ledCommands * 10 * 10 / 2400.0;
+    // The marker board's commands and replies, 10 bits a byte at 2400 baud.
+    const double switching = record.timings.ledLineBytes * 10 / 2400.0;
     return frames + switching + record.timings.ptuTravelS;
 }
 
@@ -51,24 +51,6 @@ std::string secretForThisRun(unsigned seed) {
         s.push_back("0123456789abcdef"[rng() % 16]);
     return s;
 }
-
-// Caches the board's LEDs so an LED already in the asked state is not commanded again
-// (each command costs ~40 ms on the 2400-baud line).
-class CachingMarkerLink final : public tracking::MarkerLink {
-  public:
-    explicit CachingMarkerLink(tracking::MarkerLink& inner) : inner_(inner) {}
-    void setLed(rosa::Led led, bool on, int brightness) override {
-        auto& known = state_[led];
-        if (known && known->first == on && (brightness < 0 || known->second == brightness))
-            return;
-        inner_.setLed(led, on, brightness);
-        known = std::pair{on, brightness >= 0 ? brightness : (known ? known->second : -1)};
-    }
-
-  private:
-    tracking::MarkerLink& inner_;
-    std::map<rosa::Led, std::optional<std::pair<bool, int>>> state_;
-};
 
 }  // namespace
 
@@ -96,8 +78,7 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
     hub.connect();
 
     auto ptu = ptu::Driver::openPort(world.ptuDevice());
-    tracking::HubMarkerLink markerHub(hub);
-    CachingMarkerLink marker(markerHub);
+    tracking::HubMarkerLink marker(hub);
     tracking::MobilityLink rover(hub, "rosad", clock);
     rover.start();
     tracking::Tracker tracker(options.calibration, world.leftCamera(), world.rightCamera(), *ptu,

@@ -35,7 +35,8 @@ json timingsJson(const tracking::StopTimings& t, double floorS) {
               {"physical_floor", round2(floorS)}}},
             {"frames_used", t.framesUsed},
             {"frames_dropped_stale", t.framesDropped},
-            {"led_commands", t.ledCommands}};
+            {"led_commands", t.ledCommands},
+            {"led_line_bytes", t.ledLineBytes}};
 }
 
 std::string csvField(const std::string& s) {

@@ -158,8 +158,9 @@ class MobilityModule final : public Module {
         try {
             const auto fix = proto::localizationFromJson(json::parse(message.payloadText()));
             const TimePoint measured =
-                clock_->now() - std::chrono::duration_cast<Duration>(
-                                    std::chrono::duration<double, std::milli>(fix.age_ms.value_or(0)));
+                clock_->now() -
+                std::chrono::duration_cast<Duration>(
+                    std::chrono::duration<double, std::milli>(fix.age_ms.value_or(0)));
             const auto r = engine_->positionFix(fix.x_mm, fix.y_mm, fix.heading_rad, measured);
             if (!r.ok)
                 refusal = r.reason;

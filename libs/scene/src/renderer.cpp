@@ -184,8 +184,8 @@ cv::Mat Renderer::render(Camera camera, const frames::PtuAngles& angles, const R
     // frames a second).
     cv::Mat ground;
     {
-        std::lock_guard<std::mutex> lock(groundCacheMutex_);
-        GroundCache& cache = groundCache_[camera == Camera::Left ? 0 : 1];
+        std::lock_guard<std::mutex> lock(groundCache_.mutex);
+        GroundCache::Entry& cache = groundCache_.entries[camera == Camera::Left ? 0 : 1];
         if (cache.ground.empty() || cache.angles.panDeg != angles.panDeg ||
             cache.angles.tiltDeg != angles.tiltDeg) {
             cache.ground = renderGround(camera, angles);

@@ -15,17 +15,42 @@ void MarkerLink::allOff() {
         setLed(led, false, -1);
 }
 
+void MarkerLink::setLed(rosa::Led led, bool on, int brightness) {
+    if (brightness > 255)
+        throw LinkError("marker board: brightness " + std::to_string(brightness) + " is above 255");
+    Known& known = known_[static_cast<std::size_t>(led)];
+    std::optional<int> level;
+    if (brightness >= 0 && known.brightness != brightness)
+        level = brightness;
+    if (!level && known.on == on)
+        return;
+    try {
+        apply(led, on, level);
+    } catch (...) {
+        known = {};  // the board may or may not have taken it
+        throw;
+    }
+    // "BM128\r" and "*M1128\r\n": 14 bytes; "OM\r" or "XM\r" and their 8-byte reply: 11.
+    if (level) {
+        lineBytes_ += 14;
+        ++boardCommands_;
+        known.brightness = level;
+    }
+    lineBytes_ += 11;
+    ++boardCommands_;
+    known.on = on;
+}
+
 HubMarkerLink::HubMarkerLink(hub::Client& hub, std::string rover, Duration timeout)
     : hub_(hub), rover_(std::move(rover)), timeout_(timeout) {}
 
-void HubMarkerLink::setLed(rosa::Led led, bool on, int brightness) {
+void HubMarkerLink::apply(rosa::Led led, bool on, std::optional<int> brightness) {
     marker::BoardRequest request;
     request.kind = marker::BoardRequest::Kind::Set;
     request.id = nextId_++;
     request.led = led;
     request.on = on;
-    if (brightness >= 0)
-        request.brightness = brightness;
+    request.brightness = brightness;
     const auto status = hub_.send(rover_, msg::MarkerCommand, marker::kSetLed,
                                   hub::Message::bytes(marker::encodeBoardRequest(request)));
     if (status != hub::SendStatus::Queued)

@@ -93,7 +93,6 @@ void Tracker::switchLed(rosa::Led led, bool on, int brightness, StopTimings& tim
     marker_.setLed(led, on, brightness);
     switched = clock_.now();
     timings.ledSwitchingS += toSeconds(switched - t0);
-    ++timings.ledCommands;
 }
 
 void Tracker::awaitExposures(TimePoint switched, StopTimings& timings) {
@@ -146,9 +145,18 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         TimePoint switched{};
         // Background, then the middle LED alone.
         note("all LEDs off");
-        marker_.allOff();
-        switched = clock_.now();
-        t.ledCommands += 3;
+        const std::uint64_t commandsBefore = marker_.boardCommands();
+        const std::uint64_t bytesBefore = marker_.lineBytes();
+        countLink_ = [&] {
+            t.ledCommands = static_cast<int>(marker_.boardCommands() - commandsBefore);
+            t.ledLineBytes = static_cast<int>(marker_.lineBytes() - bytesBefore);
+        };
+        {
+            const TimePoint a0 = clock_.now();
+            marker_.allOff();
+            switched = clock_.now();
+            t.ledSwitchingS += toSeconds(switched - a0);
+        }
         note("background pair");
         // Pipelined: the middle LED goes on as soon as the background frames are exposed;
         // they are read while the command is on the line.
@@ -175,6 +183,8 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
                                (d.message.empty() ? "" : " (" + d.message + ")");
                 marker_.allOff();
                 record.timings.wallS = toSeconds(clock_.now() - start);
+                countLink_();
+                countLink_ = [] {};
                 return record;
             }
             if (step == 0)
@@ -322,9 +332,12 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
     } catch (const std::exception& e) {
         record.ok = false;
         record.error = e.what();
-        note("failed: " + record.error);
+        if (observer_)  // not note(): a cancelled stop must not throw again here
+            observer_("failed: " + record.error);
     }
     t.wallS = toSeconds(clock_.now() - start);
+    countLink_();
+    countLink_ = [] {};
     return record;
 }
 

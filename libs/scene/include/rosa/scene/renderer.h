@@ -120,11 +120,18 @@ class Renderer {
     // The last ground radiance rendered per camera, for the angles it was rendered at
     // (read-only once made: frames share it).
     struct GroundCache {
-        frames::PtuAngles angles;
-        cv::Mat ground;
+        struct Entry {
+            frames::PtuAngles angles;
+            cv::Mat ground;
+        };
+        std::mutex mutex;
+        Entry entries[2];
+        GroundCache() = default;
+        // A copy of a renderer starts with an empty cache of its own.
+        GroundCache(const GroundCache&) {}
+        GroundCache& operator=(const GroundCache&) { return *this; }
     };
-    mutable std::mutex groundCacheMutex_;
-    mutable GroundCache groundCache_[2];
+    mutable GroundCache groundCache_;
 };
 
 // PTU angles that put `targetBase` on `pixel` of the left image, as the tracker leaves

@@ -3,6 +3,7 @@
 // marker module, docs/marker-protocol.md "Through the hub") and the tracks (rosad's
 // mobility module, docs/mobility.md). Blocking calls with time-outs, on one hub client.
 
+#include <array>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -21,19 +22,43 @@ class LinkError : public std::runtime_error {
 };
 
 // The marker board as the tracker drives it: one LED at a time, confirmed by the board.
+// Each board command costs its bytes on the 2400-baud line (docs/marker-protocol.md), so
+// an LED already as asked is not commanded again, and a level the board already holds is
+// not sent again (the board keeps an LED's level while it is off).
 class MarkerLink {
   public:
     virtual ~MarkerLink() = default;
-    // Returns once the board confirmed; LinkError with the reason otherwise.
-    virtual void setLed(rosa::Led led, bool on, int brightness) = 0;
+    // `brightness` < 0: keep the level. Returns once the board confirmed; LinkError with the
+    // reason otherwise.
+    void setLed(rosa::Led led, bool on, int brightness);
     void allOff();
+    // Bytes sent and received on the board's serial line so far (commands and replies).
+    std::uint64_t lineBytes() const { return lineBytes_; }
+    std::uint64_t boardCommands() const { return boardCommands_; }
+    // Forget what the board is believed to hold (after a reconnect, or another controller).
+    void forget() { known_ = {}; }
+
+  protected:
+    // Carries out the change on the board: the level first (when given), then on or off.
+    virtual void apply(rosa::Led led, bool on, std::optional<int> brightness) = 0;
+
+  private:
+    struct Known {
+        std::optional<bool> on;
+        std::optional<int> brightness;
+    };
+    std::array<Known, 3> known_{};
+    std::uint64_t lineBytes_ = 0;
+    std::uint64_t boardCommands_ = 0;
 };
 
 class HubMarkerLink final : public MarkerLink {
   public:
     HubMarkerLink(hub::Client& hub, std::string rover = "rosad",
                   Duration timeout = std::chrono::seconds(3));
-    void setLed(rosa::Led led, bool on, int brightness) override;
+
+  protected:
+    void apply(rosa::Led led, bool on, std::optional<int> brightness) override;
 
   private:
     hub::Client& hub_;

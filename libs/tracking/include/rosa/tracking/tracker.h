@@ -56,7 +56,8 @@ struct StopTimings {
     double wallS = 0;
     int framesUsed = 0;
     int framesDropped = 0;  // stale frames skipped after a switch
-    int ledCommands = 0;
+    int ledCommands = 0;     // board commands sent (levels and on/off)
+    int ledLineBytes = 0;    // their bytes and the replies' on the 2400-baud line
     double computeMs() const { return detectionMs + localizationMs + planningMs; }
 };
 
@@ -94,6 +95,9 @@ class Tracker {
     void setObserver(std::function<void(const std::string&)> observer) {
         observer_ = std::move(observer);
     }
+    // Asked at each step: true ends the stop there (the record's error says it was
+    // stopped; the caller switches the LEDs off). For a window's Stop key.
+    void setCancellation(std::function<bool()> cancelled) { cancelled_ = std::move(cancelled); }
     const TrackerSettings& settings() const { return settings_; }
     // The remembered brightness of `led` for a range (1 m bins).
     int brightnessFor(rosa::Led led, std::optional<double> rangeMm) const;
@@ -115,6 +119,8 @@ class Tracker {
     void note(const std::string& step) {
         if (observer_)
             observer_(step);
+        if (cancelled_ && cancelled_())
+            throw std::runtime_error("tracking stopped by the operator at: " + step);
     }
     void learnBrightness(rosa::Led led, std::optional<double> rangeMm,
                          const stereo::LedResult& result, int used);
@@ -129,6 +135,8 @@ class Tracker {
     stereo::Localizer localizer_;
     std::map<std::pair<rosa::Led, int>, int> brightness_;  // (LED, range bin) -> level
     std::function<void(const std::string&)> observer_;
+    std::function<bool()> cancelled_;  // setCancellation()
+    std::function<void()> countLink_ = [] {};  // fills a stop's marker-line figures
 };
 
 }  // namespace rosa::tracking
