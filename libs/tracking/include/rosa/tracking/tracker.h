@@ -56,8 +56,8 @@ struct StopTimings {
     double wallS = 0;
     int framesUsed = 0;
     int framesDropped = 0;  // stale frames skipped after a switch
-    int ledCommands = 0;     // board commands sent (levels and on/off)
-    int ledLineBytes = 0;    // their bytes and the replies' on the 2400-baud line
+    int ledCommands = 0;    // board commands sent (levels and on/off)
+    int ledLineBytes = 0;   // their bytes and the replies' on the 2400-baud line
     double computeMs() const { return detectionMs + localizationMs + planningMs; }
 };
 
@@ -135,7 +135,7 @@ class Tracker {
     stereo::Localizer localizer_;
     std::map<std::pair<rosa::Led, int>, int> brightness_;  // (LED, range bin) -> level
     std::function<void(const std::string&)> observer_;
-    std::function<bool()> cancelled_;  // setCancellation()
+    std::function<bool()> cancelled_;          // setCancellation()
     std::function<void()> countLink_ = [] {};  // fills a stop's marker-line figures
 };
 

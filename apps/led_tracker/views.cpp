@@ -1,0 +1,215 @@
+#include "views.h"
+
+#include <QImage>
+#include <QPainter>
+#include <QPainterPath>
+
+#include <cmath>
+
+namespace rosa::led_tracker {
+
+namespace {
+
+QColor ledColour(rosa::Led led) {
+    switch (led) {
+    case rosa::Led::Rear:
+        return {255, 140, 40};
+    case rosa::Led::Middle:
+        return {60, 220, 90};
+    case rosa::Led::Front:
+        return {80, 170, 255};
+    }
+    return Qt::white;
+}
+
+}  // namespace
+
+CameraView::CameraView(LedTrackerController* controller, Side side, QWidget* parent)
+    : QWidget(parent), controller_(controller), side_(side) {
+    setAttribute(Qt::WA_OpaquePaintEvent);
+    connect(controller, &LedTrackerController::frameChanged, this, [this](Side s) {
+        if (s == side_)
+            update();
+    });
+    connect(controller, &LedTrackerController::camerasChanged, this,
+            QOverload<>::of(&QWidget::update));
+}
+
+void CameraView::paintEvent(QPaintEvent*) {
+    QPainter p(this);
+    p.fillRect(rect(), QColor(24, 26, 30));
+    const auto view = controller_->view(side_);
+    const QString name = side_ == Side::Left ? tr("Left camera") : tr("Right camera");
+    const QString problem = controller_->cameraProblem(side_);
+    if (view.image.empty()) {
+        p.setPen(QColor(170, 170, 170));
+        p.drawText(rect(), Qt::AlignCenter,
+                   name + "\n" +
+                       (problem.isEmpty() ? (controller_->cameraConnected(side_)
+                                                 ? tr("waiting for a frame")
+                                                 : tr("not connected"))
+                                          : problem));
+        return;
+    }
+    const cv::Mat& m = view.image;
+    const QImage image(m.data, m.cols, m.rows, static_cast<int>(m.step), QImage::Format_Grayscale8);
+    const double scale = std::min(width() / double(m.cols), height() / double(m.rows));
+    const QRectF target((width() - m.cols * scale) / 2, (height() - m.rows * scale) / 2,
+                        m.cols * scale, m.rows * scale);
+    p.setRenderHint(QPainter::SmoothPixmapTransform);
+    p.drawImage(target, image);
+    const auto toView = [&](cv::Point2d px) {
+        return QPointF(target.left() + px.x * scale, target.top() + px.y * scale);
+    };
+    p.setRenderHint(QPainter::Antialiasing);
+    // The safe zone the tracker holds the middle LED in.
+    const cv::Rect zone = controller_->safeZone();
+    p.setPen(QPen(QColor(255, 220, 0, 200), 1.5, Qt::DashLine));
+    p.setBrush(Qt::NoBrush);
+    p.drawRect(QRectF(toView({double(zone.x), double(zone.y)}),
+                      toView({double(zone.x + zone.width), double(zone.y + zone.height)})));
+    // The epipolar line of the left detection: where the right camera must see it.
+    if (!view.epipolar.empty()) {
+        QPainterPath path;
+        path.moveTo(toView(view.epipolar.front()));
+        for (const auto& q : view.epipolar)
+            path.lineTo(toView(q));
+        p.setPen(QPen(QColor(255, 80, 200, 200), 1.2));
+        p.drawPath(path);
+    }
+    QFont small = font();
+    small.setPointSizeF(font().pointSizeF() * 0.85);
+    p.setFont(small);
+    for (const auto& s : view.seen) {
+        const QPointF c = toView(s.centroid);
+        const QColor colour = s.saturated ? QColor(255, 60, 60) : ledColour(s.led);
+        p.setPen(QPen(colour, 2));
+        p.drawEllipse(c, 7, 7);
+        p.drawLine(c - QPointF(11, 0), c - QPointF(4, 0));
+        p.drawLine(c + QPointF(4, 0), c + QPointF(11, 0));
+        const QString label = QStringLiteral("%1 (%2, %3)")
+                                  .arg(rosa::ledName(s.led))
+                                  .arg(s.centroid.x, 0, 'f', 1)
+                                  .arg(s.centroid.y, 0, 'f', 1);
+        const QRectF box(c + QPointF(10, -20), QSizeF(p.fontMetrics().horizontalAdvance(label) + 6,
+                                                      p.fontMetrics().height() + 2));
+        p.fillRect(box, QColor(0, 0, 0, 160));
+        p.drawText(box, Qt::AlignCenter, label);
+    }
+    // Header: the camera, its source, its freshness.
+    const auto& fresh = controller_->cameraFreshness(side_);
+    QString head = name + "  ·  " + controller_->cameraChoice(side_).text();
+    const bool stale = fresh.stale() || !problem.isEmpty();
+    if (stale && fresh.age())
+        head += tr("  ·  STALE (%1 s old)").arg(toSeconds(*fresh.age()), 0, 'f', 1);
+    p.setFont(font());
+    const QRectF headBox(target.left(), target.top(), target.width(), p.fontMetrics().height() + 6);
+    p.fillRect(headBox, QColor(0, 0, 0, 150));
+    p.setPen(stale ? QColor(150, 150, 150) : QColor(235, 235, 235));
+    p.drawText(headBox.adjusted(6, 0, -6, 0), Qt::AlignVCenter | Qt::AlignLeft, head);
+    if (stale)
+        p.fillRect(target, QColor(60, 60, 60, 120));
+    if (view.saturated) {
+        const QRectF warn(target.left(), target.bottom() - p.fontMetrics().height() - 8,
+                          target.width(), p.fontMetrics().height() + 8);
+        p.fillRect(warn, QColor(200, 30, 30, 200));
+        p.setPen(Qt::white);
+        p.drawText(warn, Qt::AlignCenter, tr("SATURATED: an LED clips (red); its centroid is fitted to the rim"));
+    }
+}
+
+SiteMap::SiteMap(LedTrackerController* controller, QWidget* parent)
+    : QWidget(parent), controller_(controller) {
+    connect(controller, &LedTrackerController::fixAdded, this, QOverload<>::of(&QWidget::update));
+    connect(controller, &LedTrackerController::odometryChanged, this,
+            QOverload<>::of(&QWidget::update));
+    connect(controller, &LedTrackerController::stepChanged, this, QOverload<>::of(&QWidget::update));
+}
+
+void SiteMap::paintEvent(QPaintEvent*) {
+    QPainter p(this);
+    p.setRenderHint(QPainter::Antialiasing);
+    p.fillRect(rect(), QColor(246, 244, 238));
+    constexpr double kTetherMm = 15000;  // rosad's default tether reach (docs/mobility.md)
+    // The view: the lander, every fix and the odometry, at least 4 m around the lander.
+    double reach = 4000;
+    for (const auto& f : controller_->fixes())
+        reach = std::max(reach, std::hypot(f.baseMm.x(), f.baseMm.y()) * 1.15);
+    for (const auto& o : controller_->odometry())
+        reach = std::max(reach, std::hypot(o.xMm, o.yMm) * 1.15);
+    reach = std::min(reach, kTetherMm * 1.05);
+    // Site frame, seen from above: "ahead of the lander" (-X) is up, +Y to the right.
+    const double scale = std::min(width(), height()) / (2.0 * reach) * 0.95;
+    const QPointF centre(width() / 2.0, height() * 0.62);
+    const auto toView = [&](double x, double y) {
+        return QPointF(centre.x() + y * scale, centre.y() + x * scale);
+    };
+    // Grid every metre.
+    p.setPen(QPen(QColor(220, 216, 205), 1));
+    const int metres = int(reach / 1000) + 1;
+    for (int i = -metres; i <= metres; ++i) {
+        p.drawLine(toView(i * 1000.0, -metres * 1000.0), toView(i * 1000.0, metres * 1000.0));
+        p.drawLine(toView(-metres * 1000.0, i * 1000.0), toView(metres * 1000.0, i * 1000.0));
+    }
+    // The tether circle.
+    p.setPen(QPen(QColor(180, 60, 60), 1.5, Qt::DashLine));
+    p.drawEllipse(centre, kTetherMm * scale, kTetherMm * scale);
+    // The cameras' field of view at the PTU's pan (pan 0 looks along -X, positive pan
+    // turns counter-clockwise seen from above).
+    const double hfov = controller_->trackerSettings().follow.hfovDeg;
+    const double bearing = (180.0 + controller_->panDeg()) * M_PI / 180.0;
+    QPainterPath wedge;
+    wedge.moveTo(toView(0, 0));
+    const double fovReach = reach * 1.5;
+    for (int i = 0; i <= 20; ++i) {
+        const double a = bearing + (i / 20.0 - 0.5) * hfov * M_PI / 180.0;
+        wedge.lineTo(toView(fovReach * std::cos(a), fovReach * std::sin(a)));
+    }
+    wedge.closeSubpath();
+    p.setPen(QPen(QColor(80, 140, 220, 160), 1));
+    p.setBrush(QColor(80, 140, 220, 45));
+    p.drawPath(wedge);
+    // The odometry track (rosad's estimate).
+    const auto& odo = controller_->odometry();
+    if (!odo.isEmpty()) {
+        QPainterPath track;
+        track.moveTo(toView(odo.front().xMm, odo.front().yMm));
+        for (const auto& o : odo)
+            track.lineTo(toView(o.xMm, o.yMm));
+        p.setBrush(Qt::NoBrush);
+        p.setPen(QPen(QColor(120, 120, 120), 1.5, Qt::DotLine));
+        p.drawPath(track);
+        p.setBrush(QColor(120, 120, 120));
+        for (const auto& o : odo)
+            p.drawEllipse(toView(o.xMm, o.yMm), 2.5, 2.5);
+    }
+    // The fixes: the middle LED (the rover's position), numbered by stop.
+    p.setFont(QFont(font().family(), int(font().pointSize() * 0.8)));
+    for (const auto& f : controller_->fixes()) {
+        if (f.led != rosa::Led::Middle)
+            continue;
+        const QPointF c = toView(f.baseMm.x(), f.baseMm.y());
+        p.setPen(QPen(QColor(20, 120, 40), 1.5));
+        p.setBrush(QColor(60, 200, 90));
+        p.drawEllipse(c, 4.5, 4.5);
+        if (f.headingDeg) {
+            const double h = *f.headingDeg * M_PI / 180;
+            p.drawLine(c, toView(f.baseMm.x() + 300 * std::cos(h), f.baseMm.y() + 300 * std::sin(h)));
+        }
+        p.setPen(QColor(30, 30, 30));
+        p.drawText(c + QPointF(6, -4), QString::number(f.stop));
+    }
+    // The lander.
+    p.setPen(QPen(QColor(40, 40, 40), 1.5));
+    p.setBrush(QColor(250, 200, 60));
+    p.drawRect(QRectF(centre - QPointF(7, 7), QSizeF(14, 14)));
+    p.setPen(QColor(40, 40, 40));
+    p.setFont(font());
+    p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft,
+               tr("Site (top down, ahead of the lander up) · grid 1 m"));
+    p.drawText(QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
+               tr("■ lander  ● fix  ┈ odometry  ◠ field of view  ╌ tether %1 m")
+                   .arg(kTetherMm / 1000, 0, 'f', 0));
+}
+
+}  // namespace rosa::led_tracker
