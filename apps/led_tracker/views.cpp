@@ -91,7 +91,8 @@ void CameraView::paintEvent(QPaintEvent*) {
                                   .arg(rosa::ledName(s.led))
                                   .arg(s.centroid.x, 0, 'f', 1)
                                   .arg(s.centroid.y, 0, 'f', 1);
-        const QRectF box(c + QPointF(10, -20), QSizeF(p.fontMetrics().horizontalAdvance(label) + 6,
+        const int row = static_cast<int>(s.led) - 1;  // rear above, front below
+        const QRectF box(c + QPointF(14, -9 + row * (p.fontMetrics().height() + 4)), QSizeF(p.fontMetrics().horizontalAdvance(label) + 6,
                                                       p.fontMetrics().height() + 2));
         p.fillRect(box, QColor(0, 0, 0, 160));
         p.drawText(box, Qt::AlignCenter, label);
@@ -114,7 +115,7 @@ void CameraView::paintEvent(QPaintEvent*) {
                           target.width(), p.fontMetrics().height() + 8);
         p.fillRect(warn, QColor(200, 30, 30, 200));
         p.setPen(Qt::white);
-        p.drawText(warn, Qt::AlignCenter, tr("SATURATED: an LED clips (red); its centroid is fitted to the rim"));
+        p.drawText(warn, Qt::AlignCenter, tr("SATURATED LED (red): centroid fitted to the rim"));
     }
 }
 
@@ -206,10 +207,9 @@ void SiteMap::paintEvent(QPaintEvent*) {
     p.setPen(QColor(40, 40, 40));
     p.setFont(font());
     p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft,
-               tr("Site (top down, ahead of the lander up) · grid 1 m"));
+               tr("Site map · ahead of the lander up · grid 1 m"));
     p.drawText(QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
-               tr("■ lander  ● fix  ┈ odometry  ◠ field of view  ╌ tether %1 m")
-                   .arg(kTetherMm / 1000, 0, 'f', 0));
+               tr("■ lander ● fix ┈ odometry ◠ view ╌ tether %1 m").arg(kTetherMm / 1000, 0, 'f', 0));
 }
 
 }  // namespace rosa::led_tracker

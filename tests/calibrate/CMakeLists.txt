@@ -1,5 +1,5 @@
 rosa_test(NAME calibrate
-  SOURCES board_test.cpp mono_stereo_test.cpp ptu_test.cpp
+  SOURCES board_test.cpp mono_stereo_test.cpp ptu_test.cpp live_capture_test.cpp
   LINK rosa::calibrate rosa::scene rosa::core
   LABELS calibration)
 rosa_test(NAME calibrate_cli

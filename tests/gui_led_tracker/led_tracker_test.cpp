@@ -156,5 +156,26 @@ TEST(LedTracker, ThePtuTakenOverByHandStopsTrackingAndMovesAsCommanded) {
         10000));
 }
 
+TEST(LedTracker, DrivesTheSimulatedRoverAlongARouteTrackingAtEachStop) {
+    SimTracker rig;
+    auto& c = rig.controller;
+    mission::Route route = mission::routeByName("short");
+    route.stops = {{-1500, 0, "1"}};  // 0.3 m on from the start: one short drive
+    ASSERT_TRUE(c.driveRoute(route, 150)) << c.lastError().toStdString();
+    EXPECT_EQ(c.phase(), Phase::Driving);
+    ASSERT_TRUE(rig.waitIdle(40000));
+    ASSERT_EQ(c.stopsTracked(), 1) << c.lastProblem().toStdString();
+    EXPECT_TRUE(stepsContain(c.steps(), "stop 1/1 (1): driving"));
+    // The rover's odometry was recorded where it stopped, and the fix agrees with the truth.
+    ASSERT_FALSE(c.odometry().isEmpty());
+    EXPECT_NEAR(c.odometry().back().xMm, -1500, 80);
+    const Eigen::Vector3d truth = c.simWorld()->trueLedBase(rosa::Led::Middle);
+    for (const FixRow& row : c.fixes()) {
+        if (row.led == rosa::Led::Middle) {
+            EXPECT_LT((row.baseMm - truth).norm(), 20.0);
+        }
+    }
+}
+
 }  // namespace
 }  // namespace rosa::led_tracker_control

@@ -2,9 +2,12 @@
 // from chessboard views (docs/calibration.md).
 #include "rosa/calib/calibration.h"
 #include "rosa/calibrate/calibrate.h"
+#include "rosa/calibrate/live_capture.h"
 #include "rosa/calibrate/views.h"
+#include "rosa/camera/v4l2_camera.h"
 #include "rosa/cli/command.h"
 #include "rosa/core/atomic_file.h"
+#include "rosa/ptu/simulator.h"
 #include "rosa/scene/chessboard.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +15,7 @@
 #include <glob.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -476,6 +480,108 @@ int runRender(const RenderOptions& o) {
     return 0;
 }
 
+struct CaptureOptions {
+    Common common;
+    bool sim = false;
+    int leftDevice = -1, rightDevice = -1;
+    std::string ptuPort;
+    std::string calib = "data/calib/thesis-lander.yaml";
+    std::string pans = "-20,10,10";
+    std::string tilts = "-20,-10,5";
+};
+
+// FROM,TO,STEP in degrees.
+std::array<double, 3> parseRange(const std::string& text, const std::string& what) {
+    const std::vector<double> v = [&] {
+        std::vector<double> out;
+        std::stringstream in(text);
+        std::string item;
+        while (std::getline(in, item, ',')) {
+            try {
+                std::size_t used = 0;
+                out.push_back(std::stod(item, &used));
+                if (used != item.size())
+                    throw std::invalid_argument(item);
+            } catch (const std::exception&) {
+                throw UsageError(what + ": '" + item + "' is not a number");
+            }
+        }
+        return out;
+    }();
+    if (v.size() != 3)
+        throw UsageError(what + ": expected FROM,TO,STEP in degrees, got '" + text + "'");
+    return {v[0], v[1], v[2]};
+}
+
+int runCapture(const CaptureOptions& o) {
+    const calibrate::BoardSpec b = board(o.common);
+    if (!o.sim && (o.leftDevice < 0 || o.rightDevice < 0))
+        throw UsageError("give --sim, or both --left-device and --right-device");
+    if (!o.sim && o.ptuPort.empty())
+        throw UsageError("--ptu PORT is needed with real cameras (the views need its angles)");
+    const auto pan = parseRange(o.pans, "--pans"), tilt = parseRange(o.tilts, "--tilts");
+    std::vector<frames::PtuAngles> plan;
+    try {
+        plan = calibrate::ptuPlan(pan[0], pan[1], pan[2], tilt[0], tilt[1], tilt[2]);
+    } catch (const calibrate::CalibrateError& e) {
+        throw UsageError(e.what());
+    }
+    const calib::Calibration calibration = calib::loadCalibration(o.calib);
+    // The PTU: the real one on its port, or the simulator on a pty (with --sim).
+    std::unique_ptr<ptu::Simulator> simulator;
+    std::string port = o.ptuPort;
+    if (o.sim && port.empty()) {
+        simulator =
+            std::make_unique<ptu::Simulator>(ptu::SimulatorConfig{}, SteadyClock::instance());
+        port = simulator->devicePath();
+    }
+    auto driver = ptu::Driver::openPort(port);
+    std::unique_ptr<camera::FrameSource> left, right;
+    if (o.sim) {
+        scene::ChessboardSpec spec;
+        spec.cols = b.cols;
+        spec.rows = b.rows;
+        spec.squareMm = b.squareMm;
+        const Eigen::Isometry3d boardToBase = calibrate::worldBoardToBase(calibration);
+        ptu::Simulator* sim = simulator.get();
+        ptu::Driver* d = driver.get();
+        // The angles really reached: from the simulator when it is ours, else read back.
+        auto angles = [sim, d]() -> frames::PtuAngles {
+            if (sim) {
+                const ptu::SimulatorState st = sim->state();
+                const double deg = ptu::geometryFor(sim->config().model).arcsecPerPosition / 3600;
+                return {st.panPosition * deg, st.tiltPosition * deg};
+            }
+            const ptu::Angles a = d->position();
+            return {a.panDeg, a.tiltDeg};
+        };
+        left = std::make_unique<calibrate::SimulatedBoardCamera>(calibration, capture::Camera::Left,
+                                                                 spec, boardToBase, angles);
+        right = std::make_unique<calibrate::SimulatedBoardCamera>(
+            calibration, capture::Camera::Right, spec, boardToBase, angles);
+    } else {
+        left = std::make_unique<camera::V4l2Camera>(o.leftDevice);
+        right = std::make_unique<camera::V4l2Camera>(o.rightDevice);
+    }
+    calibrate::CaptureSession session(o.common.out, b, left->frameSize());
+    const auto views = calibrate::capturePtuViews(
+        *left, *right, *driver, plan, session, SteadyClock::instance(),
+        [&](const calibrate::LiveView& v) {
+            std::fprintf(stderr, "view at pan %.1f tilt %.1f: board %s left, %s right -> %s\n",
+                         v.angles.panDeg, v.angles.tiltDeg,
+                         v.added.leftFound ? "found" : "NOT found",
+                         v.added.rightFound ? "found" : "NOT found", v.added.dir.c_str());
+        });
+    const nlohmann::json status = session.status();
+    if (*o.common.json) {
+        printJson(status);
+    } else {
+        std::printf("%zu views in %s\n%s\n", views.size(), o.common.out.c_str(),
+                    status.dump(2).c_str());
+    }
+    return 0;
+}
+
 }  // namespace
 
 void registerCalibrateCommands(CLI::App& app) {
@@ -530,6 +636,23 @@ void registerCalibrateCommands(CLI::App& app) {
         ->required();
     addCommon(p, ptu->common);
     setAction(p, [ptu] { return runPtu(*ptu); });
+
+    auto capture = std::make_shared<CaptureOptions>();
+    CLI::App* c = group->add_subcommand(
+        "capture",
+        "Calibration views from the cameras with the PTU's angles of each, into capture sets "
+        "(OUT/view-NNN), saying after each view whether the board was found and how well the "
+        "views cover each image");
+    c->add_flag("--sim", capture->sim,
+                "The simulated stereo head and PTU in front of the calibration's world board");
+    c->add_option("--left-device", capture->leftDevice, "Left camera's Linux device id");
+    c->add_option("--right-device", capture->rightDevice, "Right camera's Linux device id");
+    c->add_option("--ptu", capture->ptuPort, "The PTU's serial port (with --sim: simulated)");
+    c->add_option("--calib", capture->calib, "Calibration file")->capture_default_str();
+    c->add_option("--pans", capture->pans, "Pan angles FROM,TO,STEP deg")->capture_default_str();
+    c->add_option("--tilts", capture->tilts, "Tilt angles FROM,TO,STEP deg")->capture_default_str();
+    addCommon(c, capture->common);
+    setAction(c, [capture] { return runCapture(*capture); });
 
     auto render = std::make_shared<RenderOptions>();
     CLI::App* r = group->add_subcommand(

@@ -17,6 +17,7 @@
 #include "rosa/camera/simulated_camera.h"
 #include "rosa/camera/v4l2_camera.h"
 #include "rosa/core/atomic_file.h"
+#include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
 #include "rosa/marker_control/controller.h"
@@ -129,6 +130,9 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
     previewTimer_.setInterval(200);
     connect(&previewTimer_, &QTimer::timeout, this, [this] { preview(); });
     previewTimer_.start();
+    odometryTimer_.setInterval(250);
+    connect(&odometryTimer_, &QTimer::timeout, this, [this] { pollOdometry(); });
+    odometryTimer_.start();
 }
 
 LedTrackerController::~LedTrackerController() {
@@ -309,6 +313,8 @@ bool LedTrackerController::connectHub(const QString& host, int port, const QStri
         stopClient->connect();
         // Only the tracking loop uses the link, and it is not running (checked above).
         hub_ = std::move(client);
+        // The rover's status reports come to the GUI thread's link: the odometry track.
+        stopClient->subscribe({msg::MobilityStatus, std::nullopt, "rosad"});
         stopHub_ = std::move(stopClient);
         hubHost_ = host;
         hubPort_ = port;
@@ -669,8 +675,6 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
                         const QString w = QString::fromStdString(e.what());
                         onUi([this, w] { report(QStringLiteral("drive: ") + w); });
                     }
-                    if (auto status = rover->status(1s))
-                        recordOdometry(*status);
                     if (cancel_)
                         break;
                     const Eigen::Vector3d planned(stop.xMm, stop.yMm, 250);
@@ -804,15 +808,26 @@ std::vector<cv::Point2d> LedTrackerController::epipolarLine(cv::Point2d left) co
     return line;
 }
 
-void LedTrackerController::recordOdometry(const json& status) {
-    if (!status.contains("x_mm") || !status.contains("y_mm"))
+void LedTrackerController::pollOdometry() {
+    if (!stopHub_)
         return;
-    Pose2d p{status.value("x_mm", 0.0), status.value("y_mm", 0.0),
-             status.value("heading_deg", 0.0)};
-    onUi([this, p] {
-        odometry_.push_back(p);
-        emit odometryChanged();
-    });
+    std::optional<json> newest;
+    while (auto m = stopHub_->receive({msg::MobilityStatus, std::nullopt, "rosad"}, Duration{0})) {
+        try {
+            newest = json::parse(m->payloadText());
+        } catch (const std::exception&) {
+        }
+    }
+    if (!newest || !newest->contains("x_mm") || !newest->contains("y_mm"))
+        return;
+    const Pose2d p{newest->value("x_mm", 0.0), newest->value("y_mm", 0.0),
+                   newest->value("heading_deg", 0.0)};
+    // A point every 50 mm of travel is enough for the map.
+    if (!odometry_.isEmpty() &&
+        std::hypot(p.xMm - odometry_.back().xMm, p.yMm - odometry_.back().yMm) < 50)
+        return;
+    odometry_.push_back(p);
+    emit odometryChanged();
 }
 
 // --- export -------------------------------------------------------------------------------

@@ -172,7 +172,8 @@ class LedTrackerController : public QObject {
     QString lastError() const { return lastError_; }
 
     const QVector<FixRow>& fixes() const { return fixes_; }
-    // The rover's odometry (status reports, site frame), oldest first.
+    // The rover's odometry (its status reports, site frame, a point every 50 mm), oldest
+    // first.
     const QVector<Pose2d>& odometry() const { return odometry_; }
     // The PTU's pan as last known (tracker or PtuController).
     double panDeg() const;
@@ -218,7 +219,7 @@ class LedTrackerController : public QObject {
     void updateView(int side, const cv::Mat& image, TimePoint at);
     void showRecord(const tracking::StopRecord& record);
     std::vector<cv::Point2d> epipolarLine(cv::Point2d left) const;
-    void recordOdometry(const nlohmann::json& status);
+    void pollOdometry();  // the rover's newest status report, on this thread
 
     Clock* clock_;
     calib::Calibration calibration_;
@@ -258,6 +259,7 @@ class LedTrackerController : public QObject {
     QVector<Pose2d> odometry_;
     std::vector<capture::CaptureSet> captureSets_;  // one per stop, for the export
     QTimer previewTimer_;
+    QTimer odometryTimer_;
     std::atomic<bool> previewPending_{false};
     struct ReplayBoard;
     std::shared_ptr<ReplayBoard> replayBoard_;  // the LEDs a replayed board lights
