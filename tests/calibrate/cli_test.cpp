@@ -123,3 +123,21 @@ TEST(CalibrateCli, BadInputIsAUsageErrorOrAFailureWithAReason) {
 }
 
 }  // namespace
+
+TEST(CalibrateCli, CaptureTakesPtuViewsLiveFromTheSimulatedHead) {
+    rosa::testing::TempDir dir;
+    const std::string thesis = rosa::testing::thesisCalibrationFile().string();
+    const fs::path out = dir.path() / "ptu";
+    const auto r = run("calibrate capture --sim --calib " + thesis +
+                       " --board 9x6 --square 40 --pans=-10,0,10 --tilts=-15,-15,5 --out " +
+                       out.string() + " --json");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto status = nlohmann::json::parse(r.out);
+    EXPECT_EQ(status["views"], 2);
+    EXPECT_TRUE(fs::exists(out / "view-000" / "capture.json"));
+    EXPECT_TRUE(fs::exists(out / "view-001" / "capture.json"));
+    // No cameras named and no --sim: a usage error.
+    EXPECT_EQ(run("calibrate capture --board 9x6 --square 40 --out " + (dir.path() / "x").string())
+                  .status,
+              2);
+}

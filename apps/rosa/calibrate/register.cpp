@@ -567,10 +567,15 @@ int runCapture(const CaptureOptions& o) {
     const auto views = calibrate::capturePtuViews(
         *left, *right, *driver, plan, session, SteadyClock::instance(),
         [&](const calibrate::LiveView& v) {
-            std::fprintf(stderr, "view at pan %.1f tilt %.1f: board %s left, %s right -> %s\n",
+            // Live: this view's result and the coverage of the views so far.
+            std::fprintf(stderr,
+                         "view at pan %.1f tilt %.1f: board %s left, %s right; covered so far "
+                         "%.0f %% left, %.0f %% right -> %s\n",
                          v.angles.panDeg, v.angles.tiltDeg,
                          v.added.leftFound ? "found" : "NOT found",
-                         v.added.rightFound ? "found" : "NOT found", v.added.dir.c_str());
+                         v.added.rightFound ? "found" : "NOT found",
+                         100 * v.status["left"].value("area_fraction", 0.0),
+                         100 * v.status["right"].value("area_fraction", 0.0), v.added.dir.c_str());
         });
     const nlohmann::json status = session.status();
     if (*o.common.json) {

@@ -122,6 +122,8 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
     : QObject(parent), clock_(clock ? clock : &SteadyClock::instance()) {
     ptu_ = std::make_unique<ptu::PtuController>(this, nullptr, ptu::DriverOptions{}, clock_);
     marker_ = std::make_unique<marker_control::MarkerController>(this, clock_);
+    connect(ptu_.get(), &ptu::PtuController::errorOccurred, this,
+            [this](const QString& message) { report(QStringLiteral("PTU: ") + message); });
     for (auto& cam : cams_)
         cam.fresh = std::make_unique<Freshness>(*clock_, 200ms);
     replayBoard_ = std::make_shared<ReplayBoard>();
@@ -273,7 +275,12 @@ void LedTrackerController::startSimulation(const mission::Route& route,
                          if (state != ptu::PtuController::State::Connected)
                              return;
                          disconnect(*aimed);
-                         ptu_->moveTo(aim.panDeg, std::clamp(aim.tiltDeg, -45.0, 30.0));
+                         const ptu::AngleRange pan = ptu_->panRange(), tilt = ptu_->tiltRange();
+                         ptu_->moveTo(pan.max > pan.min ? std::clamp(aim.panDeg, pan.min, pan.max)
+                                                        : aim.panDeg,
+                                      tilt.max > tilt.min
+                                          ? std::clamp(aim.tiltDeg, tilt.min, tilt.max)
+                                          : std::clamp(aim.tiltDeg, -45.0, 30.0));
                      });
     marker_->setMode(marker_control::MarkerController::Mode::Hub);
     marker_->setHubHost(QString::fromStdString(hub.host));
