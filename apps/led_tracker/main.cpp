@@ -83,11 +83,11 @@ int main(int argc, char** argv) {
     window.resize(1280, 800);
     window.show();
     if (parser.isSet(drive)) {
-        // Once the PTU answers and is pointed at the rover.
+        // Once the PTU answers (startSimulation pointed it at the rover).
         auto* wait = new QTimer(&window);
         QObject::connect(wait, &QTimer::timeout, &window, [&, wait] {
             if (controller.ptu()->state() != rosa::ptu::PtuController::State::Connected ||
-                controller.ptu()->moving() || controller.ptu()->tiltDeg() > -5)
+                !controller.hubConnected())
                 return;
             wait->stop();
             window.driveButton()->click();
@@ -105,6 +105,15 @@ int main(int argc, char** argv) {
             if (controller.stopsTracked() < minStops && since.elapsed() < limitMs)
                 return;
             QApplication::primaryScreen()->grabWindow(0).save(file);
+            std::fprintf(stderr, "led_tracker: screenshot %s: PTU pan %.1f tilt %.1f; %s\n",
+                         file.toLocal8Bit().constData(), controller.ptu()->panDeg(),
+                         controller.ptu()->tiltDeg(),
+                         controller.lastProblem().toLocal8Bit().constData());
+            if (controller.simWorld())
+                std::fprintf(stderr, "sim PTU positions pan %ld tilt %ld, state %d\n",
+                             controller.simWorld()->ptuState().panPosition,
+                             controller.simWorld()->ptuState().tiltPosition,
+                             static_cast<int>(controller.ptu()->state()));
             QApplication::quit();
         });
         poll->start(250);

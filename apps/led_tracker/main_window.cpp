@@ -380,7 +380,7 @@ void MainWindow::addFixRow(int index) {
     const auto& f = controller_->fixes()[index];
     const int r = table_->rowCount();
     table_->insertRow(r);
-    const auto num = [](double v, int d = 1) { return QString::number(v, 'f', d); };
+    const auto num = [](double v, int d = 0) { return QString::number(v, 'f', d); };
     const QStringList cells{f.time,
                             QString::number(f.stop),
                             rosa::ledName(f.led),
@@ -391,8 +391,8 @@ void MainWindow::addFixRow(int index) {
                             num(f.baseMm.y()),
                             num(f.baseMm.z()),
                             num(f.residualPx, 2),
-                            f.headingDeg ? num(*f.headingDeg) : QString(),
-                            f.inclinationDeg ? num(*f.inclinationDeg) : QString()};
+                            f.headingDeg ? num(*f.headingDeg, 1) : QString(),
+                            f.inclinationDeg ? num(*f.inclinationDeg, 1) : QString()};
     for (int c = 0; c < cells.size(); ++c) {
         auto* item = new QTableWidgetItem(cells[c]);
         if (c >= 3)
@@ -411,7 +411,7 @@ void MainWindow::updateStatus() {
                                    ? "font-size:15px;font-weight:bold;color:#444"
                                    : "font-size:15px;font-weight:bold;color:#1b5e20");
     stepLabel_->setText(tr("Step: %1").arg(controller_->currentStep()));
-    countsLabel_->setText(tr("Stops tracked: %1 · follow steps: %2 · fixes published: %3")
+    countsLabel_->setText(tr("Stops: %1 · follow steps: %2 · fixes sent: %3")
                               .arg(controller_->stopsTracked())
                               .arg(controller_->followStepsTaken())
                               .arg(controller_->fixesPublished()));

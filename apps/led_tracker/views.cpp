@@ -80,22 +80,32 @@ void CameraView::paintEvent(QPaintEvent*) {
     QFont small = font();
     small.setPointSizeF(font().pointSizeF() * 0.85);
     p.setFont(small);
+    // Each LED: a marker at its centroid, and its name and centroid in a legend (the three
+    // LEDs lie a few pixels apart at range: labels beside them would overlap).
+    const double line = p.fontMetrics().height() + 2;
+    double legendY = target.top() + p.fontMetrics().height() + 12;
     for (const auto& s : view.seen) {
         const QPointF c = toView(s.centroid);
         const QColor colour = s.saturated ? QColor(255, 60, 60) : ledColour(s.led);
         p.setPen(QPen(colour, 2));
-        p.drawEllipse(c, 7, 7);
+        p.setBrush(Qt::NoBrush);
+        p.drawEllipse(c, 6, 6);
         p.drawLine(c - QPointF(11, 0), c - QPointF(4, 0));
         p.drawLine(c + QPointF(4, 0), c + QPointF(11, 0));
-        const QString label = QStringLiteral("%1 (%2, %3)")
+        const QString label = QStringLiteral("%1  (%2, %3) px%4")
                                   .arg(rosa::ledName(s.led))
                                   .arg(s.centroid.x, 0, 'f', 1)
-                                  .arg(s.centroid.y, 0, 'f', 1);
-        const int row = static_cast<int>(s.led) - 1;  // rear above, front below
-        const QRectF box(c + QPointF(14, -9 + row * (p.fontMetrics().height() + 4)), QSizeF(p.fontMetrics().horizontalAdvance(label) + 6,
-                                                      p.fontMetrics().height() + 2));
-        p.fillRect(box, QColor(0, 0, 0, 160));
-        p.drawText(box, Qt::AlignCenter, label);
+                                  .arg(s.centroid.y, 0, 'f', 1)
+                                  .arg(s.saturated ? tr("  saturated") : QString());
+        const QRectF box(target.left() + 6, legendY, p.fontMetrics().horizontalAdvance(label) + 22,
+                         line);
+        p.fillRect(box, QColor(0, 0, 0, 170));
+        p.setBrush(ledColour(s.led));
+        p.setPen(Qt::NoPen);
+        p.drawEllipse(QPointF(box.left() + 8, box.center().y()), 4, 4);
+        p.setPen(colour);
+        p.drawText(box.adjusted(16, 0, 0, 0), Qt::AlignVCenter | Qt::AlignLeft, label);
+        legendY += line;
     }
     // Header: the camera, its source, its freshness.
     const auto& fresh = controller_->cameraFreshness(side_);

@@ -28,6 +28,16 @@ QValueAxis* axis(const QString& title, double lo, double hi) {
     return a;
 }
 
+// Axes on the chart, every series drawn against them.
+void addAxes(QChart* chart, QValueAxis* x, QValueAxis* y) {
+    chart->addAxis(x, Qt::AlignBottom);
+    chart->addAxis(y, Qt::AlignLeft);
+    for (QAbstractSeries* series : chart->series()) {
+        series->attachAxis(x);
+        series->attachAxis(y);
+    }
+}
+
 void save(QChart* chart, const std::filesystem::path& file) {
     QChartView view(chart);
     view.setRenderHint(QPainter::Antialiasing);
@@ -71,12 +81,7 @@ QChart* topDown(const mission::MissionResult& r) {
         chart->addSeries(series);
     QValueAxis* x = axis("x (m)", lo / 1000 - 1, hi / 1000 + 1);
     QValueAxis* y = axis("y (m)", lo / 1000 - 1, hi / 1000 + 1);
-    chart->addAxis(x, Qt::AlignBottom);
-    chart->addAxis(y, Qt::AlignLeft);
-    for (QAbstractSeries* series : chart->series()) {
-        series->attachAxis(x);
-        series->attachAxis(y);
-    }
+    addAxes(chart, x, y);
     return chart;
 }
 
@@ -102,12 +107,7 @@ QChart* errorVsRange(const mission::MissionResult& r) {
     chart->addSeries(limit);
     QValueAxis* x = axis("range (m)", 0, maxRange + 1);
     QValueAxis* y = axis("error (% of range)", 0, maxPercent);
-    chart->addAxis(x, Qt::AlignBottom);
-    chart->addAxis(y, Qt::AlignLeft);
-    for (QAbstractSeries* series : chart->series()) {
-        series->attachAxis(x);
-        series->attachAxis(y);
-    }
+    addAxes(chart, x, y);
     return chart;
 }
 
@@ -129,12 +129,7 @@ QChart* panTilt(const mission::MissionResult& r) {
     chart->addSeries(tilt);
     QValueAxis* x = axis("stop", 0, static_cast<double>(r.stops.size()) + 1);
     QValueAxis* y = axis("degrees", lo - 5, hi + 5);
-    chart->addAxis(x, Qt::AlignBottom);
-    chart->addAxis(y, Qt::AlignLeft);
-    for (QAbstractSeries* series : chart->series()) {
-        series->attachAxis(x);
-        series->attachAxis(y);
-    }
+    addAxes(chart, x, y);
     return chart;
 }
 

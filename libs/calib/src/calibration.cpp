@@ -20,6 +20,25 @@ cv::Matx33d CameraModel::cameraMatrix() const {
     return {fx, skew * fx, ox, 0, fy, oy, 0, 0, 1};
 }
 
+cv::Mat CameraModel::pixelRays() const {
+    // The affine part removed here (undistortPoints ignores K's skew), then the lens.
+    std::vector<cv::Point2d> distorted;
+    distorted.reserve(static_cast<size_t>(imageSize.area()));
+    for (int v = 0; v < imageSize.height; ++v) {
+        for (int u = 0; u < imageSize.width; ++u) {
+            const double yd = (v - oy) / fy;
+            distorted.emplace_back((u - ox - skew * fx * yd) / fx, yd);
+        }
+    }
+    std::vector<cv::Point2d> undistorted;
+    const cv::Vec<double, 5> d(distortion[0], distortion[1], distortion[2], distortion[3],
+                               distortion[4]);
+    cv::undistortPoints(
+        distorted, undistorted, cv::Matx33d::eye(), d, cv::noArray(), cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 1e-10));
+    return cv::Mat(undistorted, true).reshape(2, imageSize.height);
+}
+
 Eigen::Vector2d CameraModel::normalizedToPixel(const Eigen::Vector2d& n) const {
     const auto [k1, k2, p1, p2, k3] = distortion;
     const double x = n.x(), y = n.y();

@@ -38,15 +38,6 @@ std::vector<Detected> detectImages(const std::vector<std::string>& files, const 
 
 namespace {
 
-cv::Matx33d cameraMatrix(const calib::CameraModel& c) {
-    return {c.fx, c.skew * c.fx, c.ox, 0, c.fy, c.oy, 0, 0, 1};
-}
-
-cv::Mat distortion(const calib::CameraModel& c) {
-    return (cv::Mat_<double>(1, 5) << c.distortion[0], c.distortion[1], c.distortion[2],
-            c.distortion[3], c.distortion[4]);
-}
-
 calib::CameraModel cameraFrom(const cv::Mat& k, const cv::Mat& d, cv::Size size) {
     calib::CameraModel c;
     c.imageSize = size;
@@ -215,8 +206,8 @@ StereoResult calibrateStereo(const std::vector<Detected>& left, const std::vecto
                              std::to_string(options.minPairs) +
                              ", the board where the two images overlap (2 m or more away)");
     }
-    cv::Mat k1(cameraMatrix(result.left.camera)), d1 = distortion(result.left.camera);
-    cv::Mat k2(cameraMatrix(result.right.camera)), d2 = distortion(result.right.camera);
+    cv::Mat k1(result.left.camera.cameraMatrix()), d1 = detail::distortionMat(result.left.camera);
+    cv::Mat k2(result.right.camera.cameraMatrix()), d2 = detail::distortionMat(result.right.camera);
     cv::Mat r, t, e, f;
     int flags = options.joint ? cv::CALIB_USE_INTRINSIC_GUESS : cv::CALIB_FIX_INTRINSIC;
     if (options.mono.fixK3) {
@@ -337,12 +328,12 @@ WorldResult calibrateWorld(const Corners& corners, const BoardSpec& board,
         throw CalibrateError("world: corner count does not match the board");
     }
     cv::Vec3d rvec, tvec;
-    if (!cv::solvePnP(boardPoints(board), corners, cameraMatrix(left), distortion(left), rvec, tvec,
-                      false, cv::SOLVEPNP_ITERATIVE)) {
+    if (!cv::solvePnP(boardPoints(board), corners, left.cameraMatrix(), detail::distortionMat(left),
+                      rvec, tvec, false, cv::SOLVEPNP_ITERATIVE)) {
         throw CalibrateError("world: the board's pose could not be solved");
     }
-    cv::solvePnPRefineLM(boardPoints(board), corners, cameraMatrix(left), distortion(left), rvec,
-                         tvec);
+    cv::solvePnPRefineLM(boardPoints(board), corners, left.cameraMatrix(),
+                         detail::distortionMat(left), rvec, tvec);
     const Eigen::Isometry3d pose = poseFromCv(rvec, tvec);
     WorldResult w;
     w.R1 = calib::nearestRotation(pose.linear());

@@ -12,6 +12,12 @@
 
 namespace rosa::calibrate::detail {
 
+// The distortion vector k1 k2 p1 p2 k3 as OpenCV takes it (1x5).
+inline cv::Mat distortionMat(const calib::CameraModel& c) {
+    return (cv::Mat_<double>(1, 5) << c.distortion[0], c.distortion[1], c.distortion[2],
+            c.distortion[3], c.distortion[4]);
+}
+
 // Intrinsics as fx fy ox oy k1 k2 p1 p2 k3 (skew kept from the model, not estimated).
 Eigen::Matrix<double, 9, 1> intrinsicVector(const calib::CameraModel& c);
 calib::CameraModel withIntrinsics(calib::CameraModel c, const Eigen::Matrix<double, 9, 1>& v);

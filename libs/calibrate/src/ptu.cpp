@@ -10,15 +10,6 @@ namespace rosa::calibrate {
 
 namespace {
 
-cv::Matx33d cameraMatrix(const calib::CameraModel& c) {
-    return {c.fx, c.skew * c.fx, c.ox, 0, c.fy, c.oy, 0, 0, 1};
-}
-
-cv::Mat distortion(const calib::CameraModel& c) {
-    return (cv::Mat_<double>(1, 5) << c.distortion[0], c.distortion[1], c.distortion[2],
-            c.distortion[3], c.distortion[4]);
-}
-
 Eigen::Isometry3d leftToRight(const calib::Calibration& c) {
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.linear() = c.stereo.R;
@@ -51,12 +42,12 @@ std::optional<Eigen::Isometry3d> boardToLeftByPnP(const PtuView& view, const Boa
     }
     const calib::CameraModel& cam = view.left ? c.left : c.right;
     cv::Vec3d rvec, tvec;
-    if (!cv::solvePnP(boardPoints(board), *corners, cameraMatrix(cam), distortion(cam), rvec,
-                      tvec)) {
+    if (!cv::solvePnP(boardPoints(board), *corners, cam.cameraMatrix(), detail::distortionMat(cam),
+                      rvec, tvec)) {
         return std::nullopt;
     }
-    cv::solvePnPRefineLM(boardPoints(board), *corners, cameraMatrix(cam), distortion(cam), rvec,
-                         tvec);
+    cv::solvePnPRefineLM(boardPoints(board), *corners, cam.cameraMatrix(),
+                         detail::distortionMat(cam), rvec, tvec);
     const Eigen::Isometry3d pose = detail::poseFromCv(rvec, tvec);
     return view.left ? pose : leftToRight(c).inverse() * pose;
 }

@@ -265,23 +265,18 @@ void LedTrackerController::startSimulation(const mission::Route& route,
     if (!connectHub(QString::fromStdString(hub.host), hub.port,
                     QString::fromStdString(secretFile.string())))
         throw std::runtime_error("the simulated world's hub: " + lastError_.toStdString());
+    // The operator's first pointing: at the rover where it starts, before the panel takes
+    // the PTU (the simulated world's PTU answers at once).
+    {
+        const frames::PtuAngles aim = scene::aimAt(
+            calibration_, Eigen::Vector3d(route.startXMm, route.startYMm, o.ledHeightMm));
+        auto driver = ptu::Driver::openPort(world_->ptuDevice());
+        driver->connect();
+        driver->moveTo(std::clamp(aim.panDeg, driver->panRange().min, driver->panRange().max),
+                       std::clamp(aim.tiltDeg, driver->tiltRange().min, driver->tiltRange().max));
+        driver->awaitMotion();
+    }
     ptu_->connectTo(QString::fromStdString(world_->ptuDevice()));
-    // The operator's first pointing: at the rover where it starts, once the PTU answers.
-    const frames::PtuAngles aim = scene::aimAt(
-        calibration_, Eigen::Vector3d(route.startXMm, route.startYMm, o.ledHeightMm));
-    auto aimed = std::make_shared<QMetaObject::Connection>();
-    *aimed = connect(ptu_.get(), &ptu::PtuController::stateChanged, this,
-                     [this, aim, aimed](ptu::PtuController::State state) {
-                         if (state != ptu::PtuController::State::Connected)
-                             return;
-                         disconnect(*aimed);
-                         const ptu::AngleRange pan = ptu_->panRange(), tilt = ptu_->tiltRange();
-                         ptu_->moveTo(pan.max > pan.min ? std::clamp(aim.panDeg, pan.min, pan.max)
-                                                        : aim.panDeg,
-                                      tilt.max > tilt.min
-                                          ? std::clamp(aim.tiltDeg, tilt.min, tilt.max)
-                                          : std::clamp(aim.tiltDeg, -45.0, 30.0));
-                     });
     marker_->setMode(marker_control::MarkerController::Mode::Hub);
     marker_->setHubHost(QString::fromStdString(hub.host));
     marker_->setHubPort(hub.port);
@@ -379,9 +374,9 @@ bool LedTrackerController::connectCamera(Side side, const CameraChoice& choice) 
         return false;
     }
     // Swapped on the worker, between its reads.
-    post([this, i, source, choice] {
-        onUi([this, i, source, choice] {
-            cams_[i].choice = choice;
+    cams_[i].choice = choice;
+    post([this, i, source] {
+        onUi([this, i] {
             cams_[i].connected = true;
             cams_[i].problem.clear();
             cams_[i].fresh->reset();

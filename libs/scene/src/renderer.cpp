@@ -51,23 +51,7 @@ double groundTexture(double x, double y) {
 Renderer::Renderer(const calib::Calibration& calibration, Realism realism)
     : calibration_(calibration), realism_(realism), frames_(calibration.lander) {
     for (Camera camera : {Camera::Left, Camera::Right}) {
-        const auto& m = model(calibration_, camera);
-        std::vector<cv::Point2d> distorted;
-        distorted.reserve(static_cast<size_t>(m.imageSize.area()));
-        for (int v = 0; v < m.imageSize.height; ++v) {
-            for (int u = 0; u < m.imageSize.width; ++u) {
-                const double yd = (v - m.oy) / m.fy;
-                distorted.emplace_back((u - m.ox - m.skew * m.fx * yd) / m.fx, yd);
-            }
-        }
-        std::vector<cv::Point2d> undistorted;
-        const cv::Vec<double, 5> d(m.distortion[0], m.distortion[1], m.distortion[2],
-                                   m.distortion[3], m.distortion[4]);
-        cv::undistortPoints(
-            distorted, undistorted, cv::Matx33d::eye(), d, cv::noArray(), cv::noArray(),
-            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 20, 1e-10));
-        rays_[camera == Camera::Left ? 0 : 1] =
-            cv::Mat(undistorted, true).reshape(2, m.imageSize.height);
+        rays_[camera == Camera::Left ? 0 : 1] = model(calibration_, camera).pixelRays();
     }
 }
 

@@ -38,6 +38,9 @@ struct CameraModel {
     Eigen::Vector2d undistortToNormalized(const Eigen::Vector2d& pixel) const;
     // Normalized undistorted coordinates -> distorted pixel.
     Eigen::Vector2d normalizedToPixel(const Eigen::Vector2d& normalized) const;
+    // The undistorted normalized ray (x/z, y/z) of every pixel centre, CV_64FC2 of
+    // imageSize: what a renderer traces the scene along.
+    cv::Mat pixelRays() const;
 };
 
 // X_right = R * X_left + T.
