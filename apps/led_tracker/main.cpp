@@ -27,8 +27,9 @@ int main(int argc, char** argv) {
     QApplication::setOrganizationName("ROSA");
     QApplication::setApplicationName("led_tracker");
     QCommandLineParser parser;
-    parser.setApplicationDescription("ROSA LED Tracker: both lander cameras, the PTU, the marker "
-                                     "board and the stereo fixes of the rover in one window.");
+    parser.setApplicationDescription(
+        "ROSA LED Tracker: both lander cameras, the PTU, the marker "
+        "board and the stereo fixes of the rover in one window.");
     parser.addHelpOption();
     const QCommandLineOption sim("sim", "Start an in-process simulated world and connect to it.");
     const QCommandLineOption route("route", "Simulation: the route the rover starts on and drives.",
@@ -41,10 +42,11 @@ int main(int argc, char** argv) {
     const QCommandLineOption shot("screenshot", "Save a screenshot of the screen and quit.", "PNG");
     const QCommandLineOption shotAfter("screenshot-after", "Seconds before --screenshot.", "S",
                                        "60");
-    const QCommandLineOption shotFixes("screenshot-fixes",
-                                       "Take --screenshot once this many stops are tracked.", "N",
-                                       "0");
-    parser.addOptions({sim, route, calib, secret, drive, shot, shotAfter, shotFixes});
+    const QCommandLineOption shotFixes(
+        "screenshot-fixes", "Take --screenshot once this many stops are tracked.", "N", "0");
+    const QCommandLineOption tab("tab", "Show this system configuration tab (\"PTU\", ...).",
+                                 "TITLE");
+    parser.addOptions({sim, route, calib, secret, drive, shot, shotAfter, shotFixes, tab});
     parser.process(app);
 
     using rosa::led_tracker_control::LedTrackerController;
@@ -80,6 +82,8 @@ int main(int argc, char** argv) {
     }
     rosa::led_tracker::MainWindow window(&controller, &settings);
     window.selectRoute(parser.value(route));
+    if (parser.isSet(tab))
+        window.showConfigTab(parser.value(tab));
     window.resize(1280, 800);
     window.show();
     if (parser.isSet(drive)) {
@@ -109,11 +113,6 @@ int main(int argc, char** argv) {
                          file.toLocal8Bit().constData(), controller.ptu()->panDeg(),
                          controller.ptu()->tiltDeg(),
                          controller.lastProblem().toLocal8Bit().constData());
-            if (controller.simWorld())
-                std::fprintf(stderr, "sim PTU positions pan %ld tilt %ld, state %d\n",
-                             controller.simWorld()->ptuState().panPosition,
-                             controller.simWorld()->ptuState().tiltPosition,
-                             static_cast<int>(controller.ptu()->state()));
             QApplication::quit();
         });
         poll->start(250);

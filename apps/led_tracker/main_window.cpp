@@ -14,8 +14,8 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QPushButton>
-#include <QShortcut>
 #include <QScrollArea>
+#include <QShortcut>
 #include <QSpinBox>
 #include <QSplitter>
 #include <QTabWidget>
@@ -68,7 +68,8 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     for (const auto& name : mission::routeNames())
         routeBox_->addItem(QString::fromStdString(name));
     driveButton_ = new QPushButton(tr("Drive route"));
-    driveButton_->setToolTip(tr("Simulation: drive the rover along the route, tracking at each stop"));
+    driveButton_->setToolTip(
+        tr("Simulation: drive the rover along the route, tracking at each stop"));
     exportButton_ = new QPushButton(tr("Export…"));
     bar->addWidget(trackButton_);
     bar->addWidget(stopButton_);
@@ -133,7 +134,7 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     stepsList_ = new QListWidget;
     stepsList_->setMaximumHeight(96);
     for (QWidget* w : std::initializer_list<QWidget*>{phaseLabel_, stepLabel_, countsLabel_,
-                                                       problemLabel_, stepsList_})
+                                                      problemLabel_, stepsList_})
         stateLayout->addWidget(w);
     sideLayout->addWidget(state);
     auto* config = new QTabWidget;
@@ -167,8 +168,7 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
             updateStatus();
     });
     connect(stopButton_, &QPushButton::clicked, controller_, &LedTrackerController::stopTracking);
-    connect(haltButton_, &QPushButton::clicked, controller_,
-            &LedTrackerController::haltEverything);
+    connect(haltButton_, &QPushButton::clicked, controller_, &LedTrackerController::haltEverything);
     connect(driveButton_, &QPushButton::clicked, this, [this] {
         try {
             controller_->driveRoute(mission::routeByName(routeBox_->currentText().toStdString()));
@@ -179,12 +179,13 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     connect(exportButton_, &QPushButton::clicked, this, &MainWindow::exportResults);
     // P as in the thesis, S stops; Esc works from every widget (StopKey).
     auto* p = new QShortcut(QKeySequence(Qt::Key_P), this);
-    p->setContext(Qt::ApplicationShortcut);
+    p->setContext(Qt::WindowShortcut);
     connect(p, &QShortcut::activated, trackButton_, &QPushButton::click);
     auto* s = new QShortcut(QKeySequence(Qt::Key_S), this);
-    s->setContext(Qt::ApplicationShortcut);
+    s->setContext(Qt::WindowShortcut);
     connect(s, &QShortcut::activated, controller_, &LedTrackerController::stopTracking);
-    stopKey_ = new app_widgets::StopKey(this, [this] { controller_->haltEverything(); }, this);
+    stopKey_ = new app_widgets::StopKey(
+        this, [this] { controller_->haltEverything(); }, this);
 
     connect(controller_, &LedTrackerController::fixAdded, this, &MainWindow::addFixRow);
     for (auto sig : {&LedTrackerController::stepChanged, &LedTrackerController::problem})
@@ -227,7 +228,8 @@ QWidget* MainWindow::makeCameraGroup(Side side, CameraRow& row) {
     const QString key = side == Side::Left ? "left" : "right";
     if (settings_) {
         row.kind->setCurrentIndex(settings_->value("camera/" + key + "/kind", 0).toInt());
-        row.device->setValue(settings_->value("camera/" + key + "/device", side == Side::Left ? 0 : 1).toInt());
+        row.device->setValue(
+            settings_->value("camera/" + key + "/device", side == Side::Left ? 0 : 1).toInt());
         row.folder->setText(settings_->value("camera/" + key + "/folder").toString());
     }
     if (controller_->cameraChoice(side).kind == CameraChoice::Kind::Simulated)
@@ -255,16 +257,16 @@ QWidget* MainWindow::makeMarkerTab() {
     auto* m = controller_->marker();
     markerStatus_ = new QLabel;
     markerStatus_->setWordWrap(true);
-    layout->addWidget(new QLabel(tr("The marker board through the hub (as Marker Control). The "
-                                    "tracker drives it while tracking.")));
+    layout->addWidget(
+        new QLabel(tr("The marker board through the hub (as Marker Control). The "
+                      "tracker drives it while tracking.")));
     layout->addWidget(markerStatus_);
     const char* names[3] = {"Rear", "Middle", "Front"};
     for (int i = 0; i < 3; ++i) {
         ledBoxes_[i] = new QCheckBox(tr(names[i]) + tr(" LED"));
         layout->addWidget(ledBoxes_[i]);
-        connect(ledBoxes_[i], &QCheckBox::clicked, m, [m, i](bool on) {
-            m->setLedOn(rosa::kAllLeds[static_cast<std::size_t>(i)], on);
-        });
+        connect(ledBoxes_[i], &QCheckBox::clicked, m,
+                [m, i](bool on) { m->setLedOn(rosa::kAllLeds[static_cast<std::size_t>(i)], on); });
     }
     auto* off = new QPushButton(tr("All off"));
     connect(off, &QPushButton::clicked, m, &marker_control::MarkerController::allOff);
@@ -316,8 +318,10 @@ QWidget* MainWindow::makeSettingsTab() {
     auto* form = new QFormLayout(tab);
     auto settings = controller_->trackerSettings();
     if (settings_) {
-        settings.follow.hfovDeg = settings_->value("tracking/hfov", settings.follow.hfovDeg).toDouble();
-        settings.follow.vfovDeg = settings_->value("tracking/vfov", settings.follow.vfovDeg).toDouble();
+        settings.follow.hfovDeg =
+            settings_->value("tracking/hfov", settings.follow.hfovDeg).toDouble();
+        settings.follow.vfovDeg =
+            settings_->value("tracking/vfov", settings.follow.vfovDeg).toDouble();
         settings.follow.safeZone.width =
             settings_->value("tracking/zone_w", settings.follow.safeZone.width).toInt();
         settings.follow.safeZone.height =
@@ -344,8 +348,9 @@ QWidget* MainWindow::makeSettingsTab() {
     zoneH->setValue(settings.follow.safeZone.height);
     auto* oneStep = new QCheckBox(tr("One follow step per stop (the thesis)"));
     oneStep->setChecked(settings.oneStepPerStop);
-    exportParent_ = new QLineEdit(settings_ ? settings_->value("export/parent", QDir::homePath()).toString()
-                                            : QDir::homePath());
+    exportParent_ =
+        new QLineEdit(settings_ ? settings_->value("export/parent", QDir::homePath()).toString()
+                                : QDir::homePath());
     form->addRow(tr("Field of view, horizontal"), hfov);
     form->addRow(tr("Field of view, vertical"), vfov);
     form->addRow(tr("Safe zone width (px)"), zoneW);
@@ -370,6 +375,13 @@ QWidget* MainWindow::makeSettingsTab() {
         connect(sb, &QSpinBox::editingFinished, this, apply);
     connect(oneStep, &QCheckBox::toggled, this, apply);
     return tab;
+}
+
+void MainWindow::showConfigTab(const QString& title) {
+    auto* tabs = findChild<QTabWidget*>("systemConfiguration");
+    for (int i = 0; tabs && i < tabs->count(); ++i)
+        if (tabs->tabText(i) == title)
+            tabs->setCurrentIndex(i);
 }
 
 void MainWindow::selectRoute(const QString& name) {
@@ -455,9 +467,9 @@ void MainWindow::updateLamps() {
     if (tracking)
         lamps_[2]->setState(ConnectionLamp::State::Live, tr("held by the tracker"));
     else if (ptu->state() == ptu::PtuController::State::Connected)
-        lamps_[2]->setState(ptu->positionStaleAge() ? ConnectionLamp::State::Waiting
-                                                    : ConnectionLamp::State::Live,
-                            ptu->portPath());
+        lamps_[2]->setState(
+            ptu->positionStaleAge() ? ConnectionLamp::State::Waiting : ConnectionLamp::State::Live,
+            ptu->portPath());
     else if (ptu->state() == ptu::PtuController::State::Lost)
         lamps_[2]->setState(ConnectionLamp::State::Alarm, ptu->lastError());
     else
@@ -474,15 +486,15 @@ void MainWindow::updateLamps() {
     for (int i = 0; i < 3; ++i)
         if (!m->ledPending(rosa::kAllLeds[static_cast<std::size_t>(i)]))
             ledBoxes_[i]->setChecked(m->led(rosa::kAllLeds[static_cast<std::size_t>(i)]).on);
-    lamps_[4]->setState(controller_->hubConnected() ? ConnectionLamp::State::Live
+    lamps_[4]->setState(controller_->hubConnected()           ? ConnectionLamp::State::Live
                         : controller_->hubAddress().isEmpty() ? ConnectionLamp::State::Off
                                                               : ConnectionLamp::State::Alarm,
                         controller_->hubAddress());
 }
 
 void MainWindow::exportResults() {
-    const QString parent = QFileDialog::getExistingDirectory(this, tr("Export into a new folder under"),
-                                                             exportParent_->text());
+    const QString parent = QFileDialog::getExistingDirectory(
+        this, tr("Export into a new folder under"), exportParent_->text());
     if (parent.isEmpty())
         return;
     exportParent_->setText(parent);

@@ -33,6 +33,8 @@ class MainWindow : public QMainWindow {
   public:
     MainWindow(LedTrackerController* controller, QSettings* settings, QWidget* parent = nullptr);
     void selectRoute(const QString& name);
+    // Shows the system configuration tab titled `title` ("PTU", "Marker board", ...).
+    void showConfigTab(const QString& title);
     QPushButton* driveButton() const { return driveButton_; }
 
   protected:

@@ -12,12 +12,12 @@ namespace {
 
 QColor ledColour(rosa::Led led) {
     switch (led) {
-    case rosa::Led::Rear:
-        return {255, 140, 40};
-    case rosa::Led::Middle:
-        return {60, 220, 90};
-    case rosa::Led::Front:
-        return {80, 170, 255};
+        case rosa::Led::Rear:
+            return {255, 140, 40};
+        case rosa::Led::Middle:
+            return {60, 220, 90};
+        case rosa::Led::Front:
+            return {80, 170, 255};
     }
     return Qt::white;
 }
@@ -45,10 +45,10 @@ void CameraView::paintEvent(QPaintEvent*) {
         p.setPen(QColor(170, 170, 170));
         p.drawText(rect(), Qt::AlignCenter,
                    name + "\n" +
-                       (problem.isEmpty() ? (controller_->cameraConnected(side_)
-                                                 ? tr("waiting for a frame")
-                                                 : tr("not connected"))
-                                          : problem));
+                       (problem.isEmpty()
+                            ? (controller_->cameraConnected(side_) ? tr("waiting for a frame")
+                                                                   : tr("not connected"))
+                            : problem));
         return;
     }
     const cv::Mat& m = view.image;
@@ -134,7 +134,8 @@ SiteMap::SiteMap(LedTrackerController* controller, QWidget* parent)
     connect(controller, &LedTrackerController::fixAdded, this, QOverload<>::of(&QWidget::update));
     connect(controller, &LedTrackerController::odometryChanged, this,
             QOverload<>::of(&QWidget::update));
-    connect(controller, &LedTrackerController::stepChanged, this, QOverload<>::of(&QWidget::update));
+    connect(controller, &LedTrackerController::stepChanged, this,
+            QOverload<>::of(&QWidget::update));
 }
 
 void SiteMap::paintEvent(QPaintEvent*) {
@@ -205,7 +206,8 @@ void SiteMap::paintEvent(QPaintEvent*) {
         p.drawEllipse(c, 4.5, 4.5);
         if (f.headingDeg) {
             const double h = *f.headingDeg * M_PI / 180;
-            p.drawLine(c, toView(f.baseMm.x() + 300 * std::cos(h), f.baseMm.y() + 300 * std::sin(h)));
+            p.drawLine(c,
+                       toView(f.baseMm.x() + 300 * std::cos(h), f.baseMm.y() + 300 * std::sin(h)));
         }
         p.setPen(QColor(30, 30, 30));
         p.drawText(c + QPointF(6, -4), QString::number(f.stop));
@@ -218,8 +220,9 @@ void SiteMap::paintEvent(QPaintEvent*) {
     p.setFont(font());
     p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft,
                tr("Site map · ahead of the lander up · grid 1 m"));
-    p.drawText(QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
-               tr("■ lander ● fix ┈ odometry ◠ view ╌ tether %1 m").arg(kTetherMm / 1000, 0, 'f', 0));
+    p.drawText(
+        QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
+        tr("■ lander ● fix ┈ odometry ◠ view ╌ tether %1 m").arg(kTetherMm / 1000, 0, 'f', 0));
 }
 
 }  // namespace rosa::led_tracker

@@ -36,8 +36,9 @@ struct SimTracker {
             },
             15000))
             << "PTU " << static_cast<int>(controller.ptu()->state()) << " tilt "
-            << controller.ptu()->tiltDeg() << " error " << controller.ptu()->lastError().toStdString()
-            << " left fresh " << controller.cameraFreshness(Side::Left).fresh() << " right fresh "
+            << controller.ptu()->tiltDeg() << " error "
+            << controller.ptu()->lastError().toStdString() << " left fresh "
+            << controller.cameraFreshness(Side::Left).fresh() << " right fresh "
             << controller.cameraFreshness(Side::Right).fresh() << " "
             << controller.lastProblem().toStdString();
     }
@@ -124,8 +125,7 @@ TEST(LedTracker, ACameraUnpluggedMidRunIsReportedAndTrackingStopsCleanly) {
     SimTracker rig;
     auto& c = rig.controller;
     ASSERT_TRUE(c.startTracking()) << c.lastError().toStdString();
-    ASSERT_TRUE(QTest::qWaitFor([&] { return stepsContain(c.steps(), "middle LED lit"); },
-                                10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return stepsContain(c.steps(), "middle LED lit"); }, 10000));
     c.simWorld()->rightCamera().unplug();
     ASSERT_TRUE(rig.waitIdle());
     EXPECT_TRUE(c.lastProblem().contains("right camera lost")) << c.lastProblem().toStdString();
@@ -142,8 +142,7 @@ TEST(LedTracker, ThePtuTakenOverByHandStopsTrackingAndMovesAsCommanded) {
     SimTracker rig;
     auto& c = rig.controller;
     ASSERT_TRUE(c.startTracking()) << c.lastError().toStdString();
-    ASSERT_TRUE(QTest::qWaitFor([&] { return stepsContain(c.steps(), "middle LED lit"); },
-                                10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return stepsContain(c.steps(), "middle LED lit"); }, 10000));
     c.takeOverPtu();
     EXPECT_EQ(c.phase(), Phase::Stopping);
     ASSERT_TRUE(rig.waitIdle());

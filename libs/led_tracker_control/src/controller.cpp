@@ -106,14 +106,14 @@ struct LedTrackerController::ReplayBoard final : tracking::MarkerLink {
 
 QString CameraChoice::text() const {
     switch (kind) {
-    case Kind::None:
-        return QStringLiteral("none");
-    case Kind::Simulated:
-        return QStringLiteral("simulated lander camera");
-    case Kind::Device:
-        return QStringLiteral("/dev/video%1").arg(deviceId);
-    case Kind::Replay:
-        return QStringLiteral("replay of %1").arg(replayFolder);
+        case Kind::None:
+            return QStringLiteral("none");
+        case Kind::Simulated:
+            return QStringLiteral("simulated lander camera");
+        case Kind::Device:
+            return QStringLiteral("/dev/video%1").arg(deviceId);
+        case Kind::Replay:
+            return QStringLiteral("replay of %1").arg(replayFolder);
     }
     return {};
 }
@@ -139,7 +139,7 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
 
 LedTrackerController::~LedTrackerController() {
     cancel_ = true;
-    if (stopHub_ && world_) {
+    if (stopHub_ && loopRunning_) {  // a drive under way ends now, not in minutes
         try {
             tracking::MobilityLink(*stopHub_).stop();
         } catch (const std::exception&) {
@@ -211,14 +211,14 @@ cv::Rect LedTrackerController::safeZone() const {
 
 QString LedTrackerController::phaseText(Phase phase) {
     switch (phase) {
-    case Phase::Idle:
-        return QStringLiteral("idle");
-    case Phase::Tracking:
-        return QStringLiteral("tracking");
-    case Phase::Driving:
-        return QStringLiteral("driving the route");
-    case Phase::Stopping:
-        return QStringLiteral("stopping");
+        case Phase::Idle:
+            return QStringLiteral("idle");
+        case Phase::Tracking:
+            return QStringLiteral("tracking");
+        case Phase::Driving:
+            return QStringLiteral("driving the route");
+        case Phase::Stopping:
+            return QStringLiteral("stopping");
     }
     return {};
 }
@@ -342,30 +342,30 @@ bool LedTrackerController::connectCamera(Side side, const CameraChoice& choice) 
         stopTracking();
     std::shared_ptr<camera::FrameSource> source;
     try {
-        const capture::Camera which = side == Side::Left ? capture::Camera::Left
-                                                         : capture::Camera::Right;
+        const capture::Camera which =
+            side == Side::Left ? capture::Camera::Left : capture::Camera::Right;
         switch (choice.kind) {
-        case CameraChoice::Kind::None:
-            disconnectCamera(side);
-            return true;
-        case CameraChoice::Kind::Simulated:
-            if (!world_)
-                throw std::runtime_error("no simulated world runs (start with --sim)");
-            source = borrow(side == Side::Left ? static_cast<camera::FrameSource&>(
-                                                     world_->leftCamera())
-                                               : world_->rightCamera());
-            break;
-        case CameraChoice::Kind::Device:
-            source = std::make_shared<camera::V4l2Camera>(choice.deviceId, camera::V4l2Settings{},
-                                                          *clock_);
-            break;
-        case CameraChoice::Kind::Replay: {
-            auto set = capture::readCaptureSet(choice.replayFolder.toStdString());
-            auto board = replayBoard_;
-            source = std::make_shared<camera::ReplayCamera>(
-                std::move(set), which, [board] { return board->litNow(); }, *clock_);
-            break;
-        }
+            case CameraChoice::Kind::None:
+                disconnectCamera(side);
+                return true;
+            case CameraChoice::Kind::Simulated:
+                if (!world_)
+                    throw std::runtime_error("no simulated world runs (start with --sim)");
+                source = borrow(side == Side::Left
+                                    ? static_cast<camera::FrameSource&>(world_->leftCamera())
+                                    : world_->rightCamera());
+                break;
+            case CameraChoice::Kind::Device:
+                source = std::make_shared<camera::V4l2Camera>(choice.deviceId,
+                                                              camera::V4l2Settings{}, *clock_);
+                break;
+            case CameraChoice::Kind::Replay: {
+                auto set = capture::readCaptureSet(choice.replayFolder.toStdString());
+                auto board = replayBoard_;
+                source = std::make_shared<camera::ReplayCamera>(
+                    std::move(set), which, [board] { return board->litNow(); }, *clock_);
+                break;
+            }
         }
     } catch (const std::exception& e) {
         lastError_ = QStringLiteral("%1 camera (%2): %3")
@@ -456,8 +456,7 @@ void LedTrackerController::preview() {
                 continue;
             try {
                 // The newest frame, not the oldest buffered one.
-                const TimePoint from =
-                    clock_->now() - fromSeconds(1.0 / source->framesPerSecond());
+                const TimePoint from = clock_->now() - fromSeconds(1.0 / source->framesPerSecond());
                 camera::Frame f = source->frameExposedAfter(from, 1s);
                 updateView(i, f.image, f.exposureEnd);
             } catch (const camera::CameraError& e) {
@@ -525,7 +524,8 @@ bool LedTrackerController::driveRoute(const mission::Route& route, double speedM
         return false;
     }
     if (route.stops.empty()) {
-        lastError_ = QStringLiteral("route '%1' has no stops").arg(QString::fromStdString(route.name));
+        lastError_ =
+            QStringLiteral("route '%1' has no stops").arg(QString::fromStdString(route.name));
         report(lastError_);
         return false;
     }
@@ -683,10 +683,10 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
                     predicted[rosa::Led::Middle] = planned;
                     if (!aimed) {  // the operator's first pointing, as in the mission
                         const frames::PtuAngles a = scene::aimAt(calibration_, planned);
-                        driver->moveTo(std::clamp(a.panDeg, driver->panRange().min,
-                                                  driver->panRange().max),
-                                       std::clamp(a.tiltDeg, driver->tiltRange().min,
-                                                  driver->tiltRange().max));
+                        driver->moveTo(
+                            std::clamp(a.panDeg, driver->panRange().min, driver->panRange().max),
+                            std::clamp(a.tiltDeg, driver->tiltRange().min,
+                                       driver->tiltRange().max));
                         driver->awaitMotion();
                         aimed = true;
                     }
@@ -835,8 +835,7 @@ void LedTrackerController::pollOdometry() {
 // --- export -------------------------------------------------------------------------------
 
 QString LedTrackerController::exportTo(const QString& parent) {
-    const QString stamp =
-        QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
+    const QString stamp = QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
     QDir dir(parent);
     if (!dir.exists()) {
         lastError_ = QStringLiteral("export: the folder %1 does not exist").arg(parent);
