@@ -21,8 +21,10 @@ echo "== sanitizer build (address, undefined)"
 # Test discovery runs the test programs during the build, so the options apply there too.
 # Leak checking is off: Qt and fontconfig keep allocations alive until exit by design.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+# -O1: the renderers and calibrations run 3-5x faster than at -O0, and ASan still reports
+# every access; asserts stay on (Debug).
 cmake -S "$root" -B "$root/build/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-  -DROSA_SANITIZE=address,undefined -DROSA_BUILD_BENCH=OFF
+  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DROSA_SANITIZE=address,undefined -DROSA_BUILD_BENCH=OFF
 cmake --build "$root/build/asan" -j"$jobs"
 echo "== sanitizer tests"
 ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"

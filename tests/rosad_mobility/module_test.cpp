@@ -85,6 +85,8 @@ class MobilityModuleTest : public ::testing::Test {
     }
 
     ManualClock clock;
+    // Outlives the daemon, whose modules read and clear its sources until they stop.
+    rosad::SimulatedRover simulatedWorld;
     std::unique_ptr<rosa::testing::MobilityDaemon> daemon;
     std::unique_ptr<hub::Client> ground;
     std::uint64_t lastId = 0;
@@ -320,11 +322,10 @@ TEST_F(MobilityModuleTest, FixesOutOfRangeOrInAnotherFrameAreNeverApplied) {
 }
 
 TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnTheLander) {
-    rosad::SimulatedRover world;
     start({{"start_pose", {{"x_mm", -1000}, {"y_mm", 0}, {"heading_deg", 180}}},
            {"tether_reach_mm", 2000}},
-          &world);
-    const auto truth = world.truePose();
+          &simulatedWorld);
+    const auto truth = simulatedWorld.truePose();
     ASSERT_TRUE(truth);
     EXPECT_NEAR(truth->xMm, -1000, 1e-9);
     EXPECT_NEAR(truth->yMm, 0, 1e-9);
@@ -346,7 +347,7 @@ TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnThe
             {{"mode", "straight_distance"}, {"speed_mm_s", 150}, {"distance_mm", 500}});
     ASSERT_TRUE(waitReply(lastId, {proto::Done}));
     waitReply(999, {}, 1.0);  // at rest
-    EXPECT_NEAR(world.truePose()->xMm, -1500, 5);
+    EXPECT_NEAR(simulatedWorld.truePose()->xMm, -1500, 5);
     EXPECT_NEAR(latestStatus().pose.x_mm, -1500, 5);
     // A fix in the site frame applies as it is.
     const json fix{{"frame", "site"},    {"x_mm", -1480.0}, {"y_mm", 12.0},      {"z_mm", 40.0},

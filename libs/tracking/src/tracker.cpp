@@ -134,6 +134,13 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
     StopRecord record;
     StopTimings& t = record.timings;
     const TimePoint start = clock_.now();
+    // The marker line's figures of this stop, whichever way it ends.
+    const std::uint64_t commandsBefore = marker_.boardCommands();
+    const std::uint64_t bytesBefore = marker_.lineBytes();
+    const auto countLink = [&] {
+        t.ledCommands = static_cast<int>(marker_.boardCommands() - commandsBefore);
+        t.ledLineBytes = static_cast<int>(marker_.lineBytes() - bytesBefore);
+    };
     std::optional<double> rangeMm;
     if (predicted) {
         auto it = predicted->find(rosa::Led::Middle);
@@ -145,12 +152,6 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         TimePoint switched{};
         // Background, then the middle LED alone.
         note("all LEDs off");
-        const std::uint64_t commandsBefore = marker_.boardCommands();
-        const std::uint64_t bytesBefore = marker_.lineBytes();
-        countLink_ = [&] {
-            t.ledCommands = static_cast<int>(marker_.boardCommands() - commandsBefore);
-            t.ledLineBytes = static_cast<int>(marker_.lineBytes() - bytesBefore);
-        };
         {
             const TimePoint a0 = clock_.now();
             marker_.allOff();
@@ -183,8 +184,7 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
                                (d.message.empty() ? "" : " (" + d.message + ")");
                 marker_.allOff();
                 record.timings.wallS = toSeconds(clock_.now() - start);
-                countLink_();
-                countLink_ = [] {};
+                countLink();
                 return record;
             }
             if (step == 0)
@@ -336,8 +336,7 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
             observer_("failed: " + record.error);
     }
     t.wallS = toSeconds(clock_.now() - start);
-    countLink_();
-    countLink_ = [] {};
+    countLink();
     return record;
 }
 

@@ -135,8 +135,7 @@ class Tracker {
     stereo::Localizer localizer_;
     std::map<std::pair<rosa::Led, int>, int> brightness_;  // (LED, range bin) -> level
     std::function<void(const std::string&)> observer_;
-    std::function<bool()> cancelled_;          // setCancellation()
-    std::function<void()> countLink_ = [] {};  // fills a stop's marker-line figures
+    std::function<bool()> cancelled_;  // setCancellation()
 };
 
 }  // namespace rosa::tracking
