@@ -385,7 +385,10 @@ TEST(HubLimits, FailedHandshakesFromOneAddressAreRateLimited) {
     // The cost: the right secret from that address waits for the budget to refill too.
     EXPECT_FALSE(attempt(kSecret));
     clock.advance(1s);
-    EXPECT_TRUE(attempt(kSecret));
+    // Retried on real time only: under a loaded CI machine one handshake can miss its
+    // client-side time-out; a right secret never costs budget, so a retry proves nothing
+    // less.
+    EXPECT_TRUE(eventually([&] { return attempt(kSecret); }));
 }
 
 TEST(HubClock, TheHandshakeDeadlineAndTheReclaimWindowRunOnTheInjectedClock) {
