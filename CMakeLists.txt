@@ -9,8 +9,12 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(ROSA_BUILD_GUI "Build the Qt Widgets apps and their tests" ON)
+include(CMakeDependentOption)
+option(ROSA_BUILD_QT "Build the libraries that use QtCore (the windows' controllers)" ON)
+cmake_dependent_option(ROSA_BUILD_GUI "Build the Qt Widgets apps and their tests" ON
+                       "ROSA_BUILD_QT" OFF)
 option(ROSA_BUILD_BENCH "Build the benchmark and evaluation programs" ON)
+option(ROSA_BUILD_TESTS "Build the tests (needs GoogleTest)" ON)
 option(ROSA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(ROSA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
@@ -26,8 +30,12 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(GTest REQUIRED)
-find_package(Qt5 5.15 REQUIRED COMPONENTS Core Network)
+if(ROSA_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(ROSA_BUILD_QT)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Core)
+endif()
 if(ROSA_BUILD_GUI)
   find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Gui Test Charts)
 endif()
@@ -41,7 +49,10 @@ enable_testing()
 
 # Every folder below libs/, apps/, tests/ and bench/ with a CMakeLists.txt is a component.
 # Targets may link components defined later: CMake resolves target names at generate time.
-set(areas libs apps tests)
+set(areas libs apps)
+if(ROSA_BUILD_TESTS)
+  list(APPEND areas tests)
+endif()
 if(ROSA_BUILD_BENCH)
   list(APPEND areas bench)
 endif()
@@ -54,3 +65,13 @@ foreach(area IN LISTS areas)
     endif()
   endforeach()
 endforeach()
+
+# What `cmake --install` puts beside the programs and libraries (the unit, the udev rule,
+# the example configuration, desktop files, docs), the CMake package files, and the
+# Debian packages (docs/installing.md).
+add_subdirectory(packaging)
+include(RosaPackaging)
+
+# The layering of docs/architecture.md, checked now that every target exists.
+include(RosaLayers)
+rosa_check_layers()

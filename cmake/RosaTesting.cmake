@@ -1,11 +1,22 @@
-include(GoogleTest)
+if(ROSA_BUILD_TESTS)
+  include(GoogleTest)
+endif()
 
 # rosa_test(NAME ptu_driver SOURCES ... LINK ... [LABELS ...] [TIMEOUT s]): a GoogleTest
 # executable whose tests ctest lists one by one. GUI tests run with the offscreen platform.
+# Nothing without ROSA_BUILD_TESTS; without the GUI (or Qt) a test of it is left out.
 function(rosa_test)
   cmake_parse_arguments(ARG "GUI" "NAME;TIMEOUT" "SOURCES;LINK;LABELS" ${ARGN})
-  if(ARG_GUI AND NOT ROSA_BUILD_GUI)
+  if(NOT ROSA_BUILD_TESTS OR (ARG_GUI AND NOT ROSA_BUILD_GUI))
     return()
+  endif()
+  if(NOT ROSA_BUILD_QT)
+    get_property(left_out GLOBAL PROPERTY ROSA_LEFT_OUT)
+    foreach(dependency IN LISTS ARG_LINK)
+      if(dependency MATCHES "^Qt5::" OR dependency IN_LIST left_out)
+        return()
+      endif()
+    endforeach()
   endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)

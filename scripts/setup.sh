@@ -16,6 +16,8 @@ packages=(
   xvfb xauth imagemagick fonts-dejavu-core
   # the demo scripts read the programs' --json output with python3
   python3
+  # Debian packages (cpack) and the clean-root check (scripts/check-packages.sh)
+  dpkg-dev file debootstrap systemd-container
 )
 
 missing=()

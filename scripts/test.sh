@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up the machine, checks formatting, builds the suite and runs every test: first a
 # release build, then the same tests under AddressSanitizer and UndefinedBehaviorSanitizer,
-# then a short bounded fuzz run. Exits non-zero if anything fails.
+# then the threaded libraries' tests under ThreadSanitizer, then a short bounded fuzz run.
+# Exits non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -28,6 +29,27 @@ cmake -S "$root" -B "$root/build/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
 cmake --build "$root/build/asan" -j"$jobs"
 echo "== sanitizer tests"
 ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"
+
+echo "== thread sanitizer build (the threaded libraries' tests)"
+# TSan cannot share a build with ASan, so it gets its own, of only the test programs of
+# the code that runs threads: the hub's loop, rosad and its modules, the drivers against
+# their simulator threads, the ground-side clients, and the CLI processes over them (docs/testing.md says why
+# these). Only these are built, so ctest runs exactly them (not the install check, which
+# needs the whole tree).
+tsan_tests=(test_hub_server test_hub_limits test_hub_qt test_hub_cli
+            test_rosad test_rosad_marker test_rosad_mobility test_rover_cli test_rosad_camera
+            test_ptu_simulator test_ptu_driver test_ptu_cli test_marker test_marker_cli
+            test_serial test_marker_client test_mobility_client test_camera_client)
+# Suppressions are for third-party internals only (each one says why); a race in our
+# code fails the stage.
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
+cmake -S "$root" -B "$root/build/tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DROSA_SANITIZE=thread -DROSA_BUILD_BENCH=OFF \
+  -DROSA_BUILD_GUI=OFF
+cmake --build "$root/build/tsan" -j"$jobs" --target "${tsan_tests[@]}"
+echo "== thread sanitizer tests"
+ctest --test-dir "$root/build/tsan" --output-on-failure -j"$jobs" --no-tests=error \
+  --exclude-regex '_NOT_BUILT$' --label-exclude install
 
 if [ -x "$root/scripts/fuzz.sh" ]; then
   echo "== fuzz (bounded)"

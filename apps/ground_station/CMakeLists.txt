@@ -13,3 +13,4 @@ set_target_properties(rosa_ground_station_ui PROPERTIES AUTOMOC ON)
 
 add_executable(ground_station main.cpp)
 target_link_libraries(ground_station PRIVATE rosa::ground_station_ui rosa::project_options)
+rosa_install_program(ground_station COMPONENT ground)

@@ -4,7 +4,7 @@
 
 #include <QDialog>
 
-#include "rosa/ground_station/controller.h"
+#include "rosa/ground_station_control/controller.h"
 
 class QLabel;
 class QLineEdit;

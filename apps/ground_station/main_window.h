@@ -8,7 +8,7 @@
 #include "dialogs.h"
 #include "map_widget.h"
 #include "rosa/app_widgets/status_widgets.h"
-#include "rosa/ground_station/controller.h"
+#include "rosa/ground_station_control/controller.h"
 
 class QComboBox;
 class QPlainTextEdit;

@@ -4,7 +4,7 @@
 
 #include <QWidget>
 
-#include "rosa/ground_station/controller.h"
+#include "rosa/ground_station_control/controller.h"
 
 namespace rosa::ground_station {
 

@@ -6,7 +6,7 @@
 
 #include <optional>
 
-#include "rosa/ground_station/controller.h"
+#include "rosa/ground_station_control/controller.h"
 
 namespace rosa::ground_station {
 

@@ -20,7 +20,7 @@
 #include "rosa/calib/calibration.h"
 #include "rosa/mission/routes.h"
 #include "rosa/mission/sim_world.h"
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 
 int main(int argc, char** argv) {
     QApplication app(argc, argv);

@@ -26,7 +26,7 @@
 #include "rosa/app_widgets/status_widgets.h"
 #include "rosa/marker_control/controller.h"
 #include "rosa/mission/routes.h"
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 #include "rosa/ptu_widgets/ptu_panel.h"
 #include "views.h"
 

@@ -10,3 +10,4 @@ set_target_properties(rosa_marker_window PROPERTIES AUTOMOC ON)
 
 add_executable(marker_control main.cpp)
 target_link_libraries(marker_control PRIVATE rosa_marker_window rosa::project_options)
+rosa_install_program(marker_control COMPONENT ground)

@@ -13,3 +13,4 @@ target_link_libraries(rosa_ptu_widgets PUBLIC rosa::ptu_control rosa_app_widgets
 
 add_executable(ptu_control src/main.cpp)
 target_link_libraries(ptu_control PRIVATE rosa::ptu_widgets rosa::project_options)
+rosa_install_program(ptu_control COMPONENT ground)

@@ -7,7 +7,7 @@ int main(int argc, char** argv) {
     // serve (the hub, the simulators) set their own level.
     rosa::initLogging("rosa", "warn");
     CLI::App app{"rosa: the ROSA ground-station suite from the shell", "rosa"};
-    app.set_version_flag("--version", "rosa 0.1.0");
+    app.set_version_flag("--version", "rosa " ROSA_VERSION);
     rosa::cli::registerPtuCommands(app);
     rosa::cli::registerVisionCommands(app);
     rosa::cli::registerHubCommands(app);

@@ -7,3 +7,4 @@ target_link_libraries(rosa_hub_program PUBLIC CLI11::CLI11 PRIVATE rosa::core ro
                       rosa::project_options)
 add_executable(rosa-hub main.cpp)
 target_link_libraries(rosa-hub PRIVATE rosa::hub_program rosa::project_options)
+rosa_install_program(rosa-hub COMPONENT hub)

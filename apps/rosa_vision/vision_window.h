@@ -4,7 +4,7 @@
 #include <QWidget>
 
 #include "rosa/app_widgets/status_widgets.h"
-#include "rosa/rosa_vision/controller.h"
+#include "rosa/rosa_vision_control/controller.h"
 
 class QCheckBox;
 class QDoubleSpinBox;

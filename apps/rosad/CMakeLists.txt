@@ -1,14 +1,18 @@
-# rosad, the rover daemon: a thin program over rosa::rosad (libs/rosad).
+# rosad, the rover daemon: a thin program over rosa::rosad (libs/rosad) and exactly the
+# modules listed in ROSAD_MODULES, each its own library (libs/rosad_<module>). A module
+# left out is still known to rosad: configuring it is an error, not silently ignored.
+set(ROSAD_ALL_MODULES marker mobility camera)
+set(ROSAD_MODULES "${ROSAD_ALL_MODULES}" CACHE STRING
+    "rosad's built-in modules, a ;-list of: marker mobility camera")
 add_executable(rosad main.cpp)
 target_link_libraries(rosad PRIVATE rosa::rosad rosa::hub CLI11::CLI11 spdlog::spdlog
                       rosa::project_options)
-# The mobility module (libs/rosad_mobility) joins when it is part of the build.
-if(TARGET rosa_rosad_mobility)
-  target_link_libraries(rosad PRIVATE rosa_rosad_mobility)
-  target_compile_definitions(rosad PRIVATE ROSAD_WITH_MOBILITY)
-endif()
-# The camera module (libs/rosad_camera) likewise.
-if(TARGET rosa_rosad_camera)
-  target_link_libraries(rosad PRIVATE rosa_rosad_camera)
-  target_compile_definitions(rosad PRIVATE ROSAD_WITH_CAMERA)
-endif()
+foreach(module IN LISTS ROSAD_MODULES)
+  if(NOT module IN_LIST ROSAD_ALL_MODULES)
+    message(FATAL_ERROR "ROSAD_MODULES: unknown module '${module}' (known: ${ROSAD_ALL_MODULES})")
+  endif()
+  string(TOUPPER "${module}" upper)
+  target_link_libraries(rosad PRIVATE rosa::rosad_${module})
+  target_compile_definitions(rosad PRIVATE ROSAD_WITH_${upper})
+endforeach()
+rosa_install_program(rosad COMPONENT rover)

@@ -1,5 +1,6 @@
 // rosad: the rover daemon. Reads its configuration, connects to the hub, hosts the
-// rover's modules (marker board, mobility) until SIGTERM or SIGINT. docs/rosad.md.
+// rover's modules (marker board, mobility, camera: those built in and switched on by the
+// configuration) until SIGTERM or SIGINT. docs/rosad.md.
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -12,9 +13,12 @@
 #include "rosa/hub/server.h"
 #include "rosa/rosad/config.h"
 #include "rosa/rosad/daemon.h"
-#include "rosa/rosad/marker_module.h"
+#include "rosa/rosad/module_registry.h"
+#ifdef ROSAD_WITH_MARKER
+#include "rosa/rosad_marker/marker_module.h"
+#endif
 #ifdef ROSAD_WITH_MOBILITY
-#include "rosa/rosad/mobility_module.h"
+#include "rosa/rosad_mobility/mobility_module.h"
 #endif
 #ifdef ROSAD_WITH_CAMERA
 #include "rosa/rosad_camera/camera_module.h"
@@ -24,44 +28,51 @@ namespace {
 
 constexpr const char* kDefaultConfig = "/etc/rosa/rosad.json";
 
-// The modules rosad can host, each created when its config section does not disable it.
-void addModules(rosa::rosad::Daemon& daemon) {
-    const rosa::rosad::DaemonConfig& config = daemon.config();
-    if (config.moduleEnabled("marker")) {
-        daemon.addModule(rosa::rosad::makeMarkerModule());
-    }
+// Module registration: every module rosad knows, built in (ROSAD_MODULES in
+// CMakeLists.txt) or not; the configuration picks among them (docs/rosad.md).
+rosa::rosad::ModuleRegistry moduleRegistry() {
+    using rosa::rosad::DaemonConfig;
+    rosa::rosad::ModuleRegistry registry;
+#ifdef ROSAD_WITH_MARKER
+    registry.add("marker",
+                 [](const DaemonConfig&) { return rosa::rosad_marker::makeMarkerModule(); });
+#else
+    registry.addNotBuilt("marker");
+#endif
 #ifdef ROSAD_WITH_MOBILITY
-    if (config.moduleEnabled("mobility")) {
-        daemon.addModule(rosa::rosad::makeMobilityModule());
-    }
+    registry.add("mobility",
+                 [](const DaemonConfig&) { return rosa::rosad_mobility::makeMobilityModule(); });
+#else
+    registry.addNotBuilt("mobility");
 #endif
 #ifdef ROSAD_WITH_CAMERA
-    if (config.moduleEnabled("camera")) {
+    registry.add("camera", [](const DaemonConfig& config) {
         // Its odometry comes from rosad's own MobilityStatus, on a second hub connection.
-        daemon.addModule(rosa::rosad_camera::makeCameraModule(
-            {config.hub, rosa::hub::readSecretFile(config.secretFile), config.name, {}}));
-    }
+        return rosa::rosad_camera::makeCameraModule(
+            {config.hub, rosa::hub::readSecretFile(config.secretFile), config.name, {}});
+    });
+#else
+    registry.addNotBuilt("camera");
 #endif
+    return registry;
 }
 
-std::string builtModules() {
-    std::string modules = "marker";
-#ifdef ROSAD_WITH_MOBILITY
-    modules += ", mobility";
-#endif
-#ifdef ROSAD_WITH_CAMERA
-    modules += ", camera";
-#endif
-    return modules;
+std::string joined(const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& name : names) {
+        text += (text.empty() ? "" : ", ") + name;
+    }
+    return text.empty() ? "none" : text;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+    const rosa::rosad::ModuleRegistry registry = moduleRegistry();
     CLI::App app{
         "rosad: the ROSA rover daemon. Connects to the hub and hosts the rover's "
-        "modules (built with: " +
-            builtModules() +
+        "modules (built in: " +
+            joined(registry.builtNames()) +
             "). Configuration: a JSON file "
             "(docs/rosad.md), overridden by the flags below. Stops cleanly on SIGTERM/SIGINT.",
         "rosad"};
@@ -73,6 +84,8 @@ int main(int argc, char** argv) {
     std::string markerPort;
     bool simulate = false;
     bool printConfig = false;
+    std::vector<std::string> enable;
+    std::vector<std::string> disable;
     app.add_option("--config", configPath,
                    std::string("Configuration file (default: ") + kDefaultConfig +
                        " when it exists, else built-in defaults)");
@@ -80,14 +93,20 @@ int main(int argc, char** argv) {
     app.add_option("--secret-file", secretFile,
                    "File holding the deployment's hub secret (mode 0600 or 0640)");
     app.add_option("--name", name, "rosad's module name on the hub (default rosad)");
-    app.add_flag("--sim", simulate, "Drive simulated hardware (the marker board on a pty)");
+    app.add_flag("--sim", simulate,
+                 "Drive simulated hardware (the board simulator on a pty, simulated tracks, "
+                 "the simulated camera view)");
     app.add_option("--marker-port", markerPort, "The marker board's serial port");
+    app.add_option("--enable", enable,
+                   "Switch a module on (repeatable): " + joined(registry.names()));
+    app.add_option("--disable", disable, "Switch a module off (repeatable)");
     app.add_option("--log-level", logLevel, "trace, debug, info, warn, error");
     app.add_flag("--print-config", printConfig, "Print the effective configuration and exit");
-    app.set_version_flag("--version", "rosad 0.1.0");
+    app.set_version_flag("--version", "rosad " ROSA_VERSION);
     CLI11_PARSE(app, argc, argv);
 
     rosa::rosad::DaemonConfig config;
+    rosa::rosad::ModuleRegistry::Selection selection;
     try {
         if (!configPath.empty()) {
             config = rosa::rosad::loadConfig(configPath);
@@ -110,6 +129,13 @@ int main(int argc, char** argv) {
             config.modules["marker"]["port"] = markerPort;
         }
         config.simulate = config.simulate || simulate;
+        for (const std::string& module : enable) {
+            rosa::rosad::setModuleEnabled(config, module, true);
+        }
+        for (const std::string& module : disable) {
+            rosa::rosad::setModuleEnabled(config, module, false);
+        }
+        selection = registry.select(config);  // unknown or unbuilt modules: exit 2
         if (printConfig) {
             std::cout << rosa::rosad::configToJson(config).dump(2) << std::endl;
             return 0;
@@ -131,7 +157,13 @@ int main(int argc, char** argv) {
     try {
         const std::string secret = rosa::hub::readSecretFile(config.secretFile);
         rosa::rosad::Daemon daemon(config, secret);
-        addModules(daemon);
+        registry.addTo(daemon);
+        for (const std::string& module : selection.notBuilt) {
+            spdlog::warn("module \"{}\" is not built into this rosad: not started", module);
+        }
+        if (selection.enabled.empty()) {
+            spdlog::warn("no module enabled: rosad only holds its hub connection");
+        }
         std::thread signalThread([&] {
             int signal = 0;
             sigwait(&signals, &signal);
@@ -148,7 +180,8 @@ int main(int argc, char** argv) {
                 thread.join();
             }
         } join{signalThread};
-        spdlog::info("rosad starting: hub {}, name \"{}\"{}", config.hub.toString(), config.name,
+        spdlog::info("rosad starting: hub {}, name \"{}\", modules {}{}", config.hub.toString(),
+                     config.name, joined(selection.enabled),
                      config.simulate ? ", simulated hardware" : "");
         daemon.run();
         spdlog::info("rosad stopped");

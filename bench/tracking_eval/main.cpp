@@ -17,8 +17,10 @@
 #include <thread>
 
 #include "rosa/core/message_types.h"
+#include "rosa/marker_client/hub_link.h"
 #include "rosa/mission/sim_world.h"
-#include "rosa/mobility/protocol.h"
+#include "rosa/mobility_client/mobility_client.h"
+#include "rosa/mobility_protocol/messages.h"
 #include "rosa/testing/thesis_calibration.h"
 #include "rosa/tracking/fix.h"
 #include "rosa/tracking/tracker.h"
@@ -74,7 +76,7 @@ Figures run(double speedMmS, int fixesWanted, const calib::Calibration& calibrat
     hub::Client driverHub(c);
     driverHub.connect();
     auto ptu = ptu::Driver::openPort(world.ptuDevice());
-    tracking::HubMarkerLink marker(hub);
+    marker_client::HubMarkerLink marker(hub);
     const frames::PtuAngles a = scene::aimAt(calibration, world.trueLedBase(Led::Middle));
     ptu->moveTo(a.panDeg, a.tiltDeg);
     ptu->awaitMotion();
@@ -102,7 +104,7 @@ Figures run(double speedMmS, int fixesWanted, const calib::Calibration& calibrat
     };
 
     std::thread keepAlive;
-    tracking::MobilityLink driver(driverHub, "rosad");
+    mobility_client::MobilityLink driver(driverHub, "rosad");
     if (speedMmS > 0) {
         driver.start();
         nlohmann::json drive{{"command_id", 1000}, {"mode", "straight"}, {"speed_mm_s", speedMmS}};

@@ -4,6 +4,6 @@ if(NOT ROSA_BUILD_BENCH)
   return()
 endif()
 add_executable(bench_vision_stream vision_stream.cpp)
-target_link_libraries(bench_vision_stream PRIVATE rosa::rosad_camera rosa::rosad rosa_rosad_mobility
+target_link_libraries(bench_vision_stream PRIVATE rosa::rosad_camera rosa::rosad rosa::rosad_mobility
                       rosa::hub rosa::scene opencv_core opencv_imgcodecs CLI11::CLI11
                       rosa::project_options)

@@ -22,12 +22,12 @@
 #include <thread>
 #include <vector>
 
+#include "rosa/camera_protocol/protocol.h"
 #include "rosa/core/message_types.h"
 #include "rosa/hub/server.h"
 #include "rosa/rosad/daemon.h"
-#include "rosa/rosad/mobility_module.h"
 #include "rosa/rosad_camera/camera_module.h"
-#include "rosa/rosad_camera/protocol.h"
+#include "rosa/rosad_mobility/mobility_module.h"
 #include "rosa/scene/rover_camera.h"
 
 namespace {
@@ -35,7 +35,7 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-namespace cam = rosa::rosad_camera;
+namespace cam = rosa::camera_protocol;
 namespace hub = rosa::hub;
 
 const std::string kSecret = "bench-vision-secret-0123456789";
@@ -145,8 +145,8 @@ int main(int argc, char** argv) {
     config.logLevel = "warn";
     config.modules = {{"camera", {{"status_period_ms", 500}}}};
     rosa::rosad::Daemon daemon(config, kSecret);
-    daemon.addModule(rosa::rosad::makeMobilityModule());
-    daemon.addModule(cam::makeCameraModule({config.hub, kSecret, "rosad", {}}));
+    daemon.addModule(rosa::rosad_mobility::makeMobilityModule());
+    daemon.addModule(rosa::rosad_camera::makeCameraModule({config.hub, kSecret, "rosad", {}}));
     std::thread loop([&] { daemon.run(); });
     while (!daemon.running())
         std::this_thread::sleep_for(10ms);

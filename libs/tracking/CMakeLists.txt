@@ -1,7 +1,7 @@
-# The tracking system (thesis chapter 5): the follow step, the links to the marker board
-# and the rover through the hub, and the stop-track-localize procedure.
+# The tracking system (thesis chapter 5): the follow step and the stop-track-localize
+# procedure. The marker board comes in as a rosa::marker_client link.
 rosa_library(NAME tracking
-  SOURCES src/follow.cpp src/links.cpp src/tracker.cpp src/fix.cpp
-  PUBLIC rosa::camera rosa::stereo rosa::capture rosa::ptu rosa::hub rosa::core
-         nlohmann_json::nlohmann_json
-  PRIVATE rosa::marker rosa::mobility spdlog::spdlog)
+  SOURCES src/follow.cpp src/tracker.cpp src/fix.cpp
+  PUBLIC rosa::camera rosa::stereo rosa::capture rosa::ptu rosa::marker_client rosa::hub
+         rosa::core nlohmann_json::nlohmann_json
+  PRIVATE spdlog::spdlog)

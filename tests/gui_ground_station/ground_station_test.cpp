@@ -377,6 +377,53 @@ TEST_F(GroundStationTest, StatusFreshnessFollowsTheInjectedClock) {
     EXPECT_EQ(c.track().size(), segments + 1);
 }
 
+// Keep-alives and reply time-outs run on the injected clock too (rosa::mobility_client):
+// against a "rover" that takes commands and never answers.
+TEST_F(GroundStationTest, KeepAlivesAndAnUnansweredCommandFollowTheInjectedClock) {
+    hub::ClientOptions o;
+    o.hub = {"127.0.0.1", server->port()};
+    o.secret = kSecret;
+    o.moduleName = "gs-mute-rover";
+    hub::Client mute(o);
+    mute.connect();
+    ManualClock clock;
+    Controller c(nullptr, &clock);
+    Replies replies(c);
+    ASSERT_TRUE(c.connectToHub(settings("gs-mute-clock", "gs-mute-rover")))
+        << c.lastError().toStdString();
+    auto keepAlives = [&] {
+        int n = 0;
+        while (mute.receive({msg::KeepAlive, std::nullopt, "gs-mute-clock"},
+                            std::chrono::milliseconds(n == 0 ? 500 : 50)))
+            ++n;
+        return n;
+    };
+    c.pollRover();
+    EXPECT_EQ(keepAlives(), 1);  // the first at once
+    clock.advance(std::chrono::milliseconds(150));
+    c.pollRover();
+    EXPECT_FALSE(mute.receive({msg::KeepAlive, std::nullopt, ""}, std::chrono::milliseconds(100)));
+    clock.advance(std::chrono::milliseconds(50));
+    c.pollRover();
+    EXPECT_EQ(keepAlives(), 1);  // 200 ms after the first
+
+    ASSERT_TRUE(c.start());
+    ASSERT_TRUE(mute.receive({msg::MobilityCommand, std::nullopt, "gs-mute-clock"},
+                             std::chrono::seconds(2)));
+    clock.advance(std::chrono::milliseconds(2990));
+    c.pollRover();
+    EXPECT_FALSE(replies.has("no answer", "start"));
+    clock.advance(std::chrono::milliseconds(10));
+    c.pollRover();
+    EXPECT_TRUE(replies.has("no answer", "start"));
+    EXPECT_TRUE(
+        c.lastReason().contains("no answer from the rover daemon 'gs-mute-rover' within "
+                                "3000 ms"))
+        << c.lastReason().toStdString();
+    c.disconnectFromHub();
+    mute.close();
+}
+
 TEST_F(GroundStationTest, ARefusedNameShowsTheReasonInTheWindow) {
     Controller first, second;
     ASSERT_TRUE(first.connectToHub(settings("gs-same-name")));

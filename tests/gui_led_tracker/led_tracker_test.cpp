@@ -12,7 +12,7 @@
 
 #include "rosa/led_tracker_control/controller.h"
 #include "rosa/mission/sim_world.h"
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 #include "rosa/testing/thesis_calibration.h"
 
 namespace rosa::led_tracker_control {
@@ -164,7 +164,7 @@ TEST(LedTracker, DrivesTheSimulatedRoverAlongARouteTrackingAtEachStop) {
     EXPECT_EQ(c.phase(), Phase::Driving);
     ASSERT_TRUE(rig.waitIdle(40000));
     ASSERT_EQ(c.stopsTracked(), 1) << c.lastProblem().toStdString();
-    EXPECT_TRUE(stepsContain(c.steps(), "stop 1/1 (1): driving"));
+    EXPECT_TRUE(stepsContain(c.steps(), "stop 1/1 (1) at (-1500, 0) mm: driving"));
     // The rover's odometry was recorded where it stopped, and the fix agrees with the truth.
     ASSERT_FALSE(c.odometry().isEmpty());
     EXPECT_NEAR(c.odometry().back().xMm, -1500, 80);
@@ -174,6 +174,28 @@ TEST(LedTracker, DrivesTheSimulatedRoverAlongARouteTrackingAtEachStop) {
             EXPECT_LT((row.baseMm - truth).norm(), 20.0);
         }
     }
+}
+
+TEST(LedTracker, ThePtuTakenOverMidRouteEndsTheRouteAndStopsTheRover) {
+    SimTracker rig;
+    auto& c = rig.controller;
+    mission::Route route = mission::routeByName("short");
+    route.stops = {{-1500, 0, "1"}, {-2500, 0, "2"}, {-3000, 0, "3"}};
+    ASSERT_TRUE(c.driveRoute(route, 150)) << c.lastError().toStdString();
+    ASSERT_TRUE(rig.waitFixes(1)) << c.lastProblem().toStdString();
+    // The drive to stop 2 (1 m: several seconds) is under way when the operator takes over.
+    ASSERT_TRUE(QTest::qWaitFor([&] { return stepsContain(c.steps(), "stop 2/3 (2)"); }, 20000));
+    c.takeOverPtu();
+    ASSERT_TRUE(rig.waitIdle(5000)) << "the route did not end at once";
+    EXPECT_EQ(c.stopsTracked(), 1);
+    EXPECT_FALSE(stepsContain(c.steps(), "stop 2/3 (2) at (-2500, 0) mm: tracking"));
+    EXPECT_FALSE(stepsContain(c.steps(), "stop 3/3"));
+    // The rover stopped short of stop 2, and the PTU is back on the panel.
+    const auto pose = c.simWorld()->trueRoverPose();
+    ASSERT_TRUE(pose.has_value());
+    EXPECT_GT(pose->xMm, -2400);
+    EXPECT_TRUE(QTest::qWaitFor(
+        [&] { return c.ptu()->state() == ptu::PtuController::State::Connected; }, 5000));
 }
 
 }  // namespace

@@ -25,7 +25,7 @@
 #include "rosa/hub/server.h"
 #include "rosa/marker/simulator.h"
 #include "rosa/rosad/daemon.h"
-#include "rosa/rosad/marker_module.h"
+#include "rosa/rosad_marker/marker_module.h"
 #include "rosa/testing/paths.h"
 
 namespace rosa::marker_control {
@@ -126,6 +126,25 @@ TEST(MarkerControlSerial, ALostBoardsReasonIsShownInTheWindow) {
     EXPECT_FALSE(window.onBox(Led::Front)->isEnabled());
 }
 
+// The serial link reports the board's state every poll, changed or not: a board left
+// alone is not shown as "not responding" after 1.5 s.
+TEST(MarkerControlSerial, AnIdleBoardStaysLive) {
+    marker::PtyBoardSimulator board;
+    ManualClock clock;  // the freshness's clock; the board is polled on real time
+    MarkerController controller(nullptr, &clock);
+    controller.setPort(QString::fromStdString(board.devicePath()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    for (int period = 1; period <= 2; ++period) {
+        clock.advance(std::chrono::milliseconds(1400));
+        ASSERT_TRUE(
+            eventually([&] { return controller.stateFreshness().age() == Duration{0}; }, 3000))
+            << "no state from the idle board, period " << period;
+        EXPECT_TRUE(controller.responding());
+    }
+    EXPECT_TRUE(controller.statusText().startsWith("Connected to"))
+        << controller.statusText().toStdString();
+}
+
 TEST(MarkerControlSerial, TheWindowKeepsItsSizeWhateverTheTexts) {
     rosa::testing::TempDir dir;
     MarkerController controller;
@@ -200,7 +219,7 @@ class MarkerControlThroughHub : public ::testing::Test {
         config.hub = {"127.0.0.1", server_->port()};
         config.modules = {{"marker", {{"port", board_.devicePath()}}}};
         daemon_ = std::make_unique<rosad::Daemon>(config, kSecret);
-        daemon_->addModule(rosad::makeMarkerModule());
+        daemon_->addModule(rosad_marker::makeMarkerModule());
         loop_ = std::thread([this] { daemon_->run(); });
         ASSERT_TRUE(eventually([&] { return daemon_->running(); }));
     }

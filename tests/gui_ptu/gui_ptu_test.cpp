@@ -17,8 +17,8 @@
 
 #include "rosa/app_widgets/status_widgets.h"
 #include "rosa/core/clock.h"
-#include "rosa/ptu/ptu_controller.h"
 #include "rosa/ptu/simulator.h"
+#include "rosa/ptu_control/ptu_controller.h"
 #include "rosa/ptu_widgets/ptu_panel.h"
 #include "rosa/testing/paths.h"
 

@@ -23,8 +23,8 @@
 #include "rosa/core/atomic_file.h"
 #include "rosa/hub/server.h"
 #include "rosa/rosad/daemon.h"
-#include "rosa/rosad/mobility_module.h"
 #include "rosa/rosad_camera/camera_module.h"
+#include "rosa/rosad_mobility/mobility_module.h"
 #include "rosa/testing/paths.h"
 #include "vision_window.h"
 
@@ -53,7 +53,7 @@ class RosaVisionTest : public ::testing::Test {
         config.simulate = true;
         config.modules = {{"camera", {{"status_period_ms", 200}, {"retry_ms", 100}}}};
         daemon_ = std::make_unique<rosad::Daemon>(config, kSecret);
-        daemon_->addModule(rosad::makeMobilityModule());
+        daemon_->addModule(rosad_mobility::makeMobilityModule());
         rosad_camera::CameraModuleOptions camera{config.hub, kSecret, "rosad", {}};
         rosad::SimulatedRover& world = daemon_->simulatedRover();
         auto faults = faults_;

@@ -16,6 +16,8 @@
 #include "rosa/testing/paths.h"
 
 namespace rosa::hub {
+
+using namespace std::chrono_literals;
 namespace {
 
 using namespace testing;

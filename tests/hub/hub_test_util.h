@@ -13,6 +13,8 @@
 
 namespace rosa::hub::testing {
 
+using namespace std::chrono_literals;
+
 inline const std::string kSecret = "test-secret-0123456789";
 
 inline ServerOptions fastServerOptions() {

@@ -23,6 +23,8 @@
 #include "rosa/hub/raw_peer.h"
 
 namespace rosa::hub {
+
+using namespace std::chrono_literals;
 namespace {
 
 using namespace testing;

@@ -18,6 +18,8 @@
 #include "rosa/testing/paths.h"
 
 namespace rosa::hub {
+
+using namespace std::chrono_literals;
 namespace {
 
 using namespace testing;
@@ -329,6 +331,11 @@ TEST_F(HubServer, ManyClientsAllReceiveAPublish) {
 class HubServerStall : public ::testing::Test {};
 
 TEST_F(HubServerStall, AStalledSubscriberStallsNoOneAndItsDropsAreCounted) {
+#if defined(__SANITIZE_THREAD__)
+    GTEST_SKIP() << "the 60 rounds must end within the 1.5 s write deadline on real time; "
+                    "ThreadSanitizer's slowdown runs past it and the stalled module is "
+                    "dropped before the test looks at it";
+#endif
     ServerOptions options = fastServerOptions();
     options.reliableQueueLimit = 8;
     options.writeTimeout = 1500ms;

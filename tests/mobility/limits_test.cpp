@@ -76,7 +76,7 @@ TEST(Limits, AHugeTurnRateIsRefusedAndNothingWedges) {
         EXPECT_LT(std::hypot(rig.drive.truePose().x_mm, rig.drive.truePose().y_mm), 1.0);
         rig.engine.stop(StopCause::Operator);
         rig.run(1);
-        EXPECT_EQ(rig.engine.status().state, "idle");
+        EXPECT_EQ(rig.engine.status().state, Engine::State::Idle);
         // The same rover still turns when asked sanely.
         EXPECT_TRUE(rig.engine.drive(turn(radius + 300, 10), 2).ok);
     }
@@ -104,7 +104,7 @@ TEST(Limits, ADriveThatWouldNotMoveIsRefused) {
     rig.engine.stop(StopCause::Operator);
     rig.run(1);
     EXPECT_FALSE(rig.engine.drive(turn(0, 0.001), 4).ok);  // tracks far below 1 mm/s
-    EXPECT_EQ(rig.engine.status().state, "idle");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Idle);
 }
 
 TEST(Limits, CommandFieldsOutOfRangeAreRefusedNamingTheField) {
@@ -275,7 +275,7 @@ struct FaultyRig {
     rosa::ManualClock clock;
     SimulatedTrackDrive tracks;
     FaultyTracks faulty;
-    MobilityEngine engine;
+    Engine engine;
 };
 
 DriveCommand straight(double v) {
@@ -292,14 +292,14 @@ TEST(Limits, AnEncoderJumpIsAFaultNotAMotion) {
     rig.faulty.jump = 20 * 100000;  // 100 m of belt in one tick
     rig.run(0.1);
     const auto s = rig.engine.status();
-    EXPECT_EQ(s.state, "fault");
+    EXPECT_EQ(s.state, Engine::State::Fault);
     EXPECT_NE(s.fault.find("encoders jumped"), std::string::npos) << s.fault;
     // The pose did not take the jump.
     EXPECT_LT(std::abs(s.pose.y_mm - rig.tracks.truePose().y_mm), 20.0);
     // Once the drives are well again, start clears it and the new counts are the reference.
     EXPECT_TRUE(rig.engine.activate().ok);
     rig.run(1);
-    EXPECT_EQ(rig.engine.status().state, "idle");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Idle);
 }
 
 TEST(Limits, TracksThatDoNotStopAreAFaultNotStoppingForGood) {
@@ -309,10 +309,10 @@ TEST(Limits, TracksThatDoNotStopAreAFaultNotStoppingForGood) {
     rig.faulty.runaway = true;
     rig.engine.stop(StopCause::Operator);
     rig.run(3);
-    EXPECT_EQ(rig.engine.status().state, "stopping");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Stopping);
     rig.run(3);
     const auto s = rig.engine.status();
-    EXPECT_EQ(s.state, "fault");
+    EXPECT_EQ(s.state, Engine::State::Fault);
     EXPECT_NE(s.fault.find("still move"), std::string::npos) << s.fault;
 }
 

@@ -84,7 +84,7 @@ TEST(Turn, FollowsTheCircleOfTheGivenRadius) {
             worst = std::max(worst, std::abs(distance(p, 800, 0) - 800));
     });
     EXPECT_LT(worst, 2.0);
-    EXPECT_EQ(rig.engine.status().state, "moving");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Moving);
 }
 
 struct TurnAngleCase {
@@ -152,7 +152,7 @@ TEST(Refusals, SayWhy) {
 TEST(Refusals, NotStarted) {
     rosa::ManualClock clock;
     SimulatedTrackDrive drive(clock, Rig::quietSimulation());
-    MobilityEngine engine(drive, clock, {});
+    Engine engine(drive, clock, {});
     const auto r = engine.drive(basic(10, 10), 1);
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.reason.find("not started"), std::string::npos);

@@ -48,7 +48,7 @@ struct Rig {
             for (const auto& e : run(0.02, true, eachTick))
                 if (e.command_id == id)
                     end = e;
-            if (end && engine.status().state == "idle")
+            if (end && engine.status().state == Engine::State::Idle)
                 break;
         }
         return end;
@@ -56,7 +56,7 @@ struct Rig {
 
     ManualClock clock;
     SimulatedTrackDrive drive;
-    MobilityEngine engine;
+    Engine engine;
 };
 
 }  // namespace rosa::mobility::testing

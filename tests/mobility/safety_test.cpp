@@ -34,7 +34,7 @@ TEST(Stop, EndsTheCommandAndRampsDown) {
     EXPECT_FALSE(events[0].succeeded);
     EXPECT_EQ(events[0].reason, "stopped by the operator");
     EXPECT_EQ(beltSpeed(rig), 0.0);
-    EXPECT_EQ(rig.engine.status().state, "idle");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Idle);
     // 200 mm/s at 400 mm/s^2: 50 mm of braking (plus at most a tick).
     const double y = rig.drive.truePose().y_mm;
     rig.run(1);
@@ -47,7 +47,7 @@ TEST(Watchdog, StopsWhenKeepAlivesStop) {
     Rig rig(Rig::quietSimulation(), config);
     ASSERT_TRUE(rig.engine.drive(straight(100), 1).ok);
     rig.run(3);  // keep-alives flowing: still moving
-    EXPECT_EQ(rig.engine.status().state, "moving");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Moving);
     std::vector<MotionEvent> events = rig.run(0.48, false);
     EXPECT_TRUE(events.empty());
     events = rig.run(0.1, false);
@@ -63,7 +63,7 @@ TEST(Watchdog, LinkLossStopsAtOnceAndRefusesMotion) {
     ASSERT_TRUE(rig.engine.drive(straight(100), 1).ok);
     rig.run(1);
     rig.engine.linkChanged(true);
-    EXPECT_EQ(rig.engine.status().state, "stopping");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Stopping);
     rig.run(1);
     EXPECT_EQ(beltSpeed(rig), 0.0);
     const auto r = rig.engine.drive(straight(100), 2);
@@ -169,7 +169,7 @@ TEST(Faults, ADriveFaultStopsAndNeedsAStart) {
     const auto events = rig.run(0.1);
     ASSERT_EQ(events.size(), 1u);
     EXPECT_NE(events[0].reason.find("over-current"), std::string::npos);
-    EXPECT_EQ(rig.engine.status().state, "fault");
+    EXPECT_EQ(rig.engine.status().state, Engine::State::Fault);
     const auto r = rig.engine.drive(straight(100), 2);
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.reason.find("fault"), std::string::npos);

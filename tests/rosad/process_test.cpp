@@ -7,7 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "rosa/core/message_types.h"
 #include "rosa/marker/messages.h"
@@ -35,6 +38,49 @@ TEST(RosadProgram, HelpAndBadConfiguration) {
     EXPECT_EQ(runQuiet("--config " + (dir.path() / "missing.json").string()), 2);
     EXPECT_EQ(runQuiet("--hub nohost --print-config"), 2);
     EXPECT_EQ(runQuiet("--print-config"), 0);
+}
+
+std::string output(const std::string& command) {
+    std::string text;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    char buffer[4096];
+    while (pipe && std::fgets(buffer, sizeof buffer, pipe)) {
+        text += buffer;
+    }
+    if (pipe) {
+        ::pclose(pipe);
+    }
+    return text;
+}
+
+TEST(RosadProgram, ModulesAreSwitchedByNameAndAnUnknownNameIsAUsageError) {
+    EXPECT_EQ(runQuiet("--enable camra --print-config"), 2);
+    EXPECT_EQ(runQuiet("--disable mobilty --print-config"), 2);
+    const std::string stderrText =
+        output(std::string(ROSAD_PATH) + " --enable camra --print-config 2>&1");
+    EXPECT_NE(stderrText.find("unknown module \"modules.camra\""), std::string::npos) << stderrText;
+    const auto printed = nlohmann::json::parse(
+        output(std::string(ROSAD_PATH) + " --disable camera --enable marker --print-config"));
+    EXPECT_EQ(printed["modules"]["camera"]["enabled"], false);
+    EXPECT_EQ(printed["modules"]["marker"]["enabled"], true);
+    rosa::testing::TempDir dir;
+    const auto config = dir.path() / "rosad.json";
+    std::ofstream(config) << R"({"modules": {"markers": {}}})";
+    EXPECT_EQ(runQuiet("--config " + config.string() + " --print-config"), 2);
+}
+
+// The rover PC is a 650 MHz Celeron: rosad maps no Qt at all, and OpenCV only when the
+// camera module is built in.
+TEST(RosadProgram, MapsNoQt) {
+    const std::string libraries = output("ldd " + std::string(ROSAD_PATH));
+    ASSERT_NE(libraries.find("libc.so"), std::string::npos) << libraries;
+    EXPECT_EQ(libraries.find("libQt"), std::string::npos) << libraries;
+    const std::string help = output(std::string(ROSAD_PATH) + " --help");
+    const auto builtIn = help.find("built in: ");
+    ASSERT_NE(builtIn, std::string::npos) << help;
+    const std::string modules = help.substr(builtIn, help.find(')', builtIn) - builtIn);
+    const bool cameraBuiltIn = modules.find("camera") != std::string::npos;
+    EXPECT_EQ(libraries.find("libopencv") != std::string::npos, cameraBuiltIn) << libraries;
 }
 
 class RosadRunning : public ::testing::TestWithParam<int> {};

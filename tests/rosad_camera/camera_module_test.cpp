@@ -10,15 +10,18 @@
 #include <functional>
 #include <thread>
 
+#include "rosa/camera_protocol/protocol.h"
 #include "rosa/core/message_types.h"
 #include "rosa/hub/server.h"
 #include "rosa/marker/messages.h"
 #include "rosa/rosad/daemon.h"
-#include "rosa/rosad/marker_module.h"
 #include "rosa/rosad_camera/camera_module.h"
-#include "rosa/rosad_camera/protocol.h"
+#include "rosa/rosad_marker/marker_module.h"
 
 namespace rosa::rosad_camera {
+
+// The tests read and write the camera's hub payloads throughout.
+using namespace camera_protocol;
 namespace {
 
 using namespace std::chrono_literals;
@@ -53,7 +56,7 @@ class CameraModuleTest : public ::testing::Test {
         config.modules = {{"camera", cameraSection},
                           {"marker", {{"status_period_ms", 200}, {"publish_period_ms", 200}}}};
         daemon_ = std::make_unique<rosad::Daemon>(config, kSecret);
-        daemon_->addModule(rosad::makeMarkerModule());
+        daemon_->addModule(rosad_marker::makeMarkerModule());
         rosad::SimulatedRover& world = daemon_->simulatedRover();
         auto faults = faults_;
         CameraModuleOptions options;

@@ -16,8 +16,8 @@
 #include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
-#include "rosa/rosad/mobility_module.h"
-#include "rosa/rosad/mobility_module_config.h"
+#include "rosa/rosad_mobility/mobility_module.h"
+#include "rosa/rosad_mobility/module_config.h"
 
 namespace rosa::testing {
 
@@ -34,7 +34,7 @@ class MobilityDaemon {
         server_->start();
         client_ = std::make_unique<hub::Client>(options(name));
         client_->connect();
-        module_ = rosad::makeMobilityModule();
+        module_ = rosad_mobility::makeMobilityModule();
         context_ = std::make_unique<rosad::ModuleContext>(
             rosad::ModuleContext{*client_, clock_, config_, true, world});
         module_->start(*context_);

@@ -363,7 +363,7 @@ TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnThe
 TEST(MobilityModuleConfig, TheStartPoseIsValidated) {
     auto refused = [](const json& config, const std::string& words) {
         try {
-            rosad::parseMobilityConfig(config);
+            rosad_mobility::parseMobilityConfig(config);
             ADD_FAILURE() << "accepted " << config.dump();
         } catch (const std::invalid_argument& e) {
             EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
@@ -379,38 +379,40 @@ TEST(MobilityModuleConfig, TheStartPoseIsValidated) {
     refused({{"localization_max_age_ms", -5}}, "localization_max_age_ms is -5");
     refused({{"arrival_tolerance_mm", 1e300}}, "arrival_tolerance_mm");
     refused({{"can", {{"max_belt_speed_mm_s", 5000}}}}, "3276.7");
-    const auto c = rosad::parseMobilityConfig(
+    const auto c = rosad_mobility::parseMobilityConfig(
         {{"start_pose", {{"x_mm", -1000}, {"y_mm", 250}, {"heading_deg", 180}}}});
     EXPECT_EQ(c.engine.start.x_mm, -1000);
     EXPECT_EQ(c.simulation.start.y_mm, 250);  // the simulated truth starts there too
     EXPECT_EQ(c.engine.geofence.centre_x_mm, 0.0);
     // The packaged example starts 1 m ahead of the lander, facing away from it.
     std::ifstream example(rosa::testing::sourceDir() / "packaging/rosad.json");
-    const auto packaged = rosad::parseMobilityConfig(json::parse(example)["modules"]["mobility"]);
+    const auto packaged =
+        rosad_mobility::parseMobilityConfig(json::parse(example)["modules"]["mobility"]);
     EXPECT_EQ(packaged.engine.start.x_mm, -1000);
     EXPECT_NEAR(packaged.engine.start.heading_rad, mobility::kPi, 1e-12);
     // The default: at the site origin facing +Y, as before.
-    const auto d = rosad::parseMobilityConfig(json::object());
+    const auto d = rosad_mobility::parseMobilityConfig(json::object());
     EXPECT_EQ(d.engine.start.x_mm, 0.0);
     EXPECT_NEAR(d.engine.start.heading_rad, mobility::kPi / 2, 1e-12);
 }
 
 TEST(MobilityModuleConfig, ClearErrors) {
-    EXPECT_THROW(rosad::parseMobilityConfig({{"tether_reach_mm", -1}}), std::invalid_argument);
+    EXPECT_THROW(rosad_mobility::parseMobilityConfig({{"tether_reach_mm", -1}}),
+                 std::invalid_argument);
     try {
-        rosad::parseMobilityConfig({{"parameters", {{"right_slip", 3}}}});
+        rosad_mobility::parseMobilityConfig({{"parameters", {{"right_slip", 3}}}});
         FAIL();
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("right_slip is 3"), std::string::npos);
     }
     try {
-        rosad::parseMobilityConfig({{"watchdog", 3}});
+        rosad_mobility::parseMobilityConfig({{"watchdog", 3}});
         FAIL();
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("unknown key watchdog"), std::string::npos);
     }
-    const auto c =
-        rosad::parseMobilityConfig({{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
+    const auto c = rosad_mobility::parseMobilityConfig(
+        {{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
     EXPECT_EQ(c.engine.geofence.reach_mm, 12000);
     EXPECT_EQ(c.engine.watchdog_timeout, std::chrono::milliseconds(300));
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "rosa/marker_client/hub_link.h"
 #include "rosa/mission/mission.h"
 #include "rosa/mission/sim_world.h"
 #include "rosa/testing/thesis_calibration.h"
@@ -30,7 +31,7 @@ struct Rig {
         client = std::make_unique<hub::Client>(c);
         client->connect();
         ptu = ptu::Driver::openPort(world->ptuDevice());
-        marker = std::make_unique<tracking::HubMarkerLink>(*client);
+        marker = std::make_unique<marker_client::HubMarkerLink>(*client);
     }
     void aim(double panOffsetDeg, double tiltOffsetDeg) {
         const frames::PtuAngles a =
@@ -45,7 +46,7 @@ struct Rig {
     std::unique_ptr<mission::SimWorld> world;
     std::unique_ptr<hub::Client> client;
     std::unique_ptr<ptu::Driver> ptu;
-    std::unique_ptr<tracking::HubMarkerLink> marker;
+    std::unique_ptr<marker_client::HubMarkerLink> marker;
 };
 
 bool insideZone(const cv::Point2d& p) {

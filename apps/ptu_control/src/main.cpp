@@ -8,7 +8,7 @@
 #include <QVBoxLayout>
 #include <QWidget>
 
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 #include "rosa/ptu_widgets/ptu_panel.h"
 
 int main(int argc, char** argv) {

@@ -19,7 +19,7 @@
 
 #include "rosa/app_widgets/status_widgets.h"
 #include "rosa/core/freshness.h"
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 
 namespace rosa::ptu {
 

@@ -9,21 +9,22 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <variant>
 
+#include "rosa/camera_client/camera_client.h"
+#include "rosa/camera_client/image_store.h"
+#include "rosa/camera_protocol/protocol.h"
 #include "rosa/cli/command.h"
 #include "rosa/core/endpoint.h"
-#include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
-#include "rosa/rosa_vision/image_store.h"
-#include "rosa/rosad_camera/protocol.h"
 
 namespace rosa::cli {
 namespace {
 
 using namespace std::chrono_literals;
 using nlohmann::json;
-namespace cam = rosad_camera;
+namespace cam = camera_protocol;
 
 struct VisionOptions {
     std::string hub = "127.0.0.1:5600";
@@ -56,9 +57,9 @@ int runVision(const VisionOptions& o, bool asJson) {
     } catch (const std::invalid_argument& e) {
         throw UsageError(std::string("--hub: ") + e.what());
     }
-    std::unique_ptr<vision::ImageStore> store;
+    std::unique_ptr<camera_client::ImageStore> store;
     try {
-        store = std::make_unique<vision::ImageStore>(o.store, o.base);
+        store = std::make_unique<camera_client::ImageStore>(o.store, o.base);
         cam::validate({o.rateHz, 640, 480, 80});
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
@@ -68,18 +69,13 @@ int runVision(const VisionOptions& o, bool asJson) {
     c.autoReconnect = false;
     hub::Client client(c);
     client.connect();
-    client.subscribe({msg::CameraImage, std::nullopt, o.rover});
-    const auto status = client.send(o.rover, msg::CameraCommand, cam::Start,
-                                    hub::Message::bytes(json{{"rate_hz", o.rateHz}}.dump()));
-    if (status != hub::SendStatus::Queued)
-        throw std::runtime_error("cannot reach the rover daemon '" + o.rover +
-                                 "' through the hub: " + hub::toString(status));
+    camera_client::CameraClient camera(client, o.rover);
+    camera.subscribe();
+    camera.start(o.rateHz);
     std::signal(SIGINT, onVisionInterrupt);
 
     json stored = json::array();
     std::vector<double> latencies;
-    std::uint64_t dropped = 0;
-    std::optional<std::uint64_t> lastSequence;
     std::string failure;
     std::string cameraState;
     auto deadline = std::chrono::steady_clock::now() + fromSeconds(o.timeout_s);
@@ -89,55 +85,56 @@ int runVision(const VisionOptions& o, bool asJson) {
                       (cameraState.empty() ? "" : " (camera: " + cameraState + ")");
             break;
         }
-        auto m = client.receive({msg::CameraImage, std::nullopt, o.rover}, 100ms);
-        if (!m)
-            continue;
-        if (m->minor == cam::Status) {
-            try {
-                const auto s = cam::statusFromJson(json::parse(m->payloadText()));
-                cameraState = s.state + (s.reason.empty() ? "" : ": " + s.reason);
-            } catch (const std::exception&) {
-            }
+        camera_client::CameraEvent event;
+        try {
+            event = camera.receive(100ms);
+        } catch (const std::invalid_argument& e) {
+            std::cerr << "rosa vision: skipped an unreadable message from '" << o.rover
+                      << "': " << e.what() << "\n";
             continue;
         }
-        if (m->minor != cam::Frame)
+        if (const auto* status = std::get_if<camera_client::CameraStatus>(&event)) {
+            cameraState = status->state + (status->reason.empty() ? "" : ": " + status->reason);
             continue;
-        const cam::CameraFrame frame = cam::decodeFrame(m->payload);
-        const auto nowUs = std::chrono::duration_cast<std::chrono::microseconds>(
-                               std::chrono::system_clock::now().time_since_epoch())
-                               .count();
-        const double latencyMs = static_cast<double>(nowUs - frame.header.captureTimeUs) / 1000;
-        if (lastSequence && frame.header.sequence > *lastSequence + 1)
-            dropped += frame.header.sequence - *lastSequence - 1;
-        lastSequence = frame.header.sequence;
+        }
+        const auto* frame = std::get_if<camera_client::CameraFrame>(&event);
+        if (!frame)
+            continue;
+        const double latencyMs = camera.stats().latencyMs.value_or(0);
         std::string path;
         try {
-            path = store->store(frame.jpeg).string();
-        } catch (const vision::StoreError& e) {
+            path = store->store(frame->jpeg).string();
+        } catch (const camera_client::StoreError& e) {
             failure = e.what();
             break;
         }
         latencies.push_back(latencyMs);
-        const auto& p = frame.header.pose;
+        const auto& p = frame->header.pose;
         json entry{
             {"path", path},
-            {"sequence", frame.header.sequence},
-            {"capture_time_us", frame.header.captureTimeUs},
-            {"width", frame.header.width},
-            {"height", frame.header.height},
-            {"bytes", frame.jpeg.size()},
+            {"sequence", frame->header.sequence},
+            {"capture_time_us", frame->header.captureTimeUs},
+            {"width", frame->header.width},
+            {"height", frame->header.height},
+            {"bytes", frame->jpeg.size()},
             {"latency_ms", std::round(latencyMs * 10) / 10},
             {"pose", p.valid ? json{{"x_mm", p.xMm}, {"y_mm", p.yMm}, {"heading_deg", p.headingDeg}}
                              : json(nullptr)}};
         if (!asJson)
-            std::cout << path << "  #" << frame.header.sequence << "  " << frame.header.width << "x"
-                      << frame.header.height << "  latency " << entry["latency_ms"].dump()
+            std::cout << path << "  #" << frame->header.sequence << "  " << frame->header.width
+                      << "x" << frame->header.height << "  latency " << entry["latency_ms"].dump()
                       << " ms\n";
         stored.push_back(entry);
         deadline = std::chrono::steady_clock::now() + fromSeconds(o.timeout_s);
     }
-    if (!o.keepStreaming)
-        client.send(o.rover, msg::CameraCommand, cam::Stop, hub::Message::bytes("{}"));
+    const std::uint64_t dropped = camera.stats().dropped;
+    if (!o.keepStreaming) {
+        try {
+            camera.stop();
+        } catch (const camera_client::CameraLinkError&) {
+            // The hub or rosad is gone: its camera stops with it, nothing to undo.
+        }
+    }
     client.close();
     std::sort(latencies.begin(), latencies.end());
     const double median = latencies.empty() ? 0 : latencies[latencies.size() / 2];

@@ -8,22 +8,18 @@
 #include <memory>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "rosa/cli/command.h"
 #include "rosa/core/log.h"
-#include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
-#include "rosa/mobility/drive_modes.h"
-#include "rosa/mobility/protocol.h"
+#include "rosa/mobility_client/mobility_client.h"
+#include "rosa/mobility_protocol/drive_command.h"
 
 namespace rosa::cli {
 namespace {
 
-using namespace std::chrono_literals;
 using nlohmann::json;
-namespace proto = mobility::protocol;
 
 struct RoverOptions {
     std::string hub = "127.0.0.1:5600";
@@ -38,9 +34,10 @@ extern "C" void onInterrupt(int) {
     interrupted = true;
 }
 
-class RoverLink {
+// One call's hub connection under its own module name, and the mobility client on it.
+class RoverSession {
   public:
-    explicit RoverLink(const RoverOptions& o) : options_(o) {
+    explicit RoverSession(const RoverOptions& o) : options_(o) {
         if (o.secretFile.empty())
             throw UsageError("--secret-file is required");
         // Log lines go to stderr, warnings up: stdout carries the answer (and --json).
@@ -54,131 +51,23 @@ class RoverLink {
         c.secret = hub::readSecretFile(o.secretFile);
         c.moduleName = o.name.empty() ? "rosa-rover-" + std::to_string(::getpid()) : o.name;
         c.autoReconnect = false;
-        client_ = std::make_unique<hub::Client>(c);
-        client_->connect();
-        client_->subscribe({msg::MobilityReply, std::nullopt, o.rover});
-        client_->subscribe({msg::MobilityStatus, std::nullopt, o.rover});
+        hub_ = std::make_unique<hub::Client>(c);
+        hub_->connect();
+        mobility_client::ClientOptions m;
+        m.rover = o.rover;
+        m.replyTimeout = fromSeconds(o.timeout_s);
+        m.hubLostGrace = Duration::zero();  // no reconnect: a lost hub is final
+        link_ = std::make_unique<mobility_client::MobilityLink>(*hub_, SteadyClock::instance(), m);
     }
 
-    std::uint64_t send(std::uint16_t minor, json body) {
-        const std::uint64_t id = nextId_++;
-        body["command_id"] = id;
-        const auto status = client_->send(options_.rover, msg::MobilityCommand, minor,
-                                          hub::Message::bytes(body.dump()));
-        if (status != hub::SendStatus::Queued)
-            throw std::runtime_error("cannot reach the rover daemon '" + options_.rover +
-                                     "' through the hub: " + hub::toString(status));
-        return id;
-    }
-
-    hub::SendStatus keepAlive() {
-        return client_->send(options_.rover, msg::KeepAlive, proto::Alive, {});
-    }
-
-    // The next reply to this program's command `id` with one of `minors`; nullopt on time-out
-    // (or on Ctrl-C). Throws std::runtime_error when the hub link is lost. With `keepAlives`
-    // (waiting for a motion to end) it sends them and also throws, within a few seconds,
-    // when they stop getting through or the rover daemon falls silent: an operator must
-    // never be left waiting on a rover that can no longer hear them.
-    std::optional<proto::Reply> waitReply(std::uint64_t id, std::vector<std::uint16_t> minors,
-                                          Duration timeout, bool keepAlives = false) {
-        const auto start = std::chrono::steady_clock::now();
-        const auto deadline = start + timeout;
-        auto nextAlive = start;
-        auto lastHeard = start;          // the last message from the rover daemon
-        auto aliveFailingSince = start;  // meaningful while aliveFailing
-        bool aliveFailing = false;
-        while (std::chrono::steady_clock::now() < deadline) {
-            if (interrupted)
-                return std::nullopt;
-            if (!client_->connected())
-                throw std::runtime_error("lost the link to the hub" + waiting(keepAlives));
-            const auto now = std::chrono::steady_clock::now();
-            if (keepAlives && now >= nextAlive) {
-                const auto sent = keepAlive();
-                if (sent == hub::SendStatus::NoSuchTarget)
-                    throw std::runtime_error("the rover daemon '" + options_.rover +
-                                             "' is no longer on the hub" + waiting(true));
-                if (sent == hub::SendStatus::Queued) {
-                    aliveFailing = false;
-                } else {
-                    if (!aliveFailing)
-                        aliveFailingSince = now;
-                    aliveFailing = true;
-                    // A hub that does not answer (Timeout) has already cost requestTimeout.
-                    if (sent != hub::SendStatus::QueueFull ||
-                        std::chrono::steady_clock::now() - aliveFailingSince > kLinkGrace)
-                        throw std::runtime_error(std::string("keep-alives to the rover daemon "
-                                                             "do not get through (") +
-                                                 hub::toString(sent) + ")" + waiting(true));
-                }
-                nextAlive = std::chrono::steady_clock::now() + kKeepAlivePeriod;
-            }
-            if (keepAlives && std::chrono::steady_clock::now() - lastHeard > kRoverSilence)
-                throw std::runtime_error(
-                    "no status from the rover daemon '" + options_.rover + "' for " +
-                    std::to_string(
-                        std::chrono::duration_cast<std::chrono::milliseconds>(kRoverSilence)
-                            .count()) +
-                    " ms" + waiting(true));
-            auto m = client_->receive({std::nullopt, std::nullopt, options_.rover}, 50ms);
-            if (!m)
-                continue;
-            lastHeard = std::chrono::steady_clock::now();
-            if (m->major != msg::MobilityReply)
-                continue;  // status: proof of life only
-            try {
-                const auto r = proto::replyFromJson(m->minor, json::parse(m->payloadText()));
-                if (r.to != client_->name() || r.command_id != id)
-                    continue;
-                for (auto minor : minors)
-                    if (minor == r.minor)
-                        return r;
-            } catch (const std::exception&) {
-                continue;  // not ours to judge
-            }
-        }
-        return std::nullopt;
-    }
-
-    std::optional<json> status(Duration timeout) {
-        auto m = client_->receive({msg::MobilityStatus, std::nullopt, options_.rover}, timeout);
-        if (!m)
-            return std::nullopt;
-        return json::parse(m->payloadText());
-    }
-
+    mobility_client::MobilityLink& link() { return *link_; }
     Duration timeout() const { return fromSeconds(options_.timeout_s); }
-    const std::string& rover() const { return options_.rover; }
 
   private:
-    static constexpr Duration kKeepAlivePeriod = 200ms;
-    // Status comes every status_period_ms (100 by default, at most 5000).
-    static constexpr Duration kRoverSilence = 6s;
-    static constexpr Duration kLinkGrace = 2s;
-
-    static std::string waiting(bool forMotion) {
-        return forMotion ? " while waiting for the motion to end; the rover stops on its own "
-                           "(its watchdog, or its own lost hub link)"
-                         : "";
-    }
-
     RoverOptions options_;
-    std::unique_ptr<hub::Client> client_;
-    std::uint64_t nextId_ = 1;
+    std::unique_ptr<hub::Client> hub_;
+    std::unique_ptr<mobility_client::MobilityLink> link_;
 };
-
-// Sends a command and waits for it to be accepted; throws with the reason otherwise.
-std::uint64_t commandAccepted(RoverLink& link, std::uint16_t minor, const json& body) {
-    const auto id = link.send(minor, body);
-    const auto r = link.waitReply(id, {proto::Accepted, proto::Refused}, link.timeout());
-    if (!r)
-        throw std::runtime_error("no answer from the rover daemon '" + link.rover() + "' within " +
-                                 std::to_string(link.timeout().count() / 1000000) + " ms");
-    if (r->minor == proto::Refused)
-        throw std::runtime_error(std::string(proto::commandName(minor)) + " refused: " + r->reason);
-    return id;
-}
 
 int runDrive(const RoverOptions& options, const json& drive, bool wait) {
     // Validate locally first: a usage error is the shell user's, not the rover's.
@@ -187,30 +76,28 @@ int runDrive(const RoverOptions& options, const json& drive, bool wait) {
     } catch (const std::exception& e) {
         throw UsageError(e.what());
     }
-    RoverLink link(options);
-    commandAccepted(link, proto::Start, json::object());  // idempotent: the rover is started
-    const auto id = commandAccepted(link, proto::Drive, drive);
+    RoverSession session(options);
+    auto& link = session.link();
+    link.start();  // idempotent: the rover is started
     if (!wait) {
+        link.driveAccepted(drive);
         std::cout << "accepted: " << drive.dump() << "\n";
         std::cerr << "note: the rover's watchdog stops it about a second after the command, "
                      "as only this program's keep-alives count for it: use --wait\n";
         return 0;
     }
+    const auto id = link.driveAccepted(drive);
     std::signal(SIGINT, onInterrupt);
     std::signal(SIGTERM, onInterrupt);
-    const auto end =
-        link.waitReply(id, {proto::Done, proto::Stopped}, std::chrono::hours(24), true);
-    if (!end) {
-        link.send(proto::Stop, json::object());
-        std::cerr << "rosa: interrupted: the rover was told to stop\n";
+    try {
+        const auto reason =
+            link.waitMotionEnd(id, std::chrono::hours(24), [] { return interrupted.load(); });
+        std::cout << "done: " << reason << "\n";
+        return 0;
+    } catch (const mobility_client::LinkError& e) {
+        std::cerr << "rosa: " << e.what() << "\n";
         return 1;
     }
-    if (end->minor == proto::Stopped) {
-        std::cerr << "rosa: motion stopped: " << end->reason << "\n";
-        return 1;
-    }
-    std::cout << "done: " << end->reason << "\n";
-    return 0;
 }
 
 void printStatus(const json& s) {
@@ -260,8 +147,8 @@ void registerRoverCommands(CLI::App& app) {
     auto* status = rover->add_subcommand("status", "Print the rover's status (Figure 25)");
     bool* json_ = addJsonFlag(status);
     setAction(status, [=] {
-        RoverLink link(*options);
-        const auto s = link.status(link.timeout());
+        RoverSession session(*options);
+        const auto s = session.link().status(session.timeout());
         if (!s)
             throw std::runtime_error("no status from the rover daemon '" + options->rover +
                                      "' within the time-out (is rosad running?)");
@@ -274,16 +161,14 @@ void registerRoverCommands(CLI::App& app) {
 
     auto* stop = rover->add_subcommand("stop", "Stop the rover now");
     setAction(stop, [=] {
-        RoverLink link(*options);
-        commandAccepted(link, proto::Stop, json::object());
+        RoverSession(*options).link().stopAccepted();
         std::cout << "stop accepted\n";
         return 0;
     });
 
     auto* start = rover->add_subcommand("start", "Activate the rover (drive commands do it too)");
     setAction(start, [=] {
-        RoverLink link(*options);
-        commandAccepted(link, proto::Start, json::object());
+        RoverSession(*options).link().start();
         std::cout << "rover started\n";
         return 0;
     });

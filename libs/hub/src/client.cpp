@@ -23,6 +23,8 @@
 
 namespace rosa::hub {
 
+using namespace std::chrono_literals;
+
 using namespace wire;
 
 namespace {

@@ -20,11 +20,12 @@
 #include "rosa/core/message_types.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
+#include "rosa/marker_client/hub_link.h"
 #include "rosa/marker_control/controller.h"
+#include "rosa/mission/route_runner.h"
 #include "rosa/mission/sim_world.h"
-#include "rosa/ptu/ptu_controller.h"
+#include "rosa/ptu_control/ptu_controller.h"
 #include "rosa/scene/renderer.h"
-#include "rosa/tracking/fix.h"
 
 namespace rosa::led_tracker_control {
 
@@ -32,12 +33,6 @@ using namespace std::chrono_literals;
 using nlohmann::json;
 
 namespace {
-
-// Raised between the tracker's steps when the operator stopped tracking.
-class Cancelled : public std::runtime_error {
-  public:
-    Cancelled() : std::runtime_error("tracking stopped by the operator") {}
-};
 
 // A camera as the tracker reads it, keeping the newest frame for the view and telling the
 // controller when reads fail (an unplugged camera).
@@ -86,8 +81,8 @@ std::shared_ptr<camera::FrameSource> borrow(camera::FrameSource& source) {
 
 // The board a replayed capture set was recorded with: it "lights" what the tracker asks,
 // and the replay cameras show the recorded frames of those LEDs.
-struct LedTrackerController::ReplayBoard final : tracking::MarkerLink {
-    using tracking::MarkerLink::forget;
+struct LedTrackerController::ReplayBoard final : marker_client::MarkerLink {
+    using marker_client::MarkerLink::forget;
     void apply(rosa::Led led, bool on, std::optional<int> /*brightness*/) override {
         std::lock_guard lock(mutex);
         lit[static_cast<std::size_t>(led)] = on;
@@ -141,7 +136,7 @@ LedTrackerController::~LedTrackerController() {
     cancel_ = true;
     if (stopHub_ && loopRunning_) {  // a drive under way ends now, not in minutes
         try {
-            tracking::MobilityLink(*stopHub_).stop();
+            mobility_client::MobilityLink(*stopHub_).stop();
         } catch (const std::exception&) {
         }
     }
@@ -543,7 +538,7 @@ void LedTrackerController::stopTracking() {
     addStep(QStringLiteral("stopping at the next step"));
     if (stopHub_ && phase_ != Phase::Idle) {
         try {
-            tracking::MobilityLink(*stopHub_).stop();  // ends a drive under way
+            mobility_client::MobilityLink(*stopHub_).stop();  // ends a drive under way
         } catch (const std::exception& e) {
             report(QStringLiteral("rover stop: %1").arg(e.what()));
         }
@@ -556,7 +551,7 @@ void LedTrackerController::haltEverything() {
         ptu_->halt();
         if (stopHub_) {
             try {
-                tracking::MobilityLink(*stopHub_).stop();
+                mobility_client::MobilityLink(*stopHub_).stop();
             } catch (const std::exception&) {
             }
         }
@@ -626,10 +621,10 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
         WatchedSource watchedRight(
             right, [this](const camera::Frame& f) { updateView(1, f.image, f.exposureEnd); },
             [this](const std::string& why) { cameraLost(1, QString::fromStdString(why)); });
-        std::unique_ptr<tracking::HubMarkerLink> hubMarker;
-        tracking::MarkerLink* marker = replayBoard_.get();
+        std::unique_ptr<marker_client::HubMarkerLink> hubMarker;
+        marker_client::MarkerLink* marker = replayBoard_.get();
         if (!replay) {
-            hubMarker = std::make_unique<tracking::HubMarkerLink>(*hub_);
+            hubMarker = std::make_unique<marker_client::HubMarkerLink>(*hub_);
             marker = hubMarker.get();
         } else {
             replayBoard_->forget();
@@ -644,61 +639,40 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
                     ++followSteps_;
             });
         });
-        tracker.setCancellation([this] { return cancel_.load(); });
         QString why;
         try {
-            std::unique_ptr<tracking::MobilityLink> rover;
+            std::unique_ptr<mobility_client::MobilityLink> rover;
+            if (route)
+                rover = std::make_unique<mobility_client::MobilityLink>(*hub_, "rosad", *clock_);
+            // The stops are run as `rosa mission` runs them; the window's part is the hooks.
+            mission::RouteRunnerSettings runSettings;
+            runSettings.cruiseMmS = speedMmS;
+            mission::RouteHooks hooks;
+            hooks.cancelled = [this] { return cancel_.load(); };
+            hooks.progress = [this](const mission::RouteProgress& p) {
+                const QString text = QString::fromStdString(p.text());
+                const QString refused = p.step == mission::RouteStep::DriveFailed
+                                            ? QString::fromStdString(p.detail)
+                                            : QString();
+                onUi([this, text, refused] {
+                    addStep(text);
+                    if (!refused.isEmpty())
+                        report(QStringLiteral("drive: ") + refused);
+                });
+            };
+            ptu::Driver& held = *driver;
+            hooks.stopDone = [this, &held](const mission::StopOutcome& outcome) {
+                showStop(outcome);
+                trackerPan_ = held.position().panDeg;
+            };
+            mission::RouteRunner runner(calibration_, tracker, *driver, rover.get(), hub_.get(),
+                                        *clock_, runSettings, std::move(hooks));
             if (route) {
-                rover = std::make_unique<tracking::MobilityLink>(*hub_, "rosad", *clock_);
-                rover->start();
-            }
-            bool aimed = false;
-            std::size_t next = 0;
-            while (!cancel_) {
-                stereo::Predictions predicted;
-                if (route) {
-                    if (next >= route->stops.size())
-                        break;
-                    const mission::Stop& stop = route->stops[next++];
-                    const QString head = QStringLiteral("stop %1/%2 (%3): driving")
-                                             .arg(next)
-                                             .arg(route->stops.size())
-                                             .arg(QString::fromStdString(stop.label));
-                    onUi([this, head] { addStep(head); });
-                    try {
-                        rover->drive({{"mode", "face"},
-                                      {"x_mm", stop.xMm},
-                                      {"y_mm", stop.yMm},
-                                      {"speed_mm_s", speedMmS}},
-                                     600s);
-                    } catch (const tracking::LinkError& e) {
-                        if (cancel_)
-                            break;
-                        const QString w = QString::fromStdString(e.what());
-                        onUi([this, w] { report(QStringLiteral("drive: ") + w); });
-                    }
-                    if (cancel_)
-                        break;
-                    const Eigen::Vector3d planned(stop.xMm, stop.yMm, 250);
-                    predicted[rosa::Led::Middle] = planned;
-                    if (!aimed) {  // the operator's first pointing, as in the mission
-                        const frames::PtuAngles a = scene::aimAt(calibration_, planned);
-                        driver->moveTo(
-                            std::clamp(a.panDeg, driver->panRange().min, driver->panRange().max),
-                            std::clamp(a.tiltDeg, driver->tiltRange().min,
-                                       driver->tiltRange().max));
-                        driver->awaitMotion();
-                        aimed = true;
-                    }
-                }
-                if (!trackOnce(tracker, predicted.empty() ? nullptr : &predicted))
-                    break;
-                trackerPan_ = driver->position().panDeg;
-                if (!route)
+                runner.run(*route);
+            } else {
+                while (runner.trackHere(std::nullopt))
                     std::this_thread::sleep_for(300ms);  // the thesis's pause between stops
             }
-            if (rover)
-                rover->stop();
         } catch (const std::exception& e) {
             if (!cancel_)
                 why = QStringLiteral("tracking ended: %1").arg(e.what());
@@ -716,29 +690,19 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
     });
 }
 
-bool LedTrackerController::trackOnce(tracking::Tracker& tracker,
-                                     const stereo::Predictions* predicted) {
-    tracking::StopRecord record = tracker.trackStop(predicted);
-    if (cancel_)
-        return false;
+void LedTrackerController::showStop(const mission::StopOutcome& outcome) {
+    const tracking::StopRecord& record = outcome.record;
     showRecord(record);
     if (!record.ok) {
+        // A lost camera ends the loop (cameraLost stops it); anything else goes on.
         const QString why = QString::fromStdString(record.error);
         onUi([this, why] { report(why); });
-        // A lost camera ends the loop (cameraLost stops it); anything else is retried.
-        return !cancel_;
+        return;
     }
-    const double timeMs =
-        std::chrono::duration<double, std::milli>(clock_->now().time_since_epoch()).count();
-    std::optional<double> ageMs;
-    if (auto it = record.litAt.find(rosa::Led::Middle); it != record.litAt.end())
-        ageMs = std::clamp(toSeconds(clock_->now() - it->second) * 1000, 0.0, 10000.0);
-    bool published = false;
-    if (hub_)
-        published = tracking::publishFix(*hub_, record.localization, timeMs, ageMs);
+    const bool published = outcome.fixPublished;
     const QString limit = QString::fromStdString(record.limit);
     const QString time = QDateTime::currentDateTime().toString(QStringLiteral("hh:mm:ss"));
-    auto set = std::make_shared<capture::CaptureSet>(std::move(record.captureSet));
+    auto set = std::make_shared<capture::CaptureSet>(record.captureSet);
     const auto loc = record.localization;
     const double pan = record.after.panDeg, tilt = record.after.tiltDeg;
     onUi([this, loc, time, limit, published, set, pan, tilt] {
@@ -769,7 +733,6 @@ bool LedTrackerController::trackOnce(tracking::Tracker& tracker,
             emit fixAdded(fixes_.size() - 1);
         }
     });
-    return true;
 }
 
 void LedTrackerController::showRecord(const tracking::StopRecord& record) {

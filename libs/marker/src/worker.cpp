@@ -97,7 +97,7 @@ void BoardWorker::pollStatus() {
     nextStatus_ = clock_.now() + options_.statusPeriod;
     try {
         const BoardState now = board_->status();
-        if (now != leds_) {
+        if (now != leds_ || options_.reportEveryStatus) {
             leds_ = now;
             pushState();
         }

@@ -4,19 +4,16 @@
 
 #include <unistd.h>
 
-#include <cmath>
+#include <algorithm>
 #include <random>
 #include <sstream>
 
 #include "rosa/hub/client.h"
+#include "rosa/marker_client/hub_link.h"
+#include "rosa/mission/route_runner.h"
 #include "rosa/mission/sim_world.h"
-#include "rosa/scene/renderer.h"
-#include "rosa/tracking/fix.h"
 
 namespace rosa::mission {
-
-using namespace std::chrono_literals;
-using nlohmann::json;
 
 int MissionResult::localized() const {
     int n = 0;
@@ -78,59 +75,32 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
     hub.connect();
 
     auto ptu = ptu::Driver::openPort(world.ptuDevice());
-    tracking::HubMarkerLink marker(hub);
-    tracking::MobilityLink rover(hub, "rosad", clock);
-    rover.start();
+    marker_client::HubMarkerLink marker(hub);
+    mobility_client::MobilityLink rover(hub, "rosad", clock);
     tracking::Tracker tracker(options.calibration, world.leftCamera(), world.rightCamera(), *ptu,
                               marker, clock, options.tracker);
 
     MissionResult result;
     result.route = options.route.name;
     const TimePoint missionStart = clock.now();
-    const double ledHeight = worldOptions.ledHeightMm;
-    // The operator points the PTU at the rover's first stop before tracking starts.
-    bool aimed = false;
-    int index = 0;
-    for (const Stop& stop : options.route.stops) {
-        ++index;
+    RouteRunnerSettings settings;
+    settings.cruiseMmS = options.cruiseMmS;
+    settings.ledHeightMm = worldOptions.ledHeightMm;
+    RouteHooks hooks;
+    hooks.progress = [&](const RouteProgress& p) {
+        if (p.step == RouteStep::DriveFailed)
+            spdlog::warn("mission: {}", p.text());
+        say(p.text());
+    };
+    // Each stop against the world's truth, read while the rover still stands there.
+    hooks.stopDone = [&](const StopOutcome& outcome) {
         StopReport report;
-        report.index = index;
-        report.label = stop.label;
-        report.plannedXMm = stop.xMm;
-        report.plannedYMm = stop.yMm;
-        std::ostringstream head;
-        head << "stop " << index << "/" << options.route.stops.size() << " (" << stop.label
-             << ") at (" << std::lround(stop.xMm) << ", " << std::lround(stop.yMm) << ") mm";
-        say(head.str() + ": driving");
-        try {
-            json drive{{"mode", "face"},
-                       {"x_mm", stop.xMm},
-                       {"y_mm", stop.yMm},
-                       {"speed_mm_s", options.cruiseMmS}};
-            report.drive = rover.drive(drive, 600s);
-        } catch (const std::exception& e) {
-            report.drive = std::string("drive failed: ") + e.what();
-            spdlog::warn("mission: {}", report.drive);
-        }
-        const Eigen::Vector3d planned(stop.xMm, stop.yMm, ledHeight);
-        if (!aimed) {
-            const frames::PtuAngles a = scene::aimAt(options.calibration, planned);
-            ptu->moveTo(a.panDeg, std::clamp(a.tiltDeg, -45.0, 30.0));
-            ptu->awaitMotion();
-            aimed = true;
-        }
-        stereo::Predictions predicted{{rosa::Led::Middle, planned}};
-        say(head.str() + ": tracking");
-        report.record = tracker.trackStop(&predicted);
-        if (!report.record.ok && report.record.error.find("not found") != std::string::npos) {
-            // Lost from view: point at where the rover was sent, and track again.
-            say(head.str() + ": not in view; pointing at the planned stop");
-            const frames::PtuAngles a = scene::aimAt(options.calibration, planned);
-            ptu->moveTo(std::clamp(a.panDeg, ptu->panRange().min, ptu->panRange().max),
-                        std::clamp(a.tiltDeg, ptu->tiltRange().min, ptu->tiltRange().max));
-            ptu->awaitMotion();
-            report.record = tracker.trackStop(&predicted);
-        }
+        report.index = outcome.index;
+        report.label = outcome.stop.label;
+        report.plannedXMm = outcome.stop.xMm;
+        report.plannedYMm = outcome.stop.yMm;
+        report.drive = outcome.drive;
+        report.record = outcome.record;
         report.trueBaseMm = world.trueLedBase(rosa::Led::Middle);
         report.rangeMm = report.trueBaseMm.head<2>().norm();
         if (const auto truth = world.trueRoverPose())
@@ -140,34 +110,33 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
             report.errorMm = (*report.estimatedBaseMm - report.trueBaseMm).norm();
             if (report.record.localization.attitude)
                 report.estimatedHeadingDeg = report.record.localization.attitude->headingDeg;
-            const double timeMs =
-                std::chrono::duration<double, std::milli>(clock.now().time_since_epoch()).count();
-            std::optional<double> ageMs;
-            if (auto it = report.record.litAt.find(rosa::Led::Middle);
-                it != report.record.litAt.end())
-                ageMs = std::clamp(toSeconds(clock.now() - it->second) * 1000, 0.0, 10000.0);
-            if (!tracking::publishFix(hub, report.record.localization, timeMs, ageMs))
-                spdlog::warn("mission: the hub did not take the fix");
         }
         report.floorS =
             physicalFloorSeconds(report.record, options.cameraFps, options.tracker.exposures);
+        RouteProgress where;
+        where.index = outcome.index;
+        where.count = static_cast<int>(options.route.stops.size());
+        where.stop = outcome.stop;
         std::ostringstream line;
         line.setf(std::ios::fixed);
         line.precision(1);
         if (report.record.ok) {
-            line << head.str() << ": error " << report.errorMm << " mm at " << report.rangeMm / 1000
-                 << " m (" << 100 * report.errorMm / report.rangeMm << " %), pan "
-                 << report.record.after.panDeg << ", tilt " << report.record.after.tiltDeg;
+            line << where.head() << ": error " << report.errorMm << " mm at "
+                 << report.rangeMm / 1000 << " m (" << 100 * report.errorMm / report.rangeMm
+                 << " %), pan " << report.record.after.panDeg << ", tilt "
+                 << report.record.after.tiltDeg;
         } else {
-            line << head.str() << ": FAILED: " << report.record.error;
+            line << where.head() << ": FAILED: " << report.record.error;
         }
         say(line.str());
         result.stops.push_back(std::move(report));
-    }
+    };
+    RouteRunner runner(options.calibration, tracker, *ptu, &rover, &hub, clock, settings,
+                       std::move(hooks));
+    runner.run(options.route);
     result.wallS = toSeconds(clock.now() - missionStart);
     try {
         marker.allOff();
-        rover.stop();
     } catch (const std::exception&) {
     }
     return result;

@@ -4,8 +4,8 @@
 
 #include <stdexcept>
 
-#include "rosa/rosad/marker_module.h"
-#include "rosa/rosad/mobility_module.h"
+#include "rosa/rosad_marker/marker_module.h"
+#include "rosa/rosad_mobility/mobility_module.h"
 
 namespace rosa::mission {
 
@@ -39,8 +39,8 @@ SimWorld::SimWorld(SimWorldOptions options, Clock& clock)
         {"marker", nlohmann::json::object()},
     };
     rosad_ = std::make_unique<rosad::Daemon>(config, options_.secret, clock_);
-    rosad_->addModule(rosad::makeMarkerModule());
-    rosad_->addModule(rosad::makeMobilityModule());
+    rosad_->addModule(rosad_marker::makeMarkerModule());
+    rosad_->addModule(rosad_mobility::makeMobilityModule());
     rosadThread_ = std::thread([this] {
         try {
             rosad_->run();

@@ -83,7 +83,7 @@ const char* toString(StopCause cause) {
     return "unknown";
 }
 
-MobilityEngine::MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig config)
+Engine::Engine(TrackDrive& drive, Clock& clock, EngineConfig config)
     : drive_(drive),
       clock_(clock),
       config_(config),
@@ -101,7 +101,7 @@ MobilityEngine::MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig con
     drive_.stop();
 }
 
-MobilityEngine::Result MobilityEngine::activate() {
+Engine::Result Engine::activate() {
     if (state_ == State::Fault) {
         const std::string f = drive_.fault();
         if (!f.empty())
@@ -113,7 +113,7 @@ MobilityEngine::Result MobilityEngine::activate() {
     return {};
 }
 
-MotionInputs MobilityEngine::inputs() const {
+MotionInputs Engine::inputs() const {
     MotionInputs in;
     in.odometry = odometry_.pose();
     in.odometry_distance_mm = odometry_.distance_mm();
@@ -122,11 +122,11 @@ MotionInputs MobilityEngine::inputs() const {
     return in;
 }
 
-double MobilityEngine::distanceFromLander(const Pose& p) const {
+double Engine::distanceFromLander(const Pose& p) const {
     return std::hypot(p.x_mm - config_.geofence.centre_x_mm, p.y_mm - config_.geofence.centre_y_mm);
 }
 
-std::string MobilityEngine::geofenceViolation(const std::vector<Pose>& path) const {
+std::string Engine::geofenceViolation(const std::vector<Pose>& path) const {
     const double reach = config_.geofence.reach_mm;
     const double from = distanceFromLander(estimate_);
     if (!std::isfinite(from))
@@ -146,8 +146,7 @@ std::string MobilityEngine::geofenceViolation(const std::vector<Pose>& path) con
            " from the lander, beyond the tether reach of " + mm(reach);
 }
 
-MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
-                                             std::uint64_t command_id) {
+Engine::Result Engine::drive(const DriveCommand& command, std::uint64_t command_id) {
     if (state_ == State::Inactive)
         return {false, "the rover is not started: send start first"};
     if (state_ == State::Fault)
@@ -192,14 +191,14 @@ MobilityEngine::Result MobilityEngine::drive(const DriveCommand& command,
     return {};
 }
 
-void MobilityEngine::endCommand(bool succeeded, const std::string& reason) {
+void Engine::endCommand(bool succeeded, const std::string& reason) {
     if (commandId_)
         events_.push_back({*commandId_, succeeded, reason});
     commandId_.reset();
     controller_.cancel();
 }
 
-void MobilityEngine::stop(StopCause cause, const std::string& reason) {
+void Engine::stop(StopCause cause, const std::string& reason) {
     std::string text = reason;
     if (text.empty())
         text = std::string("stopped: ") + toString(cause);
@@ -229,10 +228,10 @@ void MobilityEngine::stop(StopCause cause, const std::string& reason) {
     }
 }
 
-MobilityEngine::Result MobilityEngine::setParameters(const MobilityParameters& parameters) {
+Engine::Result Engine::setParameters(const MobilityParameters& parameters) {
     if (moving())
         return {false, "parameters can only be changed while the rover is idle (it is " +
-                           status().state + ")"};
+                           std::string(toString(state_)) + ")"};
     try {
         parameters.validate();
         config_.parameters = parameters;
@@ -246,10 +245,10 @@ MobilityEngine::Result MobilityEngine::setParameters(const MobilityParameters& p
     return {};
 }
 
-MobilityEngine::Result MobilityEngine::setAccelerations(const AccelerationSettings& accelerations) {
+Engine::Result Engine::setAccelerations(const AccelerationSettings& accelerations) {
     if (moving())
         return {false, "accelerations can only be changed while the rover is idle (it is " +
-                           status().state + ")"};
+                           std::string(toString(state_)) + ")"};
     try {
         accelerations.validate();
         config_.accelerations = accelerations;
@@ -262,7 +261,7 @@ MobilityEngine::Result MobilityEngine::setAccelerations(const AccelerationSettin
     return {};
 }
 
-MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
+Engine::Result Engine::setPose(const Pose& pose) {
     if (moving())
         return {false, "the pose can only be set while the rover is idle"};
     if (auto r = limits::poseProblem(pose.x_mm, pose.y_mm, pose.heading_rad); !r.empty())
@@ -274,9 +273,8 @@ MobilityEngine::Result MobilityEngine::setPose(const Pose& pose) {
     return {};
 }
 
-MobilityEngine::Result MobilityEngine::positionFix(double x_mm, double y_mm,
-                                                   std::optional<double> heading_rad,
-                                                   TimePoint measured) {
+Engine::Result Engine::positionFix(double x_mm, double y_mm, std::optional<double> heading_rad,
+                                   TimePoint measured) {
     if (auto r = limits::poseProblem(x_mm, y_mm, heading_rad); !r.empty())
         return {false, r};
     if (clock_.now() - measured > config_.fix_max_age)
@@ -312,11 +310,11 @@ MobilityEngine::Result MobilityEngine::positionFix(double x_mm, double y_mm,
     return {};
 }
 
-MobilityEngine::Result MobilityEngine::positionFix(const Pose& pose, TimePoint measured) {
+Engine::Result Engine::positionFix(const Pose& pose, TimePoint measured) {
     return positionFix(pose.x_mm, pose.y_mm, pose.heading_rad, measured);
 }
 
-bool MobilityEngine::readEncoders() {
+bool Engine::readEncoders() {
     const EncoderReading reading = drive_.readEncoders();
     const EncoderReading last = lastReading_.value_or(reading);
     lastReading_ = reading;
@@ -339,11 +337,11 @@ bool MobilityEngine::readEncoders() {
     return false;
 }
 
-void MobilityEngine::keepAlive() {
+void Engine::keepAlive() {
     lastKeepAlive_ = clock_.now();
 }
 
-void MobilityEngine::linkChanged(bool lost) {
+void Engine::linkChanged(bool lost) {
     linkLost_ = lost;
     if (lost && moving())
         stop(StopCause::LinkLost, "stopped: the hub link was lost");
@@ -351,7 +349,7 @@ void MobilityEngine::linkChanged(bool lost) {
         lastKeepAlive_ = clock_.now();
 }
 
-std::vector<MotionEvent> MobilityEngine::tick() {
+std::vector<MotionEvent> Engine::tick() {
     const TimePoint now = clock_.now();
     const double dt = std::max(0.0, toSeconds(now - lastTick_));
     lastTick_ = now;
@@ -451,29 +449,29 @@ std::vector<MotionEvent> MobilityEngine::tick() {
     return events;
 }
 
-EngineStatus MobilityEngine::status() const {
+const char* toString(Engine::State state) {
+    switch (state) {
+        case Engine::State::Inactive:
+            return "inactive";
+        case Engine::State::Idle:
+            return "idle";
+        case Engine::State::Moving:
+            return "moving";
+        case Engine::State::Stopping:
+            return "stopping";
+        case Engine::State::Fault:
+            return "fault";
+    }
+    return "unknown";
+}
+
+EngineStatus Engine::status() const {
     EngineStatus s;
     s.pose = estimate_;
     s.track_speeds = odometry_.trackSpeeds();
     s.speed_mm_s = odometry_.speed_mm_s();
     s.average_speed_mm_s = average_.value();
-    switch (state_) {
-        case State::Inactive:
-            s.state = "inactive";
-            break;
-        case State::Idle:
-            s.state = "idle";
-            break;
-        case State::Moving:
-            s.state = "moving";
-            break;
-        case State::Stopping:
-            s.state = "stopping";
-            break;
-        case State::Fault:
-            s.state = "fault";
-            break;
-    }
+    s.state = state_;
     if (controller_.active()) {
         s.mode = controller_.command().mode;
         const auto m = controller_.command().mode;

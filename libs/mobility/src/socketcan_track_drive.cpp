@@ -1,5 +1,6 @@
 #include "rosa/mobility/socketcan_track_drive.h"
 
+#include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -7,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -49,6 +51,19 @@ SocketCanTrackDrive::SocketCanTrackDrive(Clock& clock, SocketCanConfig config)
     ::setsockopt(socket_, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter);
 }
 
+SocketCanTrackDrive::SocketCanTrackDrive(Clock& clock, SocketCanConfig config, int busFd)
+    : clock_(clock), config_(std::move(config)), socket_(busFd), opened_(clock.now()) {
+    if (socket_ < 0)
+        throw std::invalid_argument("SocketCanTrackDrive: no bus (descriptor " +
+                                    std::to_string(busFd) + ")");
+    const int flags = ::fcntl(socket_, F_GETFL);
+    if (flags < 0 || ::fcntl(socket_, F_SETFL, flags | O_NONBLOCK) < 0) {
+        const std::string reason = systemError("CAN bus " + config_.interface);
+        ::close(socket_);
+        throw std::runtime_error(reason);
+    }
+}
+
 SocketCanTrackDrive::~SocketCanTrackDrive() {
     try {
         send(can::encode(can::EmergencyStop{can::StopReason::Shutdown}));
@@ -62,8 +77,9 @@ void SocketCanTrackDrive::send(const can::Frame& frame) {
     raw.can_id = frame.id;
     raw.can_dlc = frame.dlc;
     std::memcpy(raw.data, frame.data.data(), frame.dlc);
-    if (::write(socket_, &raw, sizeof raw) != static_cast<ssize_t>(sizeof raw))
-        throw std::runtime_error(systemError("CAN write on " + config_.interface));
+    // MSG_NOSIGNAL: a bus whose far end is gone is a fault, not a SIGPIPE.
+    if (::send(socket_, &raw, sizeof raw, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof raw))
+        busFault_ = systemError("CAN write on " + config_.interface);
 }
 
 void SocketCanTrackDrive::setBeltSpeeds(TrackSpeeds belt) {
@@ -80,33 +96,62 @@ void SocketCanTrackDrive::stop() {
     send(can::encode(can::SpeedCommand{can::Node::Right, 0.0, sequence_, false}));
 }
 
+void SocketCanTrackDrive::malformed(const std::string& why) {
+    ++malformedFrames_;
+    lastMalformed_ = why;
+}
+
 void SocketCanTrackDrive::drain() {
-    can_frame raw{};
-    while (::read(socket_, &raw, sizeof raw) == static_cast<ssize_t>(sizeof raw)) {
+    while (true) {
+        can_frame raw{};
+        // One record per read: a longer one is cut (MSG_TRUNC gives its real length).
+        const ssize_t n = ::recv(socket_, &raw, sizeof raw, MSG_TRUNC | MSG_DONTWAIT);
+        if (n < 0) {
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
+                return;
+            busFault_ = systemError("CAN read on " + config_.interface);
+            return;
+        }
+        if (n == 0) {
+            busFault_ = "CAN bus " + config_.interface + " closed";
+            return;
+        }
+        if (n != static_cast<ssize_t>(sizeof raw)) {
+            malformed("a record of " + std::to_string(n) + " bytes, not a CAN frame (" +
+                      std::to_string(sizeof raw) + ")");
+            continue;
+        }
+        if (raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) {
+            malformed("an extended, remote or error frame");
+            continue;
+        }
         can::Frame frame;
         frame.id = raw.can_id & CAN_SFF_MASK;
-        if (raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG))
-            continue;
         frame.dlc = raw.can_dlc;
         std::memcpy(frame.data.data(), raw.data, std::min<std::size_t>(raw.can_dlc, 8));
+        can::Decoded decoded;
         try {
-            const auto decoded = can::decode(frame);
-            if (const auto* status = std::get_if<can::MotorStatus>(&decoded)) {
-                Track& track = status->node == can::Node::Left ? left_ : right_;
-                if (track.lastRaw) {
-                    // Unwrap the 32-bit counter: the difference is taken modulo 2^32.
-                    const auto delta = static_cast<std::int32_t>(
-                        static_cast<std::uint32_t>(status->encoder_counts) -
-                        static_cast<std::uint32_t>(*track.lastRaw));
-                    track.counts += delta;
-                }
-                track.lastRaw = status->encoder_counts;
-                track.flags = status->flags;
-                track.lastStatus = clock_.now();
-            }
+            decoded = can::decode(frame);
         } catch (const can::FrameError& e) {
-            fault_ = std::string("malformed CAN frame ignored: ") + e.what();
+            malformed(can::toString(frame) + ": " + e.what());
+            continue;
         }
+        // The PC's own commands (seen on a bus without a filter) are not news.
+        const auto* status = std::get_if<can::MotorStatus>(&decoded);
+        if (!status)
+            continue;
+        Track& track = status->node == can::Node::Left ? left_ : right_;
+        if (track.lastRaw) {
+            // Unwrap the 32-bit counter: the difference is taken modulo 2^32.
+            const auto delta =
+                static_cast<std::int32_t>(static_cast<std::uint32_t>(status->encoder_counts) -
+                                          static_cast<std::uint32_t>(*track.lastRaw));
+            track.counts += delta;
+        }
+        track.lastRaw = status->encoder_counts;
+        track.flags = status->flags;
+        track.lastStatus = clock_.now();
+        busFault_.clear();
     }
 }
 
@@ -118,6 +163,8 @@ EncoderReading SocketCanTrackDrive::readEncoders() {
 
 std::string SocketCanTrackDrive::fault() const {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!busFault_.empty())
+        return busFault_;
     const TimePoint now = clock_.now();
     for (const auto* track : {&left_, &right_}) {
         const char* side = track == &left_ ? "left" : "right";
@@ -128,7 +175,17 @@ std::string SocketCanTrackDrive::fault() const {
         if (track->flags & can::kStatusEncoderFault)
             return std::string(side) + " motor controller reports an encoder fault";
     }
-    return fault_;
+    return {};
+}
+
+std::uint64_t SocketCanTrackDrive::malformedFrames() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return malformedFrames_;
+}
+
+std::string SocketCanTrackDrive::lastMalformedFrame() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lastMalformed_;
 }
 
 TrackDriveInfo SocketCanTrackDrive::info() const {

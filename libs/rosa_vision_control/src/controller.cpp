@@ -1,15 +1,12 @@
-#include "rosa/rosa_vision/controller.h"
+#include "rosa/rosa_vision_control/controller.h"
 
 #include <algorithm>
+#include <variant>
 
-#include "rosa/core/message_types.h"
 #include "rosa/hub/server.h"
 #include "rosa/hub_qt/qt_client.h"
 
 namespace rosa::vision {
-
-using nlohmann::json;
-namespace cam = rosad_camera;
 
 const char* toString(Lamp lamp) {
     switch (lamp) {
@@ -105,8 +102,10 @@ bool VisionController::connectHub() {
         options.backoffMax = std::chrono::seconds(1);  // frames come back soon after the hub
         auto client = std::make_unique<hub::Client>(options);
         client->connect();
-        client->subscribe({msg::CameraImage, std::nullopt, rover_.toStdString()});
+        auto camera = std::make_unique<camera_client::CameraClient>(*client, rover_.toStdString());
+        camera->subscribe();
         client_ = std::move(client);
+        camera_ = std::move(camera);
     } catch (const std::exception& e) {
         fail(QString("Cannot join the hub at %1:%2: %3")
                  .arg(hubHost_)
@@ -114,8 +113,7 @@ bool VisionController::connectHub() {
                  .arg(QString::fromStdString(e.what())));
         return false;
     }
-    qtClient_ = std::make_unique<hub_qt::QtClient>(
-        *client_, hub::Filter{msg::CameraImage, std::nullopt, rover_.toStdString()});
+    qtClient_ = std::make_unique<hub_qt::QtClient>(*client_, camera_->filter());
     connect(qtClient_.get(), &hub_qt::QtClient::messageReceived, this,
             &VisionController::onMessage);
     connect(qtClient_.get(), &hub_qt::QtClient::linkStateChanged, this,
@@ -124,7 +122,7 @@ bool VisionController::connectHub() {
     lastError_.clear();
     lampTimer_.start();
     setLamp(Lamp::Waiting);
-    sendCommand(cam::QueryStatus, json::object());
+    command([&] { camera_->queryStatus(); });
     emit connectionChanged(true);
     return true;
 }
@@ -134,6 +132,7 @@ void VisionController::disconnectHub() {
         return;
     lampTimer_.stop();
     qtClient_.reset();
+    camera_.reset();
     client_->close();
     client_.reset();
     const bool wasReceiving = receiving_;
@@ -145,14 +144,16 @@ void VisionController::disconnectHub() {
     emit connectionChanged(false);
 }
 
-bool VisionController::sendCommand(std::uint16_t minor, const json& body) {
-    if (!client_)
+bool VisionController::command(const std::function<void()>& send) {
+    if (!camera_)
         return false;
-    const auto status = client_->send(rover_.toStdString(), msg::CameraCommand, minor,
-                                      hub::Message::bytes(body.dump()));
-    if (status != hub::SendStatus::Queued) {
-        fail(QString("Cannot reach the rover daemon '%1' through the hub: %2")
-                 .arg(rover_, hub::toString(status)));
+    try {
+        send();
+    } catch (const std::exception& e) {
+        QString reason = QString::fromStdString(e.what());
+        if (!reason.isEmpty())
+            reason[0] = reason[0].toUpper();
+        fail(reason);
         return false;
     }
     return true;
@@ -167,11 +168,9 @@ bool VisionController::startReceiving() {
         fail("The frame rate must be 0.1..30 per second");
         return false;
     }
-    if (!sendCommand(cam::Start, {{"rate_hz", rateHz_}}))
+    if (!command([&] { camera_->start(rateHz_); }))
         return false;
     receiving_ = true;
-    dropped_ = 0;
-    lastSequence_.reset();
     recent_.clear();
     lastFrameAt_ = clock_.now();  // stale counts from Start until the first frame
     emit receivingChanged(true);
@@ -182,7 +181,7 @@ bool VisionController::startReceiving() {
 void VisionController::stopReceiving() {
     if (!receiving_)
         return;
-    sendCommand(cam::Stop, json::object());
+    command([&] { camera_->stop(); });
     receiving_ = false;
     emit receivingChanged(false);
     setLamp(client_ ? Lamp::Waiting : Lamp::Off);
@@ -224,7 +223,7 @@ void VisionController::checkLink() {
         setLamp(Lamp::Stale);
         return;
     }
-    setLamp(framesReceived_ > 0 && lastSequence_ ? Lamp::Live : Lamp::Waiting);
+    setLamp(camera_->stats().framesReceived > 0 ? Lamp::Live : Lamp::Waiting);
 }
 
 void VisionController::onLinkState(hub::LinkState state) {
@@ -233,48 +232,41 @@ void VisionController::onLinkState(hub::LinkState state) {
         // The camera module keeps streaming across a lost link, but a rosad that restarted
         // meanwhile has its camera off: asking again costs nothing.
         linkUp_ = true;
-        sendCommand(cam::Start, {{"rate_hz", rateHz_}});
+        command([&] { camera_->start(rateHz_); });
     }
     linkUp_ = up;
     checkLink();
 }
 
 void VisionController::onMessage(const hub::Message& message) {
-    if (message.minor == cam::Status) {
-        try {
-            cameraStatus_ = cam::statusFromJson(json::parse(message.payloadText()));
-            emit statsChanged();
-        } catch (const std::exception& e) {
-            fail(QString("Unreadable camera status from %1: %2")
-                     .arg(QString::fromStdString(message.senderName), e.what()));
-        }
+    if (!camera_)
         return;
-    }
-    if (message.minor != cam::Frame || !receiving_)
-        return;
+    camera_client::CameraEvent event;
     try {
-        onFrame(cam::decodeFrame(message.payload));
-    } catch (const cam::FrameError& e) {
+        event = camera_->handle(message);
+    } catch (const camera_protocol::FrameError& e) {
         fail(QString("Unreadable frame from %1: %2")
                  .arg(QString::fromStdString(message.senderName), e.what()));
+        return;
+    } catch (const std::exception& e) {
+        fail(QString("Unreadable camera status from %1: %2")
+                 .arg(QString::fromStdString(message.senderName), e.what()));
+        return;
+    }
+    if (auto* status = std::get_if<CameraStatus>(&event)) {
+        cameraStatus_ = std::move(*status);
+        emit statsChanged();
+    } else if (auto* frame = std::get_if<CameraFrame>(&event)) {
+        onFrame(std::move(*frame));
     }
 }
 
 void VisionController::onFrame(CameraFrame frame) {
     const TimePoint now = clock_.now();
-    const std::uint64_t sequence = frame.header.sequence;
-    if (lastSequence_ && sequence > *lastSequence_ + 1)
-        dropped_ += sequence - *lastSequence_ - 1;
-    lastSequence_ = sequence;
-    ++framesReceived_;
     lastFrameAt_ = now;
     recent_.push_back(now);
     while (recent_.size() > 2 && now - recent_.front() > std::chrono::seconds(2))
         recent_.pop_front();
-    const auto nowUs = std::chrono::duration_cast<std::chrono::microseconds>(
-                           std::chrono::system_clock::now().time_since_epoch())
-                           .count();
-    latencyMs_ = static_cast<double>(nowUs - frame.header.captureTimeUs) / 1000.0;
     if (storeImages_)
         storeFrame(frame);
     lastFrame_ = std::move(frame);

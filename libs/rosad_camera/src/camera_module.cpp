@@ -14,10 +14,13 @@
 #include <set>
 #include <thread>
 
+#include "rosa/camera_protocol/protocol.h"
 #include "rosa/core/message_types.h"
-#include "rosa/rosad_camera/protocol.h"
 
 namespace rosa::rosad_camera {
+
+// The module speaks the camera's hub payloads throughout.
+using namespace camera_protocol;
 namespace {
 
 using nlohmann::json;
@@ -186,8 +189,12 @@ class CaptureWorker {
     void run() {
         // Frames are best effort; rosad's loop (commands, the watchdog, the tracks) comes
         // first when the onboard PC is busy. Linux applies a nice value per thread.
+        // Not under ThreadSanitizer: its runtime's own locks, held by this thread while
+        // it is starved, stall every thread of the process on a loaded machine.
+#if !defined(__SANITIZE_THREAD__)
         if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), kNice) != 0)
             spdlog::debug("camera: cannot lower the capture thread's priority");
+#endif
         std::unique_ptr<FrameSource> source;
         std::unique_lock<std::mutex> lock(mutex_);
         while (!quit_) {

@@ -4,10 +4,10 @@
 #include <stdexcept>
 
 #include "rosa/mobility/can_frames.h"
-#include "rosa/mobility/limits.h"
-#include "rosa/rosad/mobility_module_config.h"
+#include "rosa/mobility_protocol/limits.h"
+#include "rosa/rosad_mobility/module_config.h"
 
-namespace rosa::rosad {
+namespace rosa::rosad_mobility {
 namespace {
 
 using nlohmann::json;
@@ -172,4 +172,4 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
     return c;
 }
 
-}  // namespace rosa::rosad
+}  // namespace rosa::rosad_mobility

@@ -1,4 +1,4 @@
-#include "rosa/rosad/mobility_module.h"
+#include "rosa/rosad_mobility/mobility_module.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,10 +10,15 @@
 #include "rosa/hub/client.h"
 #include "rosa/hub/message.h"
 #include "rosa/mobility/protocol.h"
-#include "rosa/rosad/mobility_module_config.h"
+#include "rosa/rosad_mobility/module_config.h"
 
-namespace rosa::rosad {
+namespace rosa::rosad_mobility {
 namespace {
+
+using rosad::Module;
+using rosad::ModuleContext;
+using rosad::SimulatedRover;
+using rosad::SitePose;
 
 using nlohmann::json;
 namespace proto = mobility::protocol;
@@ -315,8 +320,8 @@ class MobilityModule final : public Module {
 
 }  // namespace
 
-std::unique_ptr<Module> makeMobilityModule() {
+std::unique_ptr<rosad::Module> makeMobilityModule() {
     return std::make_unique<MobilityModule>();
 }
 
-}  // namespace rosa::rosad
+}  // namespace rosa::rosad_mobility

@@ -1,5 +1,7 @@
 #include "rosa/scene/renderer.h"
 
+#include "rosa/scene/ground.h"
+
 #include <mutex>
 
 #include <opencv2/calib3d.hpp>
@@ -35,15 +37,6 @@ uint64_t mixSeed(uint64_t seed, uint64_t index) {
 
 const calib::CameraModel& model(const calib::Calibration& c, Camera camera) {
     return camera == Camera::Left ? c.left : c.right;
-}
-
-// Smooth ground texture, relative to 1: wavelengths of 1.2 m and more, so that the
-// foreshortened ground far away does not alias.
-double groundTexture(double x, double y) {
-    constexpr double k = 2 * M_PI;
-    return 0.5 * std::sin(k * x / 2300 + 0.8 * std::sin(k * y / 3100)) +
-           0.3 * std::sin(k * (0.6 * x + 0.8 * y) / 1700 + 1.3) +
-           0.2 * std::sin(k * (y - 0.4 * x) / 1200 + 2.1);
 }
 
 }  // namespace
@@ -104,10 +97,10 @@ cv::Mat Renderer::renderGround(Camera camera, const frames::PtuAngles& angles) c
             const Eigen::Vector3d d = r * Eigen::Vector3d(ray[u][0], ray[u][1], 1.0);
             const double t = d.z() < -1e-6 ? -o.z() / d.z() : -1;
             double level;
-            if (t > 0 && t * d.norm() < 60000) {
+            if (t > 0 && t * d.norm() < kGroundHazeMm) {
                 const Eigen::Vector3d g = o + t * d;
-                level = realism_.groundMeanDn *
-                        (1 + realism_.groundContrast * groundTexture(g.x(), g.y()));
+                level = groundLevel(realism_.groundMeanDn, realism_.groundContrast,
+                                    groundTexture(g.x(), g.y()));
             } else {
                 level = realism_.backgroundDn * (1 + 0.1 * (v - rays.rows / 2.0) / rays.rows);
             }

@@ -1,5 +1,7 @@
 #include "rosa/scene/rover_camera.h"
 
+#include "rosa/scene/ground.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -13,7 +15,6 @@ namespace rosa::scene {
 namespace {
 
 constexpr double kTwoPi = 2 * M_PI;
-constexpr double kFarMm = 60000;  // beyond it the ground is haze (as the lander's Renderer)
 
 // sin() by table: the ground texture is evaluated for every pixel of every frame.
 class SinTable {
@@ -36,15 +37,6 @@ class SinTable {
 const SinTable& sinTable() {
     static const SinTable table;
     return table;
-}
-
-// The lander cameras' ground (libs/scene/src/renderer.cpp, groundTexture): wavelengths of
-// 1.2 m and more, relative to 1. The same formula, so both views show the same ground.
-float groundTexture(double x, double y) {
-    const SinTable& s = sinTable();
-    return 0.5f * s(kTwoPi * x / 2300 + 0.8 * s(kTwoPi * y / 3100)) +
-           0.3f * s(kTwoPi * (0.6 * x + 0.8 * y) / 1700 + 1.3) +
-           0.2f * s(kTwoPi * (y - 0.4 * x) / 1200 + 2.1);
 }
 
 // Value noise on a fixed lattice: the gravel the lander cameras are too far to resolve.
@@ -148,7 +140,7 @@ RoverCameraRenderer::RoverCameraRenderer(RoverCameraOptions options) : options_(
             if (up < -1e-6) {
                 const double t = options_.heightMm / -up;
                 const double range = t * std::hypot(forward, left);
-                if (range < kFarMm) {
+                if (range < kGroundHazeMm) {
                     r = cv::Vec4f(static_cast<float>(options_.forwardOffsetMm + t * forward),
                                   static_cast<float>(t * left), static_cast<float>(range),
                                   static_cast<float>(std::min(1.0, range / 25000)));
@@ -190,6 +182,7 @@ cv::Mat RoverCameraRenderer::render(const RoverCameraPose& pose, std::uint64_t n
     const double heading = pose.headingDeg * M_PI / 180;
     const double c = std::cos(heading), s = std::sin(heading);
     const Lattice& gravel = lattice();
+    const SinTable& sines = sinTable();
     // Regolith's colour (BGR) per grey level of the lander cameras' ground.
     constexpr float kB = 0.55f, kG = 0.78f, kR = 1.0f;
     constexpr float kMean = 150, kContrast = 0.25f;
@@ -204,7 +197,8 @@ cv::Mat RoverCameraRenderer::render(const RoverCameraPose& pose, std::uint64_t n
             const double gx = pose.xMm + r[0] * c - r[1] * s;
             const double gy = pose.yMm + r[0] * s + r[1] * c;
             const float range = r[2];
-            float level = kMean * (1 + kContrast * groundTexture(gx, gy));
+            // The lander cameras' ground (rosa/scene/ground.h), its sines by table.
+            float level = groundLevel(kMean, kContrast, groundTexture(gx, gy, sines));
             // Gravel: 40 mm and 160 mm grains, faded out where a pixel covers several.
             const float fine = std::max(0.0f, 1 - range / 2500);
             const float coarse = std::max(0.0f, 1 - range / 9000);

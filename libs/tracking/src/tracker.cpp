@@ -39,8 +39,8 @@ void TrackerSettings::validate() const {
 }
 
 Tracker::Tracker(const calib::Calibration& calibration, camera::FrameSource& left,
-                 camera::FrameSource& right, ptu::Driver& ptu, MarkerLink& marker, Clock& clock,
-                 TrackerSettings settings)
+                 camera::FrameSource& right, ptu::Driver& ptu, marker_client::MarkerLink& marker,
+                 Clock& clock, TrackerSettings settings)
     : calibration_(calibration),
       left_(left),
       right_(right),

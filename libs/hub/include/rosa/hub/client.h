@@ -29,8 +29,6 @@
 
 namespace rosa::hub {
 
-using namespace std::chrono_literals;
-
 // Connect / register failures that retrying will not fix on its own (wrong secret, name
 // held by a live module, protocol mismatch), or a hub that cannot be reached in time.
 class HubError : public std::runtime_error {
@@ -45,13 +43,15 @@ class HubError : public std::runtime_error {
 
 struct ClientOptions {
     Endpoint hub{"127.0.0.1", 5600};
-    std::string secret;            // the deployment's shared secret (bytes)
-    std::string moduleName;        // unique among live modules: [A-Za-z0-9_.-], 1..64 chars
-    Duration connectTimeout = 3s;  // connect + handshake + registration
-    Duration requestTimeout = 2s;  // a request's answer from the hub (send ack, list, ...)
+    std::string secret;      // the deployment's shared secret (bytes)
+    std::string moduleName;  // unique among live modules: [A-Za-z0-9_.-], 1..64 chars
+    Duration connectTimeout = std::chrono::seconds(3);  // connect + handshake + registration
+    Duration requestTimeout =
+        std::chrono::seconds(2);  // a request's answer from the hub (send ack, list, ...)
     bool autoReconnect = true;
-    Duration backoffInitial = 100ms;   // doubled after each failed attempt ...
-    Duration backoffMax = 3s;          // ... up to this, each with +-25 % jitter
+    Duration backoffInitial =
+        std::chrono::milliseconds(100);             // doubled after each failed attempt ...
+    Duration backoffMax = std::chrono::seconds(3);  // ... up to this, each with +-25 % jitter
     std::size_t inboxCapacity = 4096;  // beyond it the oldest message is dropped (counted)
 };
 
@@ -128,12 +128,15 @@ class Client {
 
     // Round-trip time to a module (by name) through the hub, or to the hub itself when
     // `target` is empty. Empty optional if the target is unknown or does not answer.
-    std::optional<Duration> ping(const std::string& target, Duration timeout = 1s);
+    std::optional<Duration> ping(const std::string& target,
+                                 Duration timeout = std::chrono::seconds(1));
 
     // The oldest waiting message that matches `filter`, waiting up to `timeout` for one.
     // Messages that don't match stay in the inbox.
-    std::optional<Message> receive(const Filter& filter = {}, Duration timeout = 0s);
-    std::optional<Message> tryReceive(const Filter& filter = {}) { return receive(filter, 0s); }
+    std::optional<Message> receive(const Filter& filter = {}, Duration timeout = Duration::zero());
+    std::optional<Message> tryReceive(const Filter& filter = {}) {
+        return receive(filter, Duration::zero());
+    }
     std::size_t pending() const;
 
     // Readable (POLLIN) while there are events; clearEvents() resets it before draining.

@@ -17,18 +17,16 @@
 
 namespace rosa::hub {
 
-using namespace std::chrono_literals;
-
 struct ServerOptions {
     Endpoint listen{"127.0.0.1", 0};
-    std::string secret;                        // at least kMinSecretBytes
-    Duration handshakeTimeout = 3s;            // connect -> registered, or dropped
-    Duration peerTimeout = 10s;                // nothing heard from a peer: dropped
-    Duration heartbeatInterval = 2s;           // the hub and clients send one when idle
-    Duration writeTimeout = 10s;               // output waiting, none written: dropped
-    std::size_t reliableQueueLimit = 256;      // reliable messages waiting per receiver
-    std::uint32_t maxPayloadBytes = 8u << 20;  // larger frames close the connection
-    Duration reclaimWindow = 60s;              // a gone module's ID is kept for its token
+    std::string secret;                                    // at least kMinSecretBytes
+    Duration handshakeTimeout = std::chrono::seconds(3);   // connect -> registered, or dropped
+    Duration peerTimeout = std::chrono::seconds(10);       // nothing heard from a peer: dropped
+    Duration heartbeatInterval = std::chrono::seconds(2);  // the hub and clients send one when idle
+    Duration writeTimeout = std::chrono::seconds(10);      // output waiting, none written: dropped
+    std::size_t reliableQueueLimit = 256;                  // reliable messages waiting per receiver
+    std::uint32_t maxPayloadBytes = 8u << 20;              // larger frames close the connection
+    Duration reclaimWindow = std::chrono::seconds(60);  // a gone module's ID is kept for its token
 
     // Exhaustion limits (docs/threat-model.md). Bytes waiting for one receiver, over all
     // its queues: beyond it latest-only messages are dropped first, then reliable ones are
@@ -42,12 +40,13 @@ struct ServerOptions {
     // Failed handshakes (wrong secret) per address: a burst, then one per refill period;
     // an address over its budget has new connections closed before any handshake.
     std::size_t failedHandshakeBurst = 10;
-    Duration failedHandshakeRefill = 1s;
-    Duration acceptPause = 200ms;  // accept() out of descriptors (EMFILE): try again after
+    Duration failedHandshakeRefill = std::chrono::seconds(1);
+    Duration acceptPause =
+        std::chrono::milliseconds(200);  // accept() out of descriptors (EMFILE): try again after
     // Log lines per kind (refusals, connections, accept errors) per window; the rest are
     // counted and summed up in one line.
     std::size_t logBurst = 20;
-    Duration logWindow = 10s;
+    Duration logWindow = std::chrono::seconds(10);
     // The hub's time (deadlines, reclaim window, rate limits); nullptr: the steady clock.
     // Tests pass a ManualClock (it must outlive the server).
     const Clock* clock = nullptr;

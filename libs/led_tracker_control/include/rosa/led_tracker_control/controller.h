@@ -45,7 +45,8 @@ class MarkerController;
 }
 namespace rosa::mission {
 class SimWorld;
-}
+struct StopOutcome;
+}  // namespace rosa::mission
 namespace rosa::camera {
 class FrameSource;
 }
@@ -147,8 +148,9 @@ class LedTrackerController : public QObject {
     // Tracking: `p` in the window. Tracks at the current position, stop after stop, until
     // stopped. False with lastError() when something it needs is missing.
     bool startTracking();
-    // Sim mode: drives the rover along `route` (MobilityLink, face-and-drive as
-    // `rosa mission`), tracking at each stop. False with lastError().
+    // Sim mode: drives the rover along `route`, tracking at each stop, with the same
+    // mission::RouteRunner as `rosa mission` (its steps show in steps()). False with
+    // lastError().
     bool driveRoute(const mission::Route& route, double speedMmS = 150);
     // Ends the loop at its next step (and stops the rover's drive); the PTU goes back to
     // the PtuController.
@@ -211,9 +213,9 @@ class LedTrackerController : public QObject {
     // Hands the PTU port to the tracker (on the worker); returns the port path.
     QString takePtuFromPanel();
     void givePtuToPanel();
-    // On the worker: one stop tracked, fix published, views updated. False when the loop
-    // must end (stopped, camera lost).
-    bool trackOnce(tracking::Tracker& tracker, const stereo::Predictions* predicted);
+    // On the worker, for each stop the route runner finished (tracked, fix published): the
+    // views' overlays, the fix rows, the capture set for the export, a failure reported.
+    void showStop(const mission::StopOutcome& outcome);
     void runLoop(std::optional<mission::Route> route, double speedMmS);
     void cameraLost(int side, const QString& why);
     void updateView(int side, const cv::Mat& image, TimePoint at);

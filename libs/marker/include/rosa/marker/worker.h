@@ -25,6 +25,9 @@ struct WorkerOptions {
     DriverOptions driver;
     Duration statusPeriod = std::chrono::seconds(1);
     Duration reopenPeriod = std::chrono::seconds(1);
+    // Report the state after every status poll, changed or not: an owner that judges the
+    // board's freshness by its reports (Marker Control's serial link) sees it alive.
+    bool reportEveryStatus = false;
 };
 
 class BoardWorker {

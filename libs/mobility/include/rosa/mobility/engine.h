@@ -4,9 +4,10 @@
 // rules (watchdog, geofence, stop). The rosad mobility module wraps it in hub messages;
 // tests drive it directly on a ManualClock.
 //
-// States: "inactive" until activate() (thesis Figure 21: start), then "idle", "moving",
-// "stopping" (ramping down to rest), and back to "idle". A track-drive fault stops the
-// rover and leaves it "fault" until activate() is called again.
+// States (Engine::State): Inactive until activate() (thesis Figure 21: start), then Idle,
+// Moving, Stopping (ramping down to rest), and back to Idle. A track-drive fault stops the
+// rover and leaves it in Fault until activate() is called again. On the wire the state is
+// its name (toString(Engine::State): "inactive", "idle", ...).
 
 #include <deque>
 #include <optional>
@@ -18,14 +19,6 @@
 #include "rosa/mobility/track_drive.h"
 
 namespace rosa::mobility {
-
-// The tether's reach around the lander. rosad centres it on the site origin (the foot of
-// the lander's mast, docs/site-frame.md); the centre stays a field for the library's tests.
-struct Geofence {
-    double centre_x_mm = 0.0;
-    double centre_y_mm = 0.0;
-    double reach_mm = 15000.0;  // how far the tether lets the rover work, (0, 100000]
-};
 
 struct EngineConfig {
     MobilityParameters parameters;
@@ -42,20 +35,7 @@ struct EngineConfig {
 enum class StopCause { Operator, Watchdog, LinkLost, Geofence, Fault, Shutdown };
 const char* toString(StopCause cause);
 
-struct EngineStatus {
-    Pose pose;                 // the estimate
-    TrackSpeeds track_speeds;  // measured ground speeds
-    double speed_mm_s = 0.0;   // the CG's measured speed
-    double average_speed_mm_s = 0.0;
-    std::string state;  // inactive, idle, moving, stopping, fault
-    std::optional<DriveMode> mode;
-    std::optional<std::uint64_t> command_id;
-    std::optional<std::pair<double, double>> target;  // modes 6, 7
-    std::string position_source;                      // "odometry" or "localization"
-    double distance_from_lander_mm = 0.0;
-    std::string last_stop_reason;
-    std::string fault;
-};
+struct EngineStatus;
 
 // What happened to a command: finished (done) or ended early (stopped).
 struct MotionEvent {
@@ -64,9 +44,11 @@ struct MotionEvent {
     std::string reason;
 };
 
-class MobilityEngine {
+class Engine {
   public:
-    MobilityEngine(TrackDrive& drive, Clock& clock, EngineConfig config);
+    enum class State { Inactive, Idle, Moving, Stopping, Fault };
+
+    Engine(TrackDrive& drive, Clock& clock, EngineConfig config);
 
     struct Result {
         bool ok = true;
@@ -104,7 +86,6 @@ class MobilityEngine {
     bool moving() const { return state_ == State::Moving || state_ == State::Stopping; }
 
   private:
-    enum class State { Inactive, Idle, Moving, Stopping, Fault };
     MotionInputs inputs() const;
     std::string geofenceViolation(const std::vector<Pose>& path) const;
     bool readEncoders();  // false (and a fault) when the counts jumped beyond the possible
@@ -136,6 +117,26 @@ class MobilityEngine {
     // odometry's motion since then.
     std::deque<std::pair<TimePoint, Pose>> history_;
 };
+
+struct EngineStatus {
+    Pose pose;                 // the estimate
+    TrackSpeeds track_speeds;  // measured ground speeds
+    double speed_mm_s = 0.0;   // the CG's measured speed
+    double average_speed_mm_s = 0.0;
+    Engine::State state = Engine::State::Inactive;
+    std::optional<DriveMode> mode;
+    std::optional<std::uint64_t> command_id;
+    std::optional<std::pair<double, double>> target;  // modes 6, 7
+    std::string position_source;                      // "odometry" or "localization"
+    double distance_from_lander_mm = 0.0;
+    std::string last_stop_reason;
+    std::string fault;
+};
+
+const char* toString(Engine::State state);  // "inactive", "idle", ... (the wire names)
+
+// The engine's name before the naming pass (issue 14); libs/rosad_mobility still uses it.
+using MobilityEngine = Engine;
 
 // Throws InvalidParameter naming the first field of `config` out of its range.
 void validate(const EngineConfig& config);

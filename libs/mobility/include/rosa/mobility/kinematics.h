@@ -15,8 +15,8 @@
 // Slip s (0 <= s < 1) is the fraction of belt motion lost on the ground:
 // ground = belt * (1 - s). Commands are ground speeds; the drives are sent belt speeds.
 
-#include "rosa/mobility/parameters.h"
-#include "rosa/mobility/types.h"
+#include "rosa/mobility_protocol/parameters.h"
+#include "rosa/mobility_protocol/types.h"
 
 namespace rosa::mobility {
 

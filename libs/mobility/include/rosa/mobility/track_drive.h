@@ -8,7 +8,7 @@
 #include <string>
 
 #include "rosa/core/clock.h"
-#include "rosa/mobility/types.h"
+#include "rosa/mobility_protocol/types.h"
 
 namespace rosa::mobility {
 

@@ -15,10 +15,10 @@
 #include "rosa/camera/frame_source.h"
 #include "rosa/capture/capture_set.h"
 #include "rosa/core/clock.h"
+#include "rosa/marker_client/link.h"
 #include "rosa/ptu/driver.h"
 #include "rosa/stereo/localizer.h"
 #include "rosa/tracking/follow.h"
-#include "rosa/tracking/links.h"
 
 namespace rosa::tracking {
 
@@ -83,7 +83,7 @@ struct StopRecord {
 class Tracker {
   public:
     Tracker(const calib::Calibration& calibration, camera::FrameSource& left,
-            camera::FrameSource& right, ptu::Driver& ptu, MarkerLink& marker,
+            camera::FrameSource& right, ptu::Driver& ptu, marker_client::MarkerLink& marker,
             Clock& clock = SteadyClock::instance(), TrackerSettings settings = {});
 
     // Tracks and localizes once. `predicted`: where the LEDs are expected (base frame), to
@@ -129,7 +129,7 @@ class Tracker {
     camera::FrameSource& left_;
     camera::FrameSource& right_;
     ptu::Driver& ptu_;
-    MarkerLink& marker_;
+    marker_client::MarkerLink& marker_;
     Clock& clock_;
     TrackerSettings settings_;
     stereo::Localizer localizer_;

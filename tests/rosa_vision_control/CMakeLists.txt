@@ -1,0 +1,4 @@
+# The controller alone (no window): a test drives it as the window would.
+rosa_test(NAME rosa_vision_control GUI SOURCES controller_test.cpp
+          LINK rosa::rosa_vision_control rosa::hub Qt5::Test
+          LABELS camera)

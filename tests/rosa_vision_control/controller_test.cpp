@@ -1,0 +1,162 @@
+// ROSA Vision's controller without its window, over a real hub, against a module that plays
+// rosad's camera (so each frame's sequence and timing is the test's), on a manual clock for
+// the lamp's stale rule.
+#include <gtest/gtest.h>
+
+#include <QSettings>
+#include <QSignalSpy>
+#include <QTest>
+
+#include <filesystem>
+#include <fstream>
+
+#include "rosa/core/message_types.h"
+#include "rosa/hub/server.h"
+#include "rosa/rosa_vision_control/controller.h"
+#include "rosa/testing/paths.h"
+
+namespace rosa::vision {
+namespace {
+
+using namespace std::chrono_literals;
+namespace cam = camera_protocol;
+
+const std::string kSecret = "vision-control-test-secret-0123456789";
+
+class VisionControllerTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        const auto secretPath = dir_.path() / "hub.secret";
+        { std::ofstream(secretPath) << kSecret; }
+        std::filesystem::permissions(
+            secretPath, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+        hub::ServerOptions options;
+        options.listen = {"127.0.0.1", 0};
+        options.secret = kSecret;
+        server_ = std::make_unique<hub::Server>(options);
+        server_->start();
+        hub::ClientOptions c;
+        c.hub = {"127.0.0.1", server_->port()};
+        c.secret = kSecret;
+        c.moduleName = "fake-rover";
+        camera_ = std::make_unique<hub::Client>(c);
+        camera_->connect();
+        ASSERT_TRUE(camera_->subscribe({msg::CameraCommand, std::nullopt, ""}));
+        settings_ = std::make_unique<QSettings>(
+            QString::fromStdString((dir_.path() / "vision.ini").string()), QSettings::IniFormat);
+        controller_ = std::make_unique<VisionController>(nullptr, settings_.get(), clock_);
+        controller_->setHubPort(server_->port());
+        controller_->setSecretFile(QString::fromStdString(secretPath.string()));
+        controller_->setRover("fake-rover");
+        controller_->setRateHz(10);
+        ASSERT_TRUE(controller_->connectHub()) << controller_->lastError().toStdString();
+    }
+
+    // The next command the fake camera got (Qt events run meanwhile).
+    std::optional<hub::Message> command() {
+        std::optional<hub::Message> m;
+        (void)QTest::qWaitFor(
+            [&] {
+                m = camera_->tryReceive({msg::CameraCommand, std::nullopt, ""});
+                return m.has_value();
+            },
+            3000);
+        return m;
+    }
+
+    void publishFrame(std::uint64_t sequence) {
+        cam::FrameHeader header;
+        header.sequence = sequence;
+        header.captureTimeUs = std::chrono::duration_cast<std::chrono::microseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count();
+        header.width = 2;
+        header.height = 2;
+        ASSERT_TRUE(camera_->publish(msg::CameraImage, cam::Frame,
+                                     cam::encodeFrame(header, {0xFF, 0xD8, 0xFF, 0xD9}),
+                                     hub::Delivery::Reliable));
+    }
+
+    bool framesReach(std::uint64_t n) {
+        return QTest::qWaitFor([&] { return controller_->framesReceived() >= n; }, 3000);
+    }
+
+    testing::TempDir dir_;
+    ManualClock clock_;
+    std::unique_ptr<hub::Server> server_;
+    std::unique_ptr<hub::Client> camera_;
+    std::unique_ptr<QSettings> settings_;
+    std::unique_ptr<VisionController> controller_;
+};
+
+TEST_F(VisionControllerTest, ConnectingAsksForTheStatusAndStartAsksForFramesAtTheRate) {
+    auto query = command();
+    ASSERT_TRUE(query);
+    EXPECT_EQ(query->minor, cam::QueryStatus);
+    ASSERT_TRUE(controller_->startReceiving());
+    auto start = command();
+    ASSERT_TRUE(start);
+    EXPECT_EQ(start->minor, cam::Start);
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(start->payloadText()).at("rate_hz").get<double>(), 10);
+    controller_->stopReceiving();
+    auto stop = command();
+    ASSERT_TRUE(stop);
+    EXPECT_EQ(stop->minor, cam::Stop);
+}
+
+TEST_F(VisionControllerTest, TheLampGoesLiveWithFramesAndStaleWithoutThemOnTheClock) {
+    ASSERT_TRUE(controller_->startReceiving());
+    EXPECT_EQ(controller_->lamp(), Lamp::Waiting);
+    publishFrame(1);
+    ASSERT_TRUE(framesReach(1));
+    EXPECT_EQ(controller_->lamp(), Lamp::Live);
+    // 10 Hz: stale after max(1.5 s, 3 frame periods) = 1.5 s without a frame.
+    EXPECT_EQ(controller_->staleAfter(), std::chrono::milliseconds(1500));
+    clock_.advance(1400ms);
+    controller_->checkLink();
+    EXPECT_EQ(controller_->lamp(), Lamp::Live);
+    clock_.advance(200ms);
+    controller_->checkLink();
+    EXPECT_EQ(controller_->lamp(), Lamp::Stale);
+    publishFrame(2);
+    ASSERT_TRUE(framesReach(2));
+    EXPECT_EQ(controller_->lamp(), Lamp::Live);
+}
+
+TEST_F(VisionControllerTest, DroppedFramesAreCountedAndAMalformedOneIsShown) {
+    ASSERT_TRUE(controller_->startReceiving());
+    QSignalSpy errors(controller_.get(), &VisionController::errorOccurred);
+    publishFrame(5);
+    publishFrame(9);
+    ASSERT_TRUE(framesReach(2));
+    EXPECT_EQ(controller_->droppedFrames(), 3u);
+    ASSERT_TRUE(
+        camera_->publish(msg::CameraImage, cam::Frame, {'R', 'C'}, hub::Delivery::Reliable));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return errors.count() > 0; }, 3000));
+    EXPECT_NE(controller_->lastError().indexOf("Unreadable frame from fake-rover"), -1)
+        << controller_->lastError().toStdString();
+    EXPECT_EQ(controller_->framesReceived(), 2u);
+    EXPECT_EQ(controller_->lastFrame()->header.sequence, 9u);
+}
+
+TEST_F(VisionControllerTest, ARateOutOfRangeIsRefusedAndNothingIsSent) {
+    ASSERT_TRUE(command());  // the status query of connectHub()
+    controller_->setRateHz(0);
+    EXPECT_FALSE(controller_->startReceiving());
+    EXPECT_NE(controller_->lastError().indexOf("0.1..30"), -1);
+    EXPECT_FALSE(controller_->receiving());
+    QTest::qWait(200);
+    EXPECT_FALSE(camera_->tryReceive({msg::CameraCommand, std::nullopt, ""}));
+}
+
+TEST_F(VisionControllerTest, ARoverNotOnTheHubIsNamed) {
+    controller_->setRover("elsewhere");
+    controller_->disconnectHub();
+    ASSERT_TRUE(controller_->connectHub());
+    EXPECT_FALSE(controller_->startReceiving());
+    EXPECT_NE(controller_->lastError().indexOf("'elsewhere'"), -1)
+        << controller_->lastError().toStdString();
+}
+
+}  // namespace
+}  // namespace rosa::vision
