@@ -30,9 +30,14 @@ function(rosa_test)
   endif()
   target_link_libraries(test_${ARG_NAME} PRIVATE ${ARG_LINK} GTest::gtest GTest::gmock
                         ${main_lib} rosa::test_support rosa::project_options)
-  # One variable only: gtest_discover_tests splits a list value into separate properties.
-  # The source and build trees are compiled into rosa::test_support instead.
+  # gtest_discover_tests splits every list value into separate properties, so a second
+  # label would swallow the properties after it: the labels go on the folder instead
+  # (ctest gives a directory's LABELS to each of its tests), and each property here is one
+  # value. The source and build trees are compiled into rosa::test_support.
+  if(ARG_LABELS)
+    set_property(DIRECTORY APPEND PROPERTY LABELS ${ARG_LABELS})
+  endif()
   gtest_discover_tests(test_${ARG_NAME}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT QT_QPA_PLATFORM=offscreen)
 endfunction()

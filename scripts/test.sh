@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up the machine, checks formatting, builds the suite and runs every test: first a
-# release build, then the same tests under AddressSanitizer and UndefinedBehaviorSanitizer,
-# then the threaded libraries' tests under ThreadSanitizer, then a short bounded fuzz run.
-# Exits non-zero if anything fails.
+# release build and its Debian packages installed on a clean Debian 12 root, then the same
+# tests under AddressSanitizer and UndefinedBehaviorSanitizer, then the threaded
+# libraries' tests under ThreadSanitizer, then a short bounded fuzz run. Exits non-zero if
+# anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -17,6 +18,11 @@ cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDeb
 cmake --build "$root/build/release" -j"$jobs"
 echo "== release tests"
 ctest --test-dir "$root/build/release" --output-on-failure -j"$jobs"
+
+echo "== Debian packages on a clean Debian 12 root"
+# The rover package into a fresh debootstrapped root, booted with systemd: rosad must come
+# up as a service (docs/installing.md).
+"$root/scripts/check-packages.sh" "$root/build/release"
 
 echo "== sanitizer build (address, undefined)"
 # Test discovery runs the test programs during the build, so the options apply there too.
@@ -33,9 +39,9 @@ ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"
 echo "== thread sanitizer build (the threaded libraries' tests)"
 # TSan cannot share a build with ASan, so it gets its own, of only the test programs of
 # the code that runs threads: the hub's loop, rosad and its modules, the drivers against
-# their simulator threads, the ground-side clients, and the CLI processes over them (docs/testing.md says why
-# these). Only these are built, so ctest runs exactly them (not the install check, which
-# needs the whole tree).
+# their simulator threads, the ground-side clients, and the CLI processes over them
+# (docs/testing.md says why these). Only these are built, so ctest runs exactly them (not
+# the install check, which needs the whole tree).
 tsan_tests=(test_hub_server test_hub_limits test_hub_qt test_hub_cli
             test_rosad test_rosad_marker test_rosad_mobility test_rover_cli test_rosad_camera
             test_ptu_simulator test_ptu_driver test_ptu_cli test_marker test_marker_cli

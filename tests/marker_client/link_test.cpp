@@ -272,13 +272,19 @@ TEST(SerialMarkerLink, TheStateIsReportedEveryPeriodEvenWhenNothingChanged) {
     }));
     // A sign of life each period, or an owner judging freshness would call the board gone.
     for (int period = 1; period <= 2; ++period) {
+        (void)link.takeNews();  // what the earlier periods reported
         const std::uint64_t answered = board.commandsAnswered();
         clock.advance(options.statusPeriod);
         ASSERT_TRUE(awaitNews(
             link,
             [](const BoardEvent& e) { return e.kind == BoardEvent::Kind::State && e.boardOk; }))
             << "period " << period;
-        EXPECT_EQ(board.commandsAnswered(), answered + 1);  // one status poll
+        // One status poll: the simulator counts it once its reply is on the line, which
+        // may be a moment after the link has read the reply.
+        const auto until = std::chrono::steady_clock::now() + 2s;
+        while (board.commandsAnswered() < answered + 1 && std::chrono::steady_clock::now() < until)
+            std::this_thread::yield();
+        EXPECT_EQ(board.commandsAnswered(), answered + 1);
     }
 }
 
