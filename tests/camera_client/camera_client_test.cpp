@@ -8,6 +8,7 @@
 #include <thread>
 #include <variant>
 
+#include "fake_camera.h"
 #include "rosa/camera_client/camera_client.h"
 #include "rosa/core/message_types.h"
 #include "rosa/hub/server.h"
@@ -21,49 +22,16 @@ namespace {
 using namespace std::chrono_literals;
 namespace cam = camera_protocol;
 
-const std::string kSecret = "camera-client-test-secret-0123456789";
-
 class CameraClientTest : public ::testing::Test {
   protected:
-    void SetUp() override {
-        hub::ServerOptions options;
-        options.listen = {"127.0.0.1", 0};
-        options.secret = kSecret;
-        server_ = std::make_unique<hub::Server>(options);
-        server_->start();
-        ground_ = connect("viewer");
-        camera_ = connect("fake-rover");
-        ASSERT_TRUE(camera_->subscribe({msg::CameraCommand, std::nullopt, ""}));
-    }
-
-    std::unique_ptr<hub::Client> connect(const std::string& name) {
-        hub::ClientOptions c;
-        c.hub = {"127.0.0.1", server_->port()};
-        c.secret = kSecret;
-        c.moduleName = name;
-        auto client = std::make_unique<hub::Client>(c);
-        client->connect();
-        return client;
-    }
+    void SetUp() override { ground_ = fake_.connect("viewer"); }
 
     // What the fake camera received, with its minor.
     std::optional<hub::Message> command() {
-        return camera_->receive({msg::CameraCommand, std::nullopt, "viewer"}, 2s);
+        return camera().receive({msg::CameraCommand, std::nullopt, "viewer"}, 2s);
     }
-
-    void publishFrame(std::uint64_t sequence) {
-        cam::FrameHeader header;
-        header.sequence = sequence;
-        header.captureTimeUs = std::chrono::duration_cast<std::chrono::microseconds>(
-                                   std::chrono::system_clock::now().time_since_epoch())
-                                   .count();
-        header.width = 4;
-        header.height = 4;
-        header.quality = 80;
-        ASSERT_TRUE(camera_->publish(msg::CameraImage, cam::Frame,
-                                     cam::encodeFrame(header, {0xFF, 0xD8, 0xFF, 0xD9}),
-                                     hub::Delivery::Reliable));
-    }
+    hub::Client& camera() { return fake_.module(); }
+    void publishFrame(std::uint64_t sequence) { ASSERT_TRUE(fake_.publishFrame(sequence)); }
 
     // Waits for the next event that is not monostate.
     CameraEvent next(CameraClient& client) {
@@ -76,9 +44,8 @@ class CameraClientTest : public ::testing::Test {
         return std::monostate{};
     }
 
-    std::unique_ptr<hub::Server> server_;
+    testing::FakeCamera fake_;
     std::unique_ptr<hub::Client> ground_;
-    std::unique_ptr<hub::Client> camera_;
 };
 
 TEST_F(CameraClientTest, StartSendsTheRateAndStopTurnsTheCameraOff) {
@@ -103,7 +70,7 @@ TEST_F(CameraClientTest, ARateOutOfRangeIsRefusedAndNothingIsSent) {
     EXPECT_THROW(client.start(31), std::invalid_argument);
     EXPECT_THROW(client.start(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
     EXPECT_FALSE(client.receiving());
-    EXPECT_FALSE(camera_->receive({msg::CameraCommand, std::nullopt, ""}, 200ms));
+    EXPECT_FALSE(camera().receive({msg::CameraCommand, std::nullopt, ""}, 200ms));
 }
 
 TEST_F(CameraClientTest, ARoverThatIsNotOnTheHubIsNamedInTheError) {
@@ -143,13 +110,11 @@ TEST_F(CameraClientTest, AMalformedFrameIsReportedAndLeavesTheFiguresAlone) {
     client.start(5);
     publishFrame(1);
     ASSERT_TRUE(std::holds_alternative<CameraFrame>(next(client)));
-    ASSERT_TRUE(
-        camera_->publish(msg::CameraImage, cam::Frame, {'R', 'C', 'F'}, hub::Delivery::Reliable));
+    ASSERT_TRUE(fake_.publish(cam::Frame, {'R', 'C', 'F'}));
     auto message = ground_->receive(client.filter(), 2s);
     ASSERT_TRUE(message);
     EXPECT_THROW(client.handle(*message), cam::FrameError);
-    ASSERT_TRUE(camera_->publish(msg::CameraImage, cam::Status, hub::Message::bytes("{\"state\":"),
-                                 hub::Delivery::Reliable));
+    ASSERT_TRUE(fake_.publish(cam::Status, hub::Message::bytes("{\"state\":")));
     message = ground_->receive(client.filter(), 2s);
     ASSERT_TRUE(message);
     EXPECT_ANY_THROW(client.handle(*message));
@@ -175,11 +140,11 @@ TEST_F(CameraClientTest, FramesFromAnotherSenderOrBeforeStartAreNotTheStream) {
 // client, and reports its state.
 TEST_F(CameraClientTest, StreamsFromRosadsCameraModule) {
     rosad::DaemonConfig config;
-    config.hub = {"127.0.0.1", server_->port()};
+    config.hub = {"127.0.0.1", fake_.port()};
     config.simulate = true;
     config.name = "rosad";
     config.modules = {{"camera", nlohmann::json::object()}};
-    rosad::Daemon daemon(config, kSecret);
+    rosad::Daemon daemon(config, testing::FakeCamera::kSecret);
     rosad::SimulatedRover& world = daemon.simulatedRover();
     rosad_camera::CameraModuleOptions options;
     options.source = [&world] { return rosad_camera::makeSimulatedSource(world); };

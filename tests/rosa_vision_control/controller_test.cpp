@@ -10,8 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "rosa/core/message_types.h"
-#include "rosa/hub/server.h"
+#include "fake_camera.h"
 #include "rosa/rosa_vision_control/controller.h"
 #include "rosa/testing/paths.h"
 
@@ -21,31 +20,17 @@ namespace {
 using namespace std::chrono_literals;
 namespace cam = camera_protocol;
 
-const std::string kSecret = "vision-control-test-secret-0123456789";
-
 class VisionControllerTest : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto secretPath = dir_.path() / "hub.secret";
-        { std::ofstream(secretPath) << kSecret; }
+        { std::ofstream(secretPath) << testing::FakeCamera::kSecret; }
         std::filesystem::permissions(
             secretPath, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
-        hub::ServerOptions options;
-        options.listen = {"127.0.0.1", 0};
-        options.secret = kSecret;
-        server_ = std::make_unique<hub::Server>(options);
-        server_->start();
-        hub::ClientOptions c;
-        c.hub = {"127.0.0.1", server_->port()};
-        c.secret = kSecret;
-        c.moduleName = "fake-rover";
-        camera_ = std::make_unique<hub::Client>(c);
-        camera_->connect();
-        ASSERT_TRUE(camera_->subscribe({msg::CameraCommand, std::nullopt, ""}));
         settings_ = std::make_unique<QSettings>(
             QString::fromStdString((dir_.path() / "vision.ini").string()), QSettings::IniFormat);
         controller_ = std::make_unique<VisionController>(nullptr, settings_.get(), clock_);
-        controller_->setHubPort(server_->port());
+        controller_->setHubPort(fake_.port());
         controller_->setSecretFile(QString::fromStdString(secretPath.string()));
         controller_->setRover("fake-rover");
         controller_->setRateHz(10);
@@ -57,25 +42,14 @@ class VisionControllerTest : public ::testing::Test {
         std::optional<hub::Message> m;
         (void)QTest::qWaitFor(
             [&] {
-                m = camera_->tryReceive({msg::CameraCommand, std::nullopt, ""});
+                m = fake_.module().tryReceive({msg::CameraCommand, std::nullopt, ""});
                 return m.has_value();
             },
             3000);
         return m;
     }
 
-    void publishFrame(std::uint64_t sequence) {
-        cam::FrameHeader header;
-        header.sequence = sequence;
-        header.captureTimeUs = std::chrono::duration_cast<std::chrono::microseconds>(
-                                   std::chrono::system_clock::now().time_since_epoch())
-                                   .count();
-        header.width = 2;
-        header.height = 2;
-        ASSERT_TRUE(camera_->publish(msg::CameraImage, cam::Frame,
-                                     cam::encodeFrame(header, {0xFF, 0xD8, 0xFF, 0xD9}),
-                                     hub::Delivery::Reliable));
-    }
+    void publishFrame(std::uint64_t sequence) { ASSERT_TRUE(fake_.publishFrame(sequence)); }
 
     bool framesReach(std::uint64_t n) {
         return QTest::qWaitFor([&] { return controller_->framesReceived() >= n; }, 3000);
@@ -83,8 +57,7 @@ class VisionControllerTest : public ::testing::Test {
 
     testing::TempDir dir_;
     ManualClock clock_;
-    std::unique_ptr<hub::Server> server_;
-    std::unique_ptr<hub::Client> camera_;
+    testing::FakeCamera fake_;
     std::unique_ptr<QSettings> settings_;
     std::unique_ptr<VisionController> controller_;
 };
@@ -130,8 +103,7 @@ TEST_F(VisionControllerTest, DroppedFramesAreCountedAndAMalformedOneIsShown) {
     publishFrame(9);
     ASSERT_TRUE(framesReach(2));
     EXPECT_EQ(controller_->droppedFrames(), 3u);
-    ASSERT_TRUE(
-        camera_->publish(msg::CameraImage, cam::Frame, {'R', 'C'}, hub::Delivery::Reliable));
+    ASSERT_TRUE(fake_.publish(cam::Frame, {'R', 'C'}));
     ASSERT_TRUE(QTest::qWaitFor([&] { return errors.count() > 0; }, 3000));
     EXPECT_NE(controller_->lastError().indexOf("Unreadable frame from fake-rover"), -1)
         << controller_->lastError().toStdString();
@@ -146,7 +118,7 @@ TEST_F(VisionControllerTest, ARateOutOfRangeIsRefusedAndNothingIsSent) {
     EXPECT_NE(controller_->lastError().indexOf("0.1..30"), -1);
     EXPECT_FALSE(controller_->receiving());
     QTest::qWait(200);
-    EXPECT_FALSE(camera_->tryReceive({msg::CameraCommand, std::nullopt, ""}));
+    EXPECT_FALSE(fake_.module().tryReceive({msg::CameraCommand, std::nullopt, ""}));
 }
 
 TEST_F(VisionControllerTest, ARoverNotOnTheHubIsNamed) {

@@ -130,12 +130,7 @@ void HubMarkerLink::send(const marker::BoardRequest& request) {
 }
 
 void HubMarkerLink::apply(rosa::Led led, bool on, std::optional<int> brightness) {
-    marker::BoardRequest request;
-    request.kind = marker::BoardRequest::Kind::Set;
-    request.id = nextRequestId();
-    request.led = led;
-    request.on = on;
-    request.brightness = brightness;
+    const marker::BoardRequest request = setRequest(led, on, brightness);
     sendRequest(request);
     const auto deadline = std::chrono::steady_clock::now() + timeout_;
     while (std::chrono::steady_clock::now() < deadline) {

@@ -102,6 +102,16 @@ void MarkerLink::setLed(rosa::Led led, bool on, int brightness) {
     known.on = on;
 }
 
+marker::BoardRequest MarkerLink::setRequest(rosa::Led led, bool on, std::optional<int> brightness) {
+    marker::BoardRequest request;
+    request.kind = marker::BoardRequest::Kind::Set;
+    request.id = nextRequestId();
+    request.led = led;
+    request.on = on;
+    request.brightness = brightness;
+    return request;
+}
+
 std::uint64_t MarkerLink::submit(marker::BoardRequest request) {
     request.id = nextRequestId();
     if (request.kind == marker::BoardRequest::Kind::Set)

@@ -80,12 +80,7 @@ void SerialMarkerLink::send(const marker::BoardRequest& request) {
 void SerialMarkerLink::apply(rosa::Led led, bool on, std::optional<int> brightness) {
     if (!worker_)
         throw LinkError("marker board: the serial link to " + options_.port + " is not open");
-    marker::BoardRequest request;
-    request.kind = marker::BoardRequest::Kind::Set;
-    request.id = nextRequestId();
-    request.led = led;
-    request.on = on;
-    request.brightness = brightness;
+    const marker::BoardRequest request = setRequest(led, on, brightness);
     worker_->submit(request);
     const auto result = awaitResult(request.id, options_.timeout);
     if (!result)

@@ -98,6 +98,8 @@ class MarkerLink {
     // others stay queued for takeNews(). Empty on time-out.
     std::optional<marker::BoardEvent> awaitResult(std::uint64_t id, Duration timeout);
     std::uint64_t nextRequestId() { return nextId_++; }
+    // The board request that carries out apply(led, on, brightness), with a fresh id.
+    marker::BoardRequest setRequest(rosa::Led led, bool on, std::optional<int> brightness);
     // Makes eventFd() readable while `fd` is (the hub client's event descriptor).
     void watchFd(int fd);
     void unwatchFd(int fd);
