@@ -59,6 +59,7 @@ if [ ! -x "$clean/lib/systemd/systemd" ]; then
   [ -z "${ROSA_CLEAN_ROOT:-}" ] || { echo "check-packages: $clean has no systemd" >&2; exit 1; }
   say "debootstrap bookworm into $clean (once)"
   rm -rf "$clean.tmp"
+  mkdir -p "$(dirname "$clean")"
   debootstrap --variant=minbase --include=systemd,systemd-sysv,dbus bookworm "$clean.tmp" \
     http://deb.debian.org/debian >"$clean.log" 2>&1 || { tail -20 "$clean.log"; exit 1; }
   mv "$clean.tmp" "$clean"
