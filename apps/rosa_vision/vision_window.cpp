@@ -234,7 +234,10 @@ void VisionWindow::showStats() {
                                               QString::fromStdString(status->source));
         if (!status->reason.empty())
             text += ": " + QString::fromStdString(status->reason);
-        camera_->setText(text);
+        // Without frames or a link, the camera's last status is only what it last said.
+        const bool old = lamp == Lamp::Stale || lamp == Lamp::Lost;
+        camera_->setStyleSheet(old ? "color: #808080;" : "");
+        camera_->setText(old ? text + "  (last known)" : text);
     } else {
         camera_->setText("-");
     }

@@ -83,6 +83,10 @@ TEST_F(VisionControllerTest, TheLampGoesLiveWithFramesAndStaleWithoutThemOnTheCl
     publishFrame(1);
     ASSERT_TRUE(framesReach(1));
     EXPECT_EQ(controller_->lamp(), Lamp::Live);
+    clock_.advance(100ms);
+    publishFrame(2);
+    ASSERT_TRUE(framesReach(2));
+    EXPECT_NEAR(controller_->framesPerSecond(), 10, 1e-6);  // two frames 100 ms apart
     // 10 Hz: stale after max(1.5 s, 3 frame periods) = 1.5 s without a frame.
     EXPECT_EQ(controller_->staleAfter(), std::chrono::milliseconds(1500));
     clock_.advance(1400ms);
@@ -91,8 +95,9 @@ TEST_F(VisionControllerTest, TheLampGoesLiveWithFramesAndStaleWithoutThemOnTheCl
     clock_.advance(200ms);
     controller_->checkLink();
     EXPECT_EQ(controller_->lamp(), Lamp::Stale);
-    publishFrame(2);
-    ASSERT_TRUE(framesReach(2));
+    EXPECT_EQ(controller_->framesPerSecond(), 0);  // not the rate the stream had
+    publishFrame(3);
+    ASSERT_TRUE(framesReach(3));
     EXPECT_EQ(controller_->lamp(), Lamp::Live);
 }
 

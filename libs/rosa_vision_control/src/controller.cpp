@@ -192,7 +192,8 @@ Duration VisionController::staleAfter() const {
 }
 
 double VisionController::framesPerSecond() const {
-    if (recent_.size() < 2)
+    // A stale stream shows 0, not the rate it had before it stopped.
+    if (recent_.size() < 2 || clock_.now() - recent_.back() > staleAfter())
         return 0;
     const double span = toSeconds(recent_.back() - recent_.front());
     return span > 0 ? (recent_.size() - 1) / span : 0;

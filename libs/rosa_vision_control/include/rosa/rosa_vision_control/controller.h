@@ -110,7 +110,7 @@ class VisionController : public QObject {
     std::uint64_t framesReceived() const { return stats().framesReceived; }
     // Frames the camera sent that never came (gaps in the sequence), since Start.
     std::uint64_t droppedFrames() const { return stats().dropped; }
-    // Over the last two seconds.
+    // Over the last two seconds of frames; 0 once the stream is stale.
     double framesPerSecond() const;
     // The last frame's age when it came: the rover's capture time to now (wall clocks).
     std::optional<double> latencyMs() const { return stats().latencyMs; }
