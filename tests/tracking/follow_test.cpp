@@ -1,4 +1,4 @@
-// The follow step against hand-worked cases (thesis eqs. 5.1-5.2 with errata 9).
+// The follow step against hand-worked cases (thesis eqs. 5.1-5.2, seed-notes item 9's sign).
 #include "rosa/tracking/follow.h"
 
 #include <gtest/gtest.h>

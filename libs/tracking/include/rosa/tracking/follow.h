@@ -1,8 +1,9 @@
 #pragma once
-// The PTU follow step (thesis 5.2, with errata 9 of docs/seed-errata.md): when the middle
-// LED lies outside the safe zone at the centre of the left image, each axis outside it
-// moves by -(x - cx) / width * m (pan) and -(y - cy) / height * n (tilt) degrees, m and n
-// the camera's field of view. The thesis's recorded steps fit m = 45, n = 35.
+// The PTU follow step (thesis 5.2, with the sign that item 9 of the seed notes gives): when
+// the middle LED lies outside the safe zone at the centre of the left image, each axis
+// outside it moves by -(x - cx) / width * m (pan) and -(y - cy) / height * n (tilt)
+// degrees, m and n the camera's field of view. The thesis's recorded steps fit m = 45,
+// n = 35.
 
 #include <opencv2/core.hpp>
 
