@@ -9,10 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "rosa/hub/client.h"
-#include "rosa/marker_client/hub_link.h"
-#include "rosa/mission/sim_world.h"
-#include "rosa/testing/thesis_calibration.h"
+#include "world_rig.h"
 
 using namespace rosa;
 
@@ -21,21 +18,8 @@ namespace {
 constexpr const char* kSecret = "route-runner-test-secret-0123456789";
 
 // The world with the rover at 1.5 m ahead of the lander, and the tracker's end of the links.
-struct Rig {
-    Rig() {
-        mission::SimWorldOptions o;
-        o.calibration = rosa::testing::thesisCalibration();
-        o.secret = kSecret;
-        o.roverStart = {-1500, 0, 180};
-        world = std::make_unique<mission::SimWorld>(o);
-        hub::ClientOptions c;
-        c.hub = world->hubEndpoint();
-        c.secret = kSecret;
-        c.moduleName = "route-runner-test";
-        client = std::make_unique<hub::Client>(c);
-        client->connect();
-        ptu = ptu::Driver::openPort(world->ptuDevice());
-        marker = std::make_unique<marker_client::HubMarkerLink>(*client);
+struct Rig : rosa::testing::WorldRig {
+    Rig() : WorldRig({-1500, 0, 180}, kSecret, "route-runner-test") {
         rover = std::make_unique<mobility_client::MobilityLink>(*client, "rosad");
         tracker = std::make_unique<tracking::Tracker>(world->calibration(), world->leftCamera(),
                                                       world->rightCamera(), *ptu, *marker);
@@ -51,10 +35,6 @@ struct Rig {
         const auto pose = world->trueRoverPose();
         return pose ? std::hypot(pose->xMm - stop.xMm, pose->yMm - stop.yMm) : 1e9;
     }
-    std::unique_ptr<mission::SimWorld> world;
-    std::unique_ptr<hub::Client> client;
-    std::unique_ptr<ptu::Driver> ptu;
-    std::unique_ptr<marker_client::HubMarkerLink> marker;
     std::unique_ptr<mobility_client::MobilityLink> rover;
     std::unique_ptr<tracking::Tracker> tracker;
 };

@@ -4,10 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "rosa/marker_client/hub_link.h"
 #include "rosa/mission/mission.h"
-#include "rosa/mission/sim_world.h"
-#include "rosa/testing/thesis_calibration.h"
+#include "world_rig.h"
 
 using namespace rosa;
 using namespace std::chrono_literals;
@@ -17,22 +15,8 @@ namespace {
 constexpr const char* kSecret = "tracker-test-secret-0123456789";
 
 // The world with a rover standing at `pose`, and the tracker's end of the links.
-struct Rig {
-    explicit Rig(rosad::SitePose pose) {
-        mission::SimWorldOptions o;
-        o.calibration = rosa::testing::thesisCalibration();
-        o.secret = kSecret;
-        o.roverStart = pose;
-        world = std::make_unique<mission::SimWorld>(o);
-        hub::ClientOptions c;
-        c.hub = world->hubEndpoint();
-        c.secret = kSecret;
-        c.moduleName = "tracker-test";
-        client = std::make_unique<hub::Client>(c);
-        client->connect();
-        ptu = ptu::Driver::openPort(world->ptuDevice());
-        marker = std::make_unique<marker_client::HubMarkerLink>(*client);
-    }
+struct Rig : rosa::testing::WorldRig {
+    explicit Rig(rosad::SitePose pose) : WorldRig(pose, kSecret, "tracker-test") {}
     void aim(double panOffsetDeg, double tiltOffsetDeg) {
         const frames::PtuAngles a =
             scene::aimAt(world->calibration(), world->trueLedBase(Led::Middle));
@@ -43,10 +27,6 @@ struct Rig {
         return tracking::Tracker(world->calibration(), world->leftCamera(), world->rightCamera(),
                                  *ptu, *marker, SteadyClock::instance(), s);
     }
-    std::unique_ptr<mission::SimWorld> world;
-    std::unique_ptr<hub::Client> client;
-    std::unique_ptr<ptu::Driver> ptu;
-    std::unique_ptr<marker_client::HubMarkerLink> marker;
 };
 
 bool insideZone(const cv::Point2d& p) {
