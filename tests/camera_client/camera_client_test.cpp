@@ -117,7 +117,7 @@ TEST_F(CameraClientTest, AMalformedFrameIsReportedAndLeavesTheFiguresAlone) {
     ASSERT_TRUE(fake_.publish(cam::Status, hub::Message::bytes("{\"state\":")));
     message = ground_->receive(client.filter(), 2s);
     ASSERT_TRUE(message);
-    EXPECT_ANY_THROW(client.handle(*message));
+    EXPECT_THROW(client.handle(*message), std::invalid_argument);  // what `rosa vision` skips
     EXPECT_EQ(client.stats().framesReceived, 1u);
     EXPECT_EQ(client.stats().lastSequence, 1u);
 }

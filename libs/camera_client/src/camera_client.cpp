@@ -1,6 +1,8 @@
 #include "rosa/camera_client/camera_client.h"
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 #include "rosa/core/message_types.h"
 
@@ -50,8 +52,15 @@ void CameraClient::queryStatus() {
 CameraEvent CameraClient::handle(const hub::Message& message) {
     if (message.major != msg::CameraImage || message.senderName != rover_)
         return std::monostate{};
-    if (message.minor == cam::Status)
-        return cam::statusFromJson(json::parse(message.payloadText()));
+    if (message.minor == cam::Status) {
+        json status;
+        try {
+            status = json::parse(message.payloadText());
+        } catch (const json::exception& e) {
+            throw std::invalid_argument(std::string("camera status is not JSON: ") + e.what());
+        }
+        return cam::statusFromJson(status);
+    }
     if (message.minor != cam::Frame || !receiving_)
         return std::monostate{};
     CameraFrame frame = cam::decodeFrame(message.payload);
