@@ -19,6 +19,17 @@ option(ROSA_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(ROSA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+option(ROSA_CCACHE "Compile through ccache when it is installed" ON)
+find_program(ROSA_CCACHE_PROGRAM ccache)
+if(ROSA_CCACHE AND ROSA_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  # The cache is kept outside the tree (ccache's own default, ~/.cache/ccache), so a fresh
+  # clone on a machine that built the suite before starts warm. Paths are made relative to
+  # the tree and the build folder is left out of the hash, so every build folder at the
+  # same depth and every clone share the cache (docs/testing.md).
+  set(CMAKE_CXX_COMPILER_LAUNCHER env CCACHE_BASEDIR=${CMAKE_CURRENT_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 CCACHE_MAXSIZE=12G ${ROSA_CCACHE_PROGRAM})
+  message(STATUS "rosa: compiling through ${ROSA_CCACHE_PROGRAM}")
+endif()
 include(RosaOptions)
 include(RosaTesting)
 

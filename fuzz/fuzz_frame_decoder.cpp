@@ -19,6 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (std::size_t at = 0; at < size; at += chunk) {
             const std::size_t n = at + chunk <= size ? chunk : size - at;
             decoder.feed(data + at, n);
+            // What the hub's budget counts is what the decoder holds; a frame is unfinished
+            // exactly while something is buffered and next() has nothing whole.
+            if (decoder.heldBytes() < decoder.buffered())
+                __builtin_trap();
             while (auto frame = decoder.next()) {
                 try {
                     validateBody(*frame);
@@ -40,7 +44,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 } catch (const ProtocolError&) {
                 }
             }
+            if (decoder.midFrame() != (decoder.buffered() > 0))
+                __builtin_trap();
         }
+        decoder.clear();
+        if (decoder.heldBytes() != 0 || decoder.midFrame())
+            __builtin_trap();
     } catch (const ProtocolError&) {
     }
     return 0;

@@ -7,11 +7,15 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev clang-format
+  # a compiler cache kept outside the tree, so a rebuild or a fresh clone starts warm
+  ccache
   # libraries
   qtbase5-dev libqt5charts5-dev libopencv-dev libeigen3-dev libserialport-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libzmq3-dev libssl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # real stereo chessboard photographs we did not make (OpenCV's stereo_calib sample set)
+  opencv-doc
   # seeing windows as an operator does (screenshots under Xvfb)
   xvfb xauth imagemagick fonts-dejavu-core
   # the demo scripts read the programs' --json output with python3

@@ -9,22 +9,44 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${ROSA_JOBS:-2}
 
+# How long each stage took and the slowest tests of each tree, printed at the end, so that
+# CI's time is measured on every run (docs/testing.md).
+start=$SECONDS
+stage_start=$SECONDS
+stage_name=""
+stage_times=()
+stage() {
+  if [ -n "$stage_name" ]; then stage_times+=("$((SECONDS - stage_start)) s  $stage_name"); fi
+  stage_name=$1
+  stage_start=$SECONDS
+  echo "== $1"
+}
+slowest_tests() {
+  # ctest keeps each test's last time in CTestCostData.txt: "name runs seconds".
+  local data="$root/build/$1/Testing/Temporary/CTestCostData.txt"
+  [ -f "$data" ] || return 0
+  echo "slowest tests ($1):"
+  sed '/^---/,$d' "$data" | sort -k3 -g -r | head -n 10 |
+    awk '{ printf "  %7.1f s  %s\n", $3, $1 }'
+}
+
+stage "set-up and format check"
 "$root/scripts/setup.sh"
 "$root/scripts/check-format.sh"
 
-echo "== release build"
+stage "release build"
 cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DROSA_WARNINGS_AS_ERRORS=ON
 cmake --build "$root/build/release" -j"$jobs"
-echo "== release tests"
+stage "release tests"
 ctest --test-dir "$root/build/release" --output-on-failure -j"$jobs"
 
-echo "== Debian packages on a clean Debian 12 root"
+stage "Debian packages on a clean Debian 12 root"
 # The rover package into a fresh debootstrapped root, booted with systemd: rosad must come
 # up as a service (docs/installing.md).
 "$root/scripts/check-packages.sh" "$root/build/release"
 
-echo "== sanitizer build (address, undefined)"
+stage "sanitizer build (address, undefined)"
 # Test discovery runs the test programs during the build, so the options apply there too.
 # Leak checking is off: Qt and fontconfig keep allocations alive until exit by design.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
@@ -33,10 +55,10 @@ export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 cmake -S "$root" -B "$root/build/asan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DROSA_SANITIZE=address,undefined -DROSA_BUILD_BENCH=OFF
 cmake --build "$root/build/asan" -j"$jobs"
-echo "== sanitizer tests"
+stage "sanitizer tests"
 ctest --test-dir "$root/build/asan" --output-on-failure -j"$jobs"
 
-echo "== thread sanitizer build (the threaded libraries' tests)"
+stage "thread sanitizer build (the threaded libraries' tests)"
 # TSan cannot share a build with ASan, so it gets its own, of only the test programs of
 # the code that runs threads: the hub's loop, rosad and its modules, the drivers against
 # their simulator threads, the ground-side clients, and the CLI processes over them
@@ -53,12 +75,17 @@ cmake -S "$root" -B "$root/build/tsan" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DROSA_SANITIZE=thread -DROSA_BUILD_BENCH=OFF \
   -DROSA_BUILD_GUI=OFF
 cmake --build "$root/build/tsan" -j"$jobs" --target "${tsan_tests[@]}"
-echo "== thread sanitizer tests"
+stage "thread sanitizer tests"
 ctest --test-dir "$root/build/tsan" --output-on-failure -j"$jobs" --no-tests=error \
   --exclude-regex '_NOT_BUILT$' --label-exclude install
 
 if [ -x "$root/scripts/fuzz.sh" ]; then
-  echo "== fuzz (bounded)"
+  stage "fuzz (bounded)"
   "$root/scripts/fuzz.sh"
 fi
+stage "done"
+echo "stage times:"
+printf '  %s\n' "${stage_times[@]}"
+echo "total: $((SECONDS - start)) s"
+for tree in release asan tsan; do slowest_tests "$tree"; done
 echo "== all tests passed"

@@ -129,6 +129,13 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     reasonLabel_ = label("reasonLabel");
     reasonLabel_->setWordWrap(true);
     stateLabel_->setWordWrap(true);
+    // Spaces kept for the longest texts (a stale state, a rover back somewhere else): the
+    // box never grows, so the map above never shrinks when a message appears.
+    for (auto [l, lines] : {std::pair{stateLabel_, 2}, std::pair{reasonLabel_, 3}}) {
+        l->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+        l->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+        l->setFixedHeight(lines * l->fontMetrics().lineSpacing() + 2);
+    }
     grid->addRow("State", stateLabel_);
     grid->addRow("X coordinate", xLabel_);
     grid->addRow("Y coordinate", yLabel_);
@@ -138,7 +145,7 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     grid->addRow("ROSA speed", speedLabel_);
     grid->addRow("Position from", sourceLabel_);
     grid->addRow("From lander", landerLabel_);
-    grid->addRow("Last message", reasonLabel_);
+    grid->setVerticalSpacing(2);
 
     auto* left = new QWidget;
     auto* leftLayout = new QVBoxLayout(left);
@@ -190,12 +197,23 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     bottomRow->addWidget(statusBox);
     bottomRow->addWidget(log_, 1);
     rightLayout->addLayout(bottomRow);
+    // The last message has the width of status and log together, in two lines kept for it.
+    auto* messageRow = new QHBoxLayout;
+    auto* messageTitle = new QLabel("Last message");
+    messageTitle->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    messageRow->addWidget(messageTitle, 0, Qt::AlignTop);
+    messageRow->addWidget(reasonLabel_, 1);
+    rightLayout->addLayout(messageRow);
 
     auto* central = new QWidget;
     auto* layout = new QHBoxLayout(central);
     layout->addWidget(leftColumn);
     layout->addWidget(right, 1);
     setCentralWidget(central);
+    // The status bar is there from the start, so that a message in it never takes its
+    // height from the map.
+    statusBar()->setSizeGripEnabled(false);
+    statusBar()->setObjectName("statusBar");
 
     connect(connectButton_, &QPushButton::clicked, this, &MainWindow::showConnectDialog);
     connect(linkButton_, &QPushButton::clicked, &controller_, &Controller::linkRover);
@@ -225,10 +243,9 @@ MainWindow::MainWindow(Controller& controller, QWidget* parent)
     });
     connect(&controller_, &Controller::replyReceived, this,
             [this](const QString& kind, const QString&, const QString& reason) {
-                if (kind != "accepted" && !reason.isEmpty()) {
-                    reasonLabel_->setText(reason);
+                if (kind != "accepted" && !reason.isEmpty())
                     statusBar()->showMessage(reason, 8000);
-                }
+                refreshStatus();  // "Last message" is the controller's
             });
     refreshButtons();
 }
@@ -461,9 +478,13 @@ void MainWindow::refreshStatus() {
                                n(st->distance_from_lander_mm / 1000.0, " m") +
                                    QString(" of %1 m").arg(st->geofence.reach_mm / 1000.0),
                                stale);
-        if (!st->last_stop_reason.empty() && st->state != "moving")
-            reasonLabel_->setText(QString::fromStdString(st->last_stop_reason));
     }
+    // What the rover said last, greyed with its age once something newer holds.
+    if (controller_.message().isEmpty())
+        app_widgets::showValue(reasonLabel_, "–", std::nullopt);
+    else
+        app_widgets::showValue(reasonLabel_, controller_.message(), controller_.messageAge());
+    reasonLabel_->setToolTip(reasonLabel_->text());
     connectionLabel_->setText(controller_.linkText());  // the age in it grows
     refreshTitle();
     map_->update();

@@ -11,7 +11,7 @@ namespace rosa::ground_station {
 
 MapWidget::MapWidget(const Controller& controller, QWidget* parent)
     : QWidget(parent), controller_(controller) {
-    setMinimumSize(320, 320);
+    setMinimumSize(280, 280);  // room for the status and the last message on 800 px
     setObjectName("map");
 }
 
@@ -99,17 +99,6 @@ void MapWidget::paintEvent(QPaintEvent*) {
         }
     }
 
-    // Stereo fixes from the lander: magenta diamonds, apart from the odometry track.
-    p.setPen(QPen(QColor(150, 20, 150), 1.5));
-    p.setBrush(QColor(210, 40, 210));
-    auto diamond = [&](QPointF at, double r) {
-        const QPointF pts[] = {at + QPointF(0, -r), at + QPointF(r, 0), at + QPointF(0, r),
-                               at + QPointF(-r, 0)};
-        p.drawPolygon(pts, 4);
-    };
-    for (const StereoFix& f : controller_.fixes())
-        diamond(toScreen(f.at), 6);
-
     // The rover: its footprint (340 mm between the tracks, ~400 mm long), heading arrow.
     // Grey and hollow when its status is stale: it was there, it may not be any more.
     const bool stale = controller_.staleStatusAge().has_value();
@@ -141,6 +130,18 @@ void MapWidget::paintEvent(QPaintEvent*) {
             path.lineTo(toScreen(q));
         p.drawPath(path);
     }
+
+    // Stereo fixes from the lander: magenta diamonds, apart from the odometry track, drawn
+    // last so that neither the rover standing on them nor its track hides them.
+    p.setPen(QPen(QColor(150, 20, 150), 1.5));
+    p.setBrush(QColor(210, 40, 210));
+    auto diamond = [&](QPointF at, double r) {
+        const QPointF pts[] = {at + QPointF(0, -r), at + QPointF(r, 0), at + QPointF(0, r),
+                               at + QPointF(-r, 0)};
+        p.drawPolygon(pts, 4);
+    };
+    for (const StereoFix& f : controller_.fixes())
+        diamond(toScreen(f.at), 6);
 
     // Scale bar and legend.
     p.setPen(QPen(Qt::black, 2));

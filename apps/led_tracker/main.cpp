@@ -2,11 +2,15 @@
 //   led_tracker                       real cameras by device id, PTU, hub: chosen in the window
 //   led_tracker --sim [--route NAME]  an in-process simulated world (hub, rosad --sim, PTU,
 //                                     the lander cameras); prints the hub for other programs
+// Without --calib the calibration is the one chosen last, else the installed one
+// (defaultCalibrationCandidates); with none the window opens saying so, with a way to
+// choose one.
 
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
 #include <QElapsedTimer>
+#include <QFileInfo>
 #include <QPushButton>
 #include <QScreen>
 #include <QSettings>
@@ -34,11 +38,19 @@ int main(int argc, char** argv) {
     const QCommandLineOption sim("sim", "Start an in-process simulated world and connect to it.");
     const QCommandLineOption route("route", "Simulation: the route the rover starts on and drives.",
                                    "NAME", "short");
-    const QCommandLineOption calib("calib", "The lander's calibration file.", "FILE",
-                                   "data/calib/thesis-lander.yaml");
+    const QCommandLineOption calib(
+        "calib",
+        "The lander's calibration file (default: the one chosen last, else the installed "
+        "thesis-lander.yaml).",
+        "FILE");
+    const QCommandLineOption ptuPort("ptu", "Connect the PTU panel to this port at start.", "PORT");
+    const QCommandLineOption replay(
+        "replay", "Connect both cameras to this recorded run (a capture set folder).", "DIR");
     const QCommandLineOption secret("secret-file", "Simulation: where the hub's secret is written.",
                                     "FILE");
     const QCommandLineOption drive("drive", "Simulation: drive the route at once.");
+    const QCommandLineOption track(
+        "track", "Start tracking (P) once the PTU and both cameras are connected.");
     const QCommandLineOption shot("screenshot", "Save a screenshot of the screen and quit.", "PNG");
     const QCommandLineOption shotAfter("screenshot-after", "Seconds before --screenshot.", "S",
                                        "60");
@@ -46,19 +58,42 @@ int main(int argc, char** argv) {
         "screenshot-fixes", "Take --screenshot once this many stops are tracked.", "N", "0");
     const QCommandLineOption tab("tab", "Show this system configuration tab (\"PTU\", ...).",
                                  "TITLE");
-    parser.addOptions({sim, route, calib, secret, drive, shot, shotAfter, shotFixes, tab});
+    parser.addOptions({sim, route, calib, ptuPort, replay, secret, drive, track, shot, shotAfter,
+                       shotFixes, tab});
     parser.process(app);
 
     using rosa::led_tracker_control::LedTrackerController;
     LedTrackerController controller;
-    try {
-        controller.setCalibration(rosa::calib::loadCalibration(parser.value(calib).toStdString()));
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "led_tracker: calibration: %s\n", e.what());
-        return 1;
-    }
     QSettings settings;
-    if (parser.isSet(sim)) {
+    // The calibration: never a reason not to open the window (it says what is missing).
+    QString calibProblem;
+    if (parser.isSet(calib)) {
+        if (!controller.loadCalibrationFile(parser.value(calib)))
+            calibProblem = controller.lastError();
+    } else {
+        const QString last = settings.value("calibration/file").toString();
+        if (last.isEmpty() || !QFileInfo::exists(last) || !controller.loadCalibrationFile(last)) {
+            const auto candidates = rosa::led_tracker_control::defaultCalibrationCandidates(
+                QCoreApplication::applicationDirPath().toStdString());
+            if (const auto found = rosa::led_tracker_control::findCalibration(candidates)) {
+                if (!controller.loadCalibrationFile(QString::fromStdString(found->string())))
+                    calibProblem = controller.lastError();
+            } else {
+                QStringList looked;
+                for (const auto& c : candidates)
+                    looked << QString::fromStdString(c.lexically_normal().string());
+                calibProblem = QStringLiteral(
+                                   "No calibration found (looked for %1). Choose one, "
+                                   "or start with --calib FILE.")
+                                   .arg(looked.join(QStringLiteral(", ")));
+            }
+        }
+    }
+    if (!calibProblem.isEmpty())
+        std::fprintf(stderr, "led_tracker: %s\n", calibProblem.toLocal8Bit().constData());
+    if (parser.isSet(sim) && !controller.hasCalibration()) {
+        calibProblem += QStringLiteral(" The simulation (--sim) needs one: not started.");
+    } else if (parser.isSet(sim)) {
         try {
             const auto r = rosa::mission::routeByName(parser.value(route).toStdString());
             QString secretPath = parser.value(secret);
@@ -80,7 +115,21 @@ int main(int argc, char** argv) {
             return 1;
         }
     }
+    if (parser.isSet(ptuPort))
+        controller.ptu()->connectTo(parser.value(ptuPort));
+    if (parser.isSet(replay)) {
+        rosa::led_tracker_control::CameraChoice recorded;
+        recorded.kind = rosa::led_tracker_control::CameraChoice::Kind::Replay;
+        recorded.replayFolder = parser.value(replay);
+        for (auto side :
+             {rosa::led_tracker_control::Side::Left, rosa::led_tracker_control::Side::Right})
+            if (!controller.connectCamera(side, recorded))
+                std::fprintf(stderr, "led_tracker: --replay: %s\n",
+                             controller.lastError().toLocal8Bit().constData());
+    }
     rosa::led_tracker::MainWindow window(&controller, &settings);
+    if (!calibProblem.isEmpty())
+        window.setCalibrationProblem(calibProblem);
     window.selectRoute(parser.value(route));
     if (parser.isSet(tab))
         window.showConfigTab(parser.value(tab));
@@ -95,6 +144,18 @@ int main(int argc, char** argv) {
                 return;
             wait->stop();
             window.driveButton()->click();
+        });
+        wait->start(500);
+    }
+    if (parser.isSet(track)) {
+        auto* wait = new QTimer(&window);
+        QObject::connect(wait, &QTimer::timeout, &window, [&, wait] {
+            if (controller.ptu()->state() != rosa::ptu::PtuController::State::Connected ||
+                !controller.cameraConnected(rosa::led_tracker_control::Side::Left) ||
+                !controller.cameraConnected(rosa::led_tracker_control::Side::Right))
+                return;
+            wait->stop();
+            window.trackButton()->click();
         });
         wait->start(500);
     }

@@ -1,8 +1,11 @@
 #include "main_window.h"
 
+#include <algorithm>
+
 #include <QCheckBox>
 #include <QCloseEvent>
 #include <QComboBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFormLayout>
@@ -13,6 +16,7 @@
 #include <QLineEdit>
 #include <QListWidget>
 #include <QMessageBox>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QShortcut>
@@ -20,6 +24,7 @@
 #include <QSplitter>
 #include <QTabWidget>
 #include <QTableWidget>
+#include <QTime>
 #include <QTimer>
 #include <QVBoxLayout>
 
@@ -35,8 +40,23 @@ namespace rosa::led_tracker {
 using app_widgets::ConnectionLamp;
 using led_tracker_control::CameraChoice;
 using Phase = LedTrackerController::Phase;
+using led_tracker_control::SourceStatus;
 
 namespace {
+
+ConnectionLamp::State lampState(SourceStatus::Level level) {
+    switch (level) {
+        case SourceStatus::Level::Off:
+            return ConnectionLamp::State::Off;
+        case SourceStatus::Level::Waiting:
+            return ConnectionLamp::State::Waiting;
+        case SourceStatus::Level::Live:
+            return ConnectionLamp::State::Live;
+        case SourceStatus::Level::Alarm:
+            return ConnectionLamp::State::Alarm;
+    }
+    return ConnectionLamp::State::Off;
+}
 
 QLabel* lampLabel(const QString& text) {
     auto* l = new QLabel(text);
@@ -71,6 +91,12 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     driveButton_->setToolTip(
         tr("Simulation: drive the rover along the route, tracking at each stop"));
     exportButton_ = new QPushButton(tr("Export…"));
+    // The export runs in the background: its progress here, the window usable meanwhile.
+    exportProgress_ = new QProgressBar;
+    exportProgress_->setFormat(tr("export %v/%m"));
+    exportProgress_->setMaximumWidth(140);
+    exportProgress_->hide();
+    exportLabel_ = new QLabel;
     bar->addWidget(trackButton_);
     bar->addWidget(stopButton_);
     bar->addWidget(haltButton_);
@@ -78,6 +104,8 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     bar->addWidget(routeBox_);
     bar->addWidget(driveButton_);
     bar->addWidget(exportButton_);
+    bar->addWidget(exportProgress_);
+    bar->addWidget(exportLabel_);
     bar->addStretch();
     const char* lampNames[5] = {"Left", "Right", "PTU", "Marker", "Hub"};
     for (int i = 0; i < 5; ++i) {
@@ -87,63 +115,79 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     }
     outer->addLayout(bar);
 
-    auto* split = new QSplitter(Qt::Horizontal);
+    // No calibration found: said at the top, with the way out, until one is loaded.
+    calibBanner_ = new QFrame;
+    calibBanner_->setObjectName("calibrationBanner");
+    calibBanner_->setStyleSheet("#calibrationBanner{background:#fff3cd;border:1px solid #c9a227}");
+    auto* bannerLayout = new QHBoxLayout(calibBanner_);
+    bannerLayout->setContentsMargins(6, 3, 6, 3);
+    calibBannerText_ = new QLabel;
+    calibBannerText_->setWordWrap(true);
+    auto* chooseCalib = new QPushButton(tr("Choose calibration…"));
+    connect(chooseCalib, &QPushButton::clicked, this, &MainWindow::chooseCalibration);
+    bannerLayout->addWidget(calibBannerText_, 1);
+    bannerLayout->addWidget(chooseCalib);
+    calibBanner_->hide();
+    outer->addWidget(calibBanner_);
+
+    // 1280 x 800: the two views and the tracking state on top; below them the site map and
+    // the tabs (the fixes, the system configuration), wide enough for the PTU panel whole.
+    auto* split = new QSplitter(Qt::Vertical);
     split->setObjectName("mainSplit");
     outer->addWidget(split, 1);
-
-    // Left: the two views over the map and the results.
-    auto* work = new QWidget;
-    auto* workLayout = new QVBoxLayout(work);
-    workLayout->setContentsMargins(0, 0, 0, 0);
-    auto* viewsRow = new QHBoxLayout;
-    viewsRow->addWidget(new CameraView(controller_, Side::Left), 1);
-    viewsRow->addWidget(new CameraView(controller_, Side::Right), 1);
-    workLayout->addLayout(viewsRow, 5);
-    auto* lower = new QSplitter(Qt::Horizontal);
-    lower->setObjectName("lowerSplit");
-    lower->addWidget(new SiteMap(controller_));
-    table_ = new QTableWidget(0, 12);
-    table_->setHorizontalHeaderLabels({tr("Time"), tr("Stop"), tr("LED"), tr("Cam X"), tr("Cam Y"),
-                                       tr("Cam Z"), tr("Base X"), tr("Base Y"), tr("Base Z"),
-                                       tr("Resid. px"), tr("Heading"), tr("Incl.")});
-    table_->setToolTip(tr("Camera and base coordinates in mm; heading and inclination in degrees"));
-    table_->verticalHeader()->hide();
-    table_->verticalHeader()->setDefaultSectionSize(20);
-    table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    table_->setSelectionBehavior(QAbstractItemView::SelectRows);
-    lower->addWidget(table_);
-    lower->setStretchFactor(0, 2);
-    lower->setStretchFactor(1, 3);
-    workLayout->addWidget(lower, 4);
-    split->addWidget(work);
-
-    // Right: the tracking state and the system configuration.
-    auto* side = new QWidget;
-    auto* sideLayout = new QVBoxLayout(side);
-    sideLayout->setContentsMargins(0, 0, 0, 0);
+    auto* top = new QWidget;
+    auto* topLayout = new QHBoxLayout(top);
+    topLayout->setContentsMargins(0, 0, 0, 0);
+    topLayout->addWidget(new CameraView(controller_, Side::Left), 1);
+    topLayout->addWidget(new CameraView(controller_, Side::Right), 1);
     auto* state = new QGroupBox(tr("Tracking"));
+    state->setFixedWidth(330);
     auto* stateLayout = new QVBoxLayout(state);
     phaseLabel_ = new QLabel;
     phaseLabel_->setStyleSheet("font-size:15px;font-weight:bold");
     stepLabel_ = new QLabel;
+    stepLabel_->setWordWrap(true);
     countsLabel_ = new QLabel;
     problemLabel_ = new QLabel;
     problemLabel_->setWordWrap(true);
     problemLabel_->setStyleSheet("color:#b71c1c");
     stepsList_ = new QListWidget;
-    stepsList_->setMaximumHeight(96);
-    for (QWidget* w : std::initializer_list<QWidget*>{phaseLabel_, stepLabel_, countsLabel_,
-                                                      problemLabel_, stepsList_})
+    for (QWidget* w :
+         std::initializer_list<QWidget*>{phaseLabel_, stepLabel_, countsLabel_, problemLabel_})
         stateLayout->addWidget(w);
-    sideLayout->addWidget(state);
+    stateLayout->addWidget(stepsList_, 1);
+    topLayout->addWidget(state);
+    split->addWidget(top);
+
+    auto* lower = new QSplitter(Qt::Horizontal);
+    lower->setObjectName("lowerSplit");
+    lower->addWidget(new SiteMap(controller_));
+    table_ = new QTableWidget(0, 12);
+    table_->setObjectName("fixesTable");
+    table_->setHorizontalHeaderLabels({tr("Time"), tr("Stop"), tr("LED"), tr("Cam X"), tr("Cam Y"),
+                                       tr("Cam Z"), tr("Base X"), tr("Base Y"), tr("Base Z"),
+                                       tr("Resid. px"), tr("Heading"), tr("Incl.")});
+    table_->setToolTip(
+        tr("Camera and base coordinates in mm; the residual in px; heading and "
+           "inclination in degrees"));
+    table_->verticalHeader()->hide();
+    table_->verticalHeader()->setDefaultSectionSize(20);
+    // Every column in view at 1280 x 800: the columns share the width (no horizontal
+    // scrolling), each at least as wide as its widest number.
+    table_->horizontalHeader()->setMinimumSectionSize(24);
+    table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    table_->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    table_->setSelectionBehavior(QAbstractItemView::SelectRows);
     auto* config = new QTabWidget;
     config->setObjectName("systemConfiguration");
+    // Every tab in view: no scroll arrows hiding Settings.
+    config->setUsesScrollButtons(false);
+    config->addTab(table_, tr("Fixes"));
     auto* camTab = new QWidget;
-    auto* camLayout = new QVBoxLayout(camTab);
+    auto* camLayout = new QHBoxLayout(camTab);
     camLayout->addWidget(makeCameraGroup(Side::Left, cams_[0]));
     camLayout->addWidget(makeCameraGroup(Side::Right, cams_[1]));
-    camLayout->addStretch();
     config->addTab(camTab, tr("Cameras"));
     // The PTU Control panel, usable by hand whenever the tracker does not hold the PTU.
     auto* ptuPanel = new ptu::PtuPanel(controller_->ptu());
@@ -152,15 +196,21 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
     ptuScroll->setWidgetResizable(true);
     ptuScroll->setFrameShape(QFrame::NoFrame);
     config->addTab(ptuScroll, tr("PTU"));
-    config->addTab(makeMarkerTab(), tr("Marker board"));
+    config->addTab(makeMarkerTab(), tr("Marker"));
     config->addTab(makeHubTab(), tr("Hub"));
     config->addTab(makeSettingsTab(), tr("Settings"));
-    sideLayout->addWidget(config, 1);
-    side->setMinimumWidth(340);
-    side->setMaximumWidth(400);
-    split->addWidget(side);
-    split->setStretchFactor(0, 3);
-    split->setStretchFactor(1, 1);
+    // Never narrower than the PTU panel, so its Connect and its controls are in view.
+    config->setMinimumWidth(ptuPanel->minimumSizeHint().width() + 8);
+    lower->addWidget(config);
+    lower->setStretchFactor(0, 2);
+    lower->setStretchFactor(1, 5);
+    lower->setCollapsible(0, false);
+    lower->setCollapsible(1, false);
+    split->addWidget(lower);
+    split->setStretchFactor(0, 4);
+    split->setStretchFactor(1, 5);
+    split->setCollapsible(0, false);
+    split->setCollapsible(1, false);
     setCentralWidget(central);
 
     connect(trackButton_, &QPushButton::clicked, this, [this] {
@@ -192,16 +242,32 @@ MainWindow::MainWindow(LedTrackerController* controller, QSettings* settings, QW
         connect(controller_, sig, this, &MainWindow::updateStatus);
     connect(controller_, &LedTrackerController::phaseChanged, this, &MainWindow::updateStatus);
     connect(controller_, &LedTrackerController::camerasChanged, this, &MainWindow::updateLamps);
+    connect(controller_, &LedTrackerController::exportProgress, this, [this](int done, int total) {
+        exportProgress_->setMaximum(total);
+        exportProgress_->setValue(done);
+    });
+    connect(controller_, &LedTrackerController::exportFinished, this,
+            [this](const QString& folder, const QString& error) {
+                exportProgress_->hide();
+                exportButton_->setEnabled(true);
+                exportLabel_->setText(error.isEmpty()
+                                          ? tr("exported %1").arg(QDir(folder).dirName())
+                                          : tr("export failed"));
+                exportLabel_->setToolTip(error.isEmpty() ? folder : error);
+                updateStatus();
+            });
     auto* lampTimer = new QTimer(this);
     connect(lampTimer, &QTimer::timeout, this, &MainWindow::updateLamps);
     lampTimer->start(250);
     updateStatus();
     updateLamps();
+    updateCalibration();
 
     if (settings_) {
         restoreGeometry(settings_->value("window/geometry").toByteArray());
-        split->restoreState(settings_->value("window/split").toByteArray());
-        lower->restoreState(settings_->value("window/lower").toByteArray());
+        // (Keys of this layout; the side-panel layout's "window/split" no longer applies.)
+        split->restoreState(settings_->value("window/split2").toByteArray());
+        lower->restoreState(settings_->value("window/lower2").toByteArray());
         routeBox_->setCurrentText(settings_->value("route", "short").toString());
     }
 }
@@ -210,7 +276,12 @@ QWidget* MainWindow::makeCameraGroup(Side side, CameraRow& row) {
     auto* box = new QGroupBox(side == Side::Left ? tr("Left camera") : tr("Right camera"));
     auto* form = new QFormLayout(box);
     row.kind = new QComboBox;
-    row.kind->addItems({tr("Linux device"), tr("Simulated lander camera"), tr("Recorded run")});
+    row.kind->setObjectName(side == Side::Left ? "leftSource" : "rightSource");
+    row.kind->addItem(tr("Linux device"), int(CameraChoice::Kind::Device));
+    // The simulated world's cameras exist only with --sim.
+    if (controller_->simWorld())
+        row.kind->addItem(tr("Simulated lander camera"), int(CameraChoice::Kind::Simulated));
+    row.kind->addItem(tr("Recorded run"), int(CameraChoice::Kind::Replay));
     row.device = new QSpinBox;
     row.device->setRange(0, 63);
     row.device->setPrefix("/dev/video");
@@ -226,23 +297,30 @@ QWidget* MainWindow::makeCameraGroup(Side side, CameraRow& row) {
     form->addRow(tr("Recording"), row.folder);
     form->addRow(buttons);
     const QString key = side == Side::Left ? "left" : "right";
+    const auto selectKind = [&row](CameraChoice::Kind kind) {
+        const int at = row.kind->findData(int(kind));
+        if (at >= 0)
+            row.kind->setCurrentIndex(at);
+    };
     if (settings_) {
-        row.kind->setCurrentIndex(settings_->value("camera/" + key + "/kind", 0).toInt());
+        // Stored as 0 device, 1 simulated, 2 recorded run.
+        const int stored = settings_->value("camera/" + key + "/kind", 0).toInt();
+        selectKind(stored == 1   ? CameraChoice::Kind::Simulated
+                   : stored == 2 ? CameraChoice::Kind::Replay
+                                 : CameraChoice::Kind::Device);
         row.device->setValue(
             settings_->value("camera/" + key + "/device", side == Side::Left ? 0 : 1).toInt());
         row.folder->setText(settings_->value("camera/" + key + "/folder").toString());
     }
-    if (controller_->cameraChoice(side).kind == CameraChoice::Kind::Simulated)
-        row.kind->setCurrentIndex(1);
+    if (controller_->cameraChoice(side).kind != CameraChoice::Kind::None)
+        selectKind(controller_->cameraChoice(side).kind);
     connect(row.connect, &QPushButton::clicked, this, [this, side, &row] {
         if (controller_->cameraConnected(side)) {
             controller_->disconnectCamera(side);
             return;
         }
         CameraChoice c;
-        c.kind = row.kind->currentIndex() == 0   ? CameraChoice::Kind::Device
-                 : row.kind->currentIndex() == 1 ? CameraChoice::Kind::Simulated
-                                                 : CameraChoice::Kind::Replay;
+        c.kind = static_cast<CameraChoice::Kind>(row.kind->currentData().toInt());
         c.deviceId = row.device->value();
         c.replayFolder = row.folder->text();
         if (!controller_->connectCamera(side, c))
@@ -357,6 +435,12 @@ QWidget* MainWindow::makeSettingsTab() {
     form->addRow(tr("Safe zone height (px)"), zoneH);
     form->addRow(oneStep);
     form->addRow(tr("Export into"), exportParent_);
+    calibFile_ = new QLabel;
+    calibFile_->setWordWrap(true);
+    auto* chooseCalib = new QPushButton(tr("Choose…"));
+    connect(chooseCalib, &QPushButton::clicked, this, &MainWindow::chooseCalibration);
+    form->addRow(tr("Calibration"), calibFile_);
+    form->addRow(QString(), chooseCalib);
     const auto apply = [this, hfov, vfov, zoneW, zoneH, oneStep] {
         auto s = controller_->trackerSettings();
         s.follow.hfovDeg = hfov->value();
@@ -427,7 +511,14 @@ void MainWindow::updateStatus() {
                               .arg(controller_->stopsTracked())
                               .arg(controller_->followStepsTaken())
                               .arg(controller_->fixesPublished()));
-    problemLabel_->setText(controller_->lastProblem());
+    // The problem with the time it came: it stays true of then, not of now.
+    const QString problem = controller_->lastProblem();
+    if (problem != shownProblem_) {
+        shownProblem_ = problem;
+        shownProblemAt_ = QTime::currentTime().toString(QStringLiteral("HH:mm:ss"));
+    }
+    problemLabel_->setText(problem.isEmpty() ? QString()
+                                             : tr("%1  %2").arg(shownProblemAt_, problem));
     const QStringList steps = controller_->steps();
     stepsList_->clear();
     for (int i = std::max(0, int(steps.size()) - 40); i < steps.size(); ++i)
@@ -444,39 +535,14 @@ void MainWindow::updateStatus() {
 void MainWindow::updateLamps() {
     for (int i = 0; i < 2; ++i) {
         const Side side = static_cast<Side>(i);
-        const auto& fresh = controller_->cameraFreshness(side);
-        ConnectionLamp* lamp = lamps_[i];
-        QString why;
-        ConnectionLamp::State st = ConnectionLamp::State::Off;
-        if (!controller_->cameraProblem(side).isEmpty()) {
-            st = ConnectionLamp::State::Alarm;
-            why = controller_->cameraProblem(side);
-        } else if (controller_->cameraConnected(side)) {
-            st = fresh.fresh() ? ConnectionLamp::State::Live : ConnectionLamp::State::Waiting;
-            why = controller_->cameraChoice(side).text();
-            if (fresh.stale() && fresh.age())
-                why += tr(": no frame for %1 s").arg(toSeconds(*fresh.age()), 0, 'f', 1);
-        }
-        lamp->setState(st, why);
-        cams_[i].lamp->setState(st, why);
+        const SourceStatus st = controller_->cameraStatus(side);
+        lamps_[i]->setState(lampState(st.level), st.text);
+        cams_[i].lamp->setState(lampState(st.level), st.text);
         cams_[i].connect->setText(controller_->cameraConnected(side) ? tr("Disconnect")
                                                                      : tr("Connect"));
     }
-    auto* ptu = controller_->ptu();
-    const bool tracking = controller_->phase() != Phase::Idle;
-    if (tracking)
-        lamps_[2]->setState(ConnectionLamp::State::Live, tr("held by the tracker"));
-    else if (ptu->state() == ptu::PtuController::State::Connected)
-        lamps_[2]->setState(
-            ptu->positionStaleAge() ? ConnectionLamp::State::Waiting : ConnectionLamp::State::Live,
-            ptu->portPath());
-    else if (ptu->state() == ptu::PtuController::State::Lost)
-        lamps_[2]->setState(ConnectionLamp::State::Alarm, ptu->lastError());
-    else
-        lamps_[2]->setState(ptu->state() == ptu::PtuController::State::Connecting
-                                ? ConnectionLamp::State::Waiting
-                                : ConnectionLamp::State::Off,
-                            ptu::PtuController::stateText(ptu->state()));
+    const SourceStatus ptu = controller_->ptuStatus();
+    lamps_[2]->setState(lampState(ptu.level), ptu.text);
     auto* m = controller_->marker();
     lamps_[3]->setState(!m->isConnected() ? ConnectionLamp::State::Off
                         : m->responding() ? ConnectionLamp::State::Live
@@ -497,12 +563,57 @@ void MainWindow::exportResults() {
         this, tr("Export into a new folder under"), exportParent_->text());
     if (parent.isEmpty())
         return;
+    exportInto(parent);
+}
+
+void MainWindow::exportInto(const QString& parent) {
     exportParent_->setText(parent);
-    const QString folder = controller_->exportTo(parent);
-    if (folder.isEmpty())
+    const QString folder = controller_->startExport(parent);
+    if (folder.isEmpty()) {
+        exportLabel_->setText(tr("export refused"));
+        exportLabel_->setToolTip(controller_->lastError());
         QMessageBox::warning(this, tr("Export"), controller_->lastError());
-    else
-        QMessageBox::information(this, tr("Export"), tr("Written to %1").arg(folder));
+        return;
+    }
+    exportButton_->setEnabled(false);
+    exportProgress_->setRange(0, 0);  // busy until the first file is written
+    exportProgress_->show();
+    exportLabel_->setText(tr("exporting %1").arg(QDir(folder).dirName()));
+    exportLabel_->setToolTip(folder);
+}
+
+void MainWindow::setCalibrationProblem(const QString& message) {
+    calibProblem_ = message;
+    updateCalibration();
+}
+
+void MainWindow::chooseCalibration() {
+    const QString file = QFileDialog::getOpenFileName(
+        this, tr("The lander's calibration"), controller_->calibrationFile(),
+        tr("Calibration (*.yaml *.yml);;All files (*)"));
+    if (file.isEmpty())
+        return;
+    if (!controller_->loadCalibrationFile(file)) {
+        calibProblem_ = controller_->lastError();
+    } else {
+        calibProblem_.clear();
+        if (settings_)
+            settings_->setValue("calibration/file", file);
+    }
+    updateCalibration();
+    updateStatus();
+}
+
+void MainWindow::updateCalibration() {
+    const bool ok = controller_->hasCalibration() && calibProblem_.isEmpty();
+    calibBanner_->setVisible(!ok);
+    calibBannerText_->setText(
+        controller_->hasCalibration()
+            ? calibProblem_
+            : tr("No calibration loaded: tracking is refused until one is chosen. %1")
+                  .arg(calibProblem_));
+    calibFile_->setText(controller_->hasCalibration() ? controller_->calibrationFile()
+                                                      : tr("none loaded"));
 }
 
 void MainWindow::saveSettings() {
@@ -510,13 +621,16 @@ void MainWindow::saveSettings() {
         return;
     settings_->setValue("window/geometry", saveGeometry());
     if (auto* split = findChild<QSplitter*>("mainSplit"))
-        settings_->setValue("window/split", split->saveState());
+        settings_->setValue("window/split2", split->saveState());
     if (auto* lower = findChild<QSplitter*>("lowerSplit"))
-        settings_->setValue("window/lower", lower->saveState());
+        settings_->setValue("window/lower2", lower->saveState());
     settings_->setValue("route", routeBox_->currentText());
     for (int i = 0; i < 2; ++i) {
         const QString key = i == 0 ? "left" : "right";
-        settings_->setValue("camera/" + key + "/kind", cams_[i].kind->currentIndex());
+        const auto kind = static_cast<CameraChoice::Kind>(cams_[i].kind->currentData().toInt());
+        settings_->setValue("camera/" + key + "/kind", kind == CameraChoice::Kind::Simulated ? 1
+                                                       : kind == CameraChoice::Kind::Replay  ? 2
+                                                                                             : 0);
         settings_->setValue("camera/" + key + "/device", cams_[i].device->value());
         settings_->setValue("camera/" + key + "/folder", cams_[i].folder->text());
     }

@@ -14,6 +14,7 @@ class QComboBox;
 class QLabel;
 class QLineEdit;
 class QListWidget;
+class QProgressBar;
 class QPushButton;
 class QSpinBox;
 class QTableWidget;
@@ -33,9 +34,19 @@ class MainWindow : public QMainWindow {
   public:
     MainWindow(LedTrackerController* controller, QSettings* settings, QWidget* parent = nullptr);
     void selectRoute(const QString& name);
-    // Shows the system configuration tab titled `title` ("PTU", "Marker board", ...).
+    // Shows the system configuration tab titled `title` ("PTU", "Marker", ...).
     void showConfigTab(const QString& title);
     QPushButton* driveButton() const { return driveButton_; }
+    QPushButton* trackButton() const { return trackButton_; }
+    QPushButton* haltButton() const { return haltButton_; }
+    QPushButton* exportButton() const { return exportButton_; }
+    QProgressBar* exportProgress() const { return exportProgress_; }
+    QTableWidget* fixesTable() const { return table_; }
+    // Says why no calibration is loaded (and where it was looked for) until one is chosen.
+    void setCalibrationProblem(const QString& message);
+    QWidget* calibrationBanner() const { return calibBanner_; }
+    // Export into a new folder under `parent` in the background (Export… asks for it).
+    void exportInto(const QString& parent);
 
   protected:
     void closeEvent(QCloseEvent* event) override;
@@ -57,6 +68,8 @@ class MainWindow : public QMainWindow {
     void updateLamps();
     void exportResults();
     void saveSettings();
+    void chooseCalibration();
+    void updateCalibration();
 
     LedTrackerController* controller_;
     QSettings* settings_;
@@ -80,6 +93,13 @@ class MainWindow : public QMainWindow {
     QSpinBox* hubPort_;
     QLineEdit* hubSecret_;
     QLineEdit* exportParent_;
+    QProgressBar* exportProgress_;
+    QLabel* exportLabel_;
+    QWidget* calibBanner_;
+    QLabel* calibBannerText_;
+    QLabel* calibFile_;
+    QString calibProblem_;
+    QString shownProblem_, shownProblemAt_;
     app_widgets::StopKey* stopKey_;
 };
 

@@ -3,8 +3,11 @@
 #include <QImage>
 #include <QPainter>
 #include <QPainterPath>
+#include <QTimer>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace rosa::led_tracker {
 
@@ -33,6 +36,10 @@ CameraView::CameraView(LedTrackerController* controller, Side side, QWidget* par
     });
     connect(controller, &LedTrackerController::camerasChanged, this,
             QOverload<>::of(&QWidget::update));
+    // The banner's age goes on counting while no frame comes.
+    auto* tick = new QTimer(this);
+    connect(tick, &QTimer::timeout, this, QOverload<>::of(&QWidget::update));
+    tick->start(500);
 }
 
 void CameraView::paintEvent(QPaintEvent*) {
@@ -41,6 +48,8 @@ void CameraView::paintEvent(QPaintEvent*) {
     const auto view = controller_->view(side_);
     const QString name = side_ == Side::Left ? tr("Left camera") : tr("Right camera");
     const QString problem = controller_->cameraProblem(side_);
+    const led_tracker_control::SourceStatus status = controller_->cameraStatus(side_);
+    banner_.clear();
     if (view.image.empty()) {
         p.setPen(QColor(170, 170, 170));
         p.drawText(rect(), Qt::AlignCenter,
@@ -110,16 +119,45 @@ void CameraView::paintEvent(QPaintEvent*) {
     // Header: the camera, its source, its freshness.
     const auto& fresh = controller_->cameraFreshness(side_);
     QString head = name + "  ·  " + controller_->cameraChoice(side_).text();
-    const bool stale = fresh.stale() || !problem.isEmpty();
-    if (stale && fresh.age())
-        head += tr("  ·  STALE (%1 s old)").arg(toSeconds(*fresh.age()), 0, 'f', 1);
+    const bool stale = status.stale;
+    const QString age =
+        status.frameAge ? QString::fromStdString(formatAge(*status.frameAge)) : QStringLiteral("-");
+    if (stale)
+        head += tr("  ·  STALE (%1 old)").arg(age);
+    else if (status.frameAge && *status.frameAge > fresh.limit())
+        head += tr("  ·  frame %1 old (the tracker reads at its steps)").arg(age);
+    if (view.overlayStop > 0)
+        head += tr("  ·  LEDs of stop %1").arg(view.overlayStop);
     p.setFont(font());
     const QRectF headBox(target.left(), target.top(), target.width(), p.fontMetrics().height() + 6);
     p.fillRect(headBox, QColor(0, 0, 0, 150));
     p.setPen(stale ? QColor(150, 150, 150) : QColor(235, 235, 235));
     p.drawText(headBox.adjusted(6, 0, -6, 0), Qt::AlignVCenter | Qt::AlignLeft, head);
-    if (stale)
-        p.fillRect(target, QColor(60, 60, 60, 120));
+    if (stale) {
+        // Greyed, with a banner across the middle: this frame is not what the camera sees.
+        p.fillRect(target, QColor(60, 60, 60, 140));
+        QFont big = font();
+        big.setBold(true);
+        big.setPointSizeF(font().pointSizeF() * 1.3);
+        p.setFont(big);
+        const QString text = problem.isEmpty()
+                                 ? tr("STALE: no frame for %1").arg(age)
+                                 : tr("CAMERA LOST: last frame %1 old\n%2").arg(age, problem);
+        const QRectF banner(target.left(), target.center().y() - p.fontMetrics().height() * 1.3,
+                            target.width(), p.fontMetrics().height() * 2.6);
+        p.fillRect(banner, problem.isEmpty() ? QColor(150, 110, 0, 220) : QColor(170, 20, 20, 220));
+        banner_ = text;
+        p.setPen(Qt::white);
+        p.drawText(banner.adjusted(8, 0, -8, 0), Qt::AlignCenter | Qt::TextWordWrap, text);
+        p.setFont(font());
+    }
+    if (!view.overlayNote.isEmpty()) {
+        const QRectF note(target.left(), target.bottom() - 2 * p.fontMetrics().height() - 12,
+                          target.width(), p.fontMetrics().height() + 4);
+        p.fillRect(note, QColor(0, 0, 0, 150));
+        p.setPen(QColor(230, 230, 230));
+        p.drawText(note.adjusted(6, 0, -6, 0), Qt::AlignVCenter | Qt::AlignLeft, view.overlayNote);
+    }
     if (view.saturated) {
         const QRectF warn(target.left(), target.bottom() - p.fontMetrics().height() - 8,
                           target.width(), p.fontMetrics().height() + 8);
@@ -136,6 +174,63 @@ SiteMap::SiteMap(LedTrackerController* controller, QWidget* parent)
             QOverload<>::of(&QWidget::update));
     connect(controller, &LedTrackerController::stepChanged, this,
             QOverload<>::of(&QWidget::update));
+    connect(controller, &LedTrackerController::ptuMoved, this, QOverload<>::of(&QWidget::update));
+    // The PTU lamp's state shows in the wedge too (dashed while not live).
+    auto* tick = new QTimer(this);
+    connect(tick, &QTimer::timeout, this, QOverload<>::of(&QWidget::update));
+    tick->start(1000);
+}
+
+std::vector<MapLabel> layoutStopLabels(const std::vector<std::pair<int, QPointF>>& points,
+                                       const QFontMetrics& metrics) {
+    // Group the fixes within a label's height of a group's first fix.
+    const double near = metrics.height();
+    struct Group {
+        QPointF anchor;
+        std::vector<int> stops;
+    };
+    std::vector<Group> groups;
+    for (const auto& [stop, at] : points) {
+        auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
+            return std::hypot(g.anchor.x() - at.x(), g.anchor.y() - at.y()) < near;
+        });
+        if (it == groups.end())
+            groups.push_back({at, {stop}});
+        else
+            it->stops.push_back(stop);
+    }
+    std::vector<MapLabel> out;
+    for (Group& g : groups) {
+        std::sort(g.stops.begin(), g.stops.end());
+        g.stops.erase(std::unique(g.stops.begin(), g.stops.end()), g.stops.end());
+        // Runs of consecutive stops as "a-b".
+        QStringList parts;
+        for (std::size_t i = 0; i < g.stops.size();) {
+            std::size_t j = i;
+            while (j + 1 < g.stops.size() && g.stops[j + 1] == g.stops[j] + 1)
+                ++j;
+            parts << (j > i + 1 ? QStringLiteral("%1-%2").arg(g.stops[i]).arg(g.stops[j])
+                      : j == i  ? QString::number(g.stops[i])
+                                : QStringLiteral("%1, %2").arg(g.stops[i]).arg(g.stops[j]));
+            i = j + 1;
+        }
+        MapLabel label;
+        label.text = parts.join(QStringLiteral(", "));
+        label.anchor = g.anchor;
+        const double w = metrics.horizontalAdvance(label.text) + 4, h = metrics.height();
+        // Beside the fix, then further down until it overlaps no label placed before.
+        QRectF box(g.anchor.x() + 6, g.anchor.y() - h, w, h);
+        for (int tries = 0; tries < 200; ++tries) {
+            const bool clear = std::none_of(
+                out.begin(), out.end(), [&](const MapLabel& o) { return o.box.intersects(box); });
+            if (clear)
+                break;
+            box.translate(0, h / 2);
+        }
+        label.box = box;
+        out.push_back(label);
+    }
+    return out;
 }
 
 void SiteMap::paintEvent(QPaintEvent*) {
@@ -169,7 +264,10 @@ void SiteMap::paintEvent(QPaintEvent*) {
     // The cameras' field of view at the PTU's pan (pan 0 looks along -X, positive pan
     // turns counter-clockwise seen from above).
     const double hfov = controller_->trackerSettings().follow.hfovDeg;
-    const double bearing = (180.0 + controller_->panDeg()) * M_PI / 180.0;
+    drawnPanDeg_ = controller_->panDeg();
+    const double bearing = (180.0 + drawnPanDeg_) * M_PI / 180.0;
+    const auto ptu = controller_->ptuStatus();
+    const bool ptuLive = ptu.level == led_tracker_control::SourceStatus::Level::Live;
     QPainterPath wedge;
     wedge.moveTo(toView(0, 0));
     const double fovReach = reach * 1.5;
@@ -178,8 +276,10 @@ void SiteMap::paintEvent(QPaintEvent*) {
         wedge.lineTo(toView(fovReach * std::cos(a), fovReach * std::sin(a)));
     }
     wedge.closeSubpath();
-    p.setPen(QPen(QColor(80, 140, 220, 160), 1));
-    p.setBrush(QColor(80, 140, 220, 45));
+    // Not live (the PTU lost, its position old): the last known pan, dashed and grey.
+    p.setPen(ptuLive ? QPen(QColor(80, 140, 220, 160), 1)
+                     : QPen(QColor(120, 120, 120, 200), 1.2, Qt::DashLine));
+    p.setBrush(ptuLive ? QColor(80, 140, 220, 45) : QColor(140, 140, 140, 30));
     p.drawPath(wedge);
     // The odometry track (rosad's estimate).
     const auto& odo = controller_->odometry();
@@ -197,6 +297,7 @@ void SiteMap::paintEvent(QPaintEvent*) {
     }
     // The fixes: the middle LED (the rover's position), numbered by stop.
     p.setFont(QFont(font().family(), int(font().pointSize() * 0.8)));
+    std::vector<std::pair<int, QPointF>> stops;
     for (const auto& f : controller_->fixes()) {
         if (f.led != rosa::Led::Middle)
             continue;
@@ -209,8 +310,16 @@ void SiteMap::paintEvent(QPaintEvent*) {
             p.drawLine(c,
                        toView(f.baseMm.x() + 300 * std::cos(h), f.baseMm.y() + 300 * std::sin(h)));
         }
+        stops.emplace_back(f.stop, c);
+    }
+    drawnLabels_ = layoutStopLabels(stops, p.fontMetrics());
+    for (const MapLabel& l : drawnLabels_) {
         p.setPen(QColor(30, 30, 30));
-        p.drawText(c + QPointF(6, -4), QString::number(f.stop));
+        p.drawText(l.box, Qt::AlignLeft | Qt::AlignVCenter, l.text);
+        if (std::abs(l.box.top() + l.box.height() - l.anchor.y()) > l.box.height()) {
+            p.setPen(QPen(QColor(30, 30, 30, 120), 0.8));
+            p.drawLine(l.anchor, QPointF(l.box.left(), l.box.center().y()));
+        }
     }
     // The lander.
     p.setPen(QPen(QColor(40, 40, 40), 1.5));
@@ -219,7 +328,8 @@ void SiteMap::paintEvent(QPaintEvent*) {
     p.setPen(QColor(40, 40, 40));
     p.setFont(font());
     p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft,
-               tr("Site map · ahead of the lander up · grid 1 m"));
+               ptuLive ? tr("Site map · ahead of the lander up · grid 1 m")
+                       : tr("Site map · view at the last known pan (PTU: %1)").arg(ptu.text));
     p.drawText(
         QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
         tr("■ lander ● fix ┈ odometry ◠ view ╌ tether %1 m").arg(kTetherMm / 1000, 0, 'f', 0));

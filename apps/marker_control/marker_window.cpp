@@ -53,6 +53,7 @@ MarkerWindow::MarkerWindow(MarkerController& controller, QWidget* parent)
     connect(&controller_, &MarkerController::stateChanged, this, &MarkerWindow::showState);
     connect(&controller_, &MarkerController::connectionChanged, this, &MarkerWindow::showState);
     connect(&controller_, &MarkerController::errorOccurred, error_, &QLabel::setText);
+    connect(&controller_, &MarkerController::errorCleared, error_, &QLabel::clear);
     showMode();
     showState();
 }
@@ -117,13 +118,18 @@ QWidget* MarkerWindow::buildConnection() {
     status_ = new QLabel(box);
     status_->setObjectName("statusLabel");
     status_->setWordWrap(true);
-    // Long locations wrap instead of widening the window.
-    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
-    status_->setMinimumHeight(2 * status_->fontMetrics().lineSpacing() + 4);
-    actions->addWidget(connect_, 0, Qt::AlignTop);
-    actions->addWidget(lamp_, 0, Qt::AlignTop);
-    actions->addWidget(status_, 1);
+    status_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    // The status has the box's whole width under the buttons and a fixed space of three
+    // lines: a long reason (a lost board's) wraps in it, whole, and neither squeezes the
+    // port fields above nor moves anything.
+    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+    status_->setFixedHeight(3 * status_->fontMetrics().lineSpacing() + 4);
+    actions->addWidget(connect_);
+    actions->addWidget(lamp_);
+    actions->addStretch(1);
     layout->addLayout(actions);
+    layout->addWidget(status_);
 
     connect(serialMode_, &QRadioButton::toggled, this, &MarkerWindow::showMode);
     connect(connect_, &QPushButton::clicked, this, &MarkerWindow::toggleConnection);
@@ -191,6 +197,16 @@ QWidget* MarkerWindow::buildLeds() {
     allOff_->setFocusPolicy(Qt::NoFocus);
     connect(allOff_, &QPushButton::clicked, &controller_, &MarkerController::allOff);
     grid->addWidget(allOff_, row, 0, 1, 4, Qt::AlignLeft);
+    // What the board does now that the operator may not expect (an LED on at level 0), in
+    // a line kept for it.
+    hint_ = new QLabel(box);
+    hint_->setObjectName("hintLabel");
+    hint_->setWordWrap(true);
+    hint_->setStyleSheet("color: #8a5a00;");
+    hint_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+    hint_->setFixedHeight(2 * hint_->fontMetrics().lineSpacing() + 4);
+    hint_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    grid->addWidget(hint_, row + 1, 0, 1, 4);
     return box;
 }
 
@@ -202,6 +218,8 @@ void MarkerWindow::showMode() {
             QSizePolicy::Preferred, i == shown ? QSizePolicy::Preferred : QSizePolicy::Ignored);
     }
     pages_->setCurrentIndex(shown);
+    // The fields keep their height whatever the texts below them say.
+    pages_->setMinimumHeight(pages_->widget(shown)->sizeHint().height());
     pages_->adjustSize();
     adjustSize();
 }
@@ -234,6 +252,8 @@ void MarkerWindow::showState() {
     const std::optional<Duration> stale = controller_.staleAge();
     ledsBox_->setEnabled(usable);
     status_->setText(controller_.statusText());
+    status_->setToolTip(controller_.statusText());
+    hint_->setText(controller_.hint());
     using Lamp = app_widgets::ConnectionLamp::State;
     const Lamp lamp = !connected ? (controller_.lastError().isEmpty() ? Lamp::Off : Lamp::Alarm)
                       : usable   ? Lamp::Live
@@ -269,6 +289,8 @@ void MarkerWindow::showState() {
                 .arg(mix(60, 170)));
         QString tip = state.on ? QString("on, brightness %1").arg(state.brightness)
                                : QString("off (brightness %1 remembered)").arg(state.brightness);
+        if (state.on && state.brightness == 0)
+            tip += QString(": no light at brightness 0");
         if (stale)
             tip = QString("last known %1 ago: %2")
                       .arg(QString::fromStdString(formatAge(*stale)), tip);

@@ -39,6 +39,8 @@ class MarkerWindow : public QWidget {
     QSlider* levelSlider(Led led) const { return rows_[static_cast<std::size_t>(led)].slider; }
     QLabel* statusLabel() const { return status_; }
     QLabel* errorLabel() const { return error_; }
+    // A hint about the board's state (an LED on at brightness 0 gives no light).
+    QLabel* hintLabel() const { return hint_; }
     QPushButton* allOffButton() const { return allOff_; }
     app_widgets::ConnectionLamp* lamp() const { return lamp_; }
 
@@ -68,6 +70,7 @@ class MarkerWindow : public QWidget {
     QPushButton* connect_ = nullptr;
     QLabel* status_ = nullptr;
     QLabel* error_ = nullptr;
+    QLabel* hint_ = nullptr;
     QPushButton* allOff_ = nullptr;
     app_widgets::ConnectionLamp* lamp_ = nullptr;
     QWidget* ledsBox_ = nullptr;

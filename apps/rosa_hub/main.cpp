@@ -10,7 +10,15 @@ int main(int argc, char** argv) {
         "secret, register a name, and exchange messages (docs/hub-protocol.md)"};
     rosa::hub_program::HubArgs args;
     rosa::hub_program::addHubOptions(app, args);
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        // A malformed or missing option is bad usage: exit 2, as `rosa hub` does.
+        std::cerr << "rosa-hub: " << e.what() << "\nRun with --help for usage.\n";
+        return 2;
+    }
     try {
         return rosa::hub_program::runHub(args, "rosa-hub");
     } catch (const rosa::hub_program::UsageError& e) {

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     if (parser.isSet(secret))
         controller.setSecretFile(parser.value(secret));
     rosa::vision::VisionWindow window(controller);
-    window.resize(900, 760);
+    window.resize(1180, 680);  // fits a 1280x800 screen with a title bar and a panel
     window.show();
     if (parser.isSet(connectNow) || parser.isSet(startNow))
         window.connectButton()->click();

@@ -11,12 +11,34 @@
 #include <QImage>
 #include <QLabel>
 #include <QLineEdit>
+#include <QPainter>
 #include <QPixmap>
 #include <QPushButton>
 #include <QSpinBox>
 #include <QVBoxLayout>
 
+#include "rosa/core/freshness.h"
+
 namespace rosa::vision {
+
+namespace {
+// What the lamp means, in an operator's words.
+QString lampWords(Lamp lamp) {
+    switch (lamp) {
+        case Lamp::Off:
+            return "not connected";
+        case Lamp::Waiting:
+            return "no stream";
+        case Lamp::Live:
+            return "frames arrive";
+        case Lamp::Stale:
+            return "STALE: no frames from the rover";
+        case Lamp::Lost:
+            return "HUB LOST, reconnecting";
+    }
+    return {};
+}
+}  // namespace
 
 VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
     : QWidget(parent), controller_(controller) {
@@ -46,7 +68,8 @@ VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
     hubRow->addWidget(lamp_);
 
     auto* imageBox = new QGroupBox("Images");
-    auto* imageRow = new QHBoxLayout(imageBox);
+    auto* imageLayout = new QVBoxLayout(imageBox);
+    auto* imageRow = new QHBoxLayout;
     rate_ = new QDoubleSpinBox;
     rate_->setRange(0.1, 30);
     rate_->setDecimals(1);
@@ -62,7 +85,9 @@ VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
     base_ = new QLineEdit(controller_.imageBase());
     base_->setToolTip("Image name base: stored as <base><number>.jpg");
     folder_ = new QLineEdit(controller_.storeFolder());
+    folder_->setObjectName("storeFolder");
     folder_->setPlaceholderText("folder for stored images");
+    folder_->setToolTip(controller_.storeFolder());
     auto* chooseFolder = new QPushButton("...");
     chooseFolder->setToolTip("Choose the folder for stored images");
     imageRow->addWidget(rate_);
@@ -73,33 +98,60 @@ VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
     imageRow->addWidget(store_);
     imageRow->addWidget(new QLabel("Image name base"));
     imageRow->addWidget(base_, 1);
-    imageRow->addWidget(folder_, 2);
-    imageRow->addWidget(chooseFolder);
+    // The folder has a row of its own, the window's width: a long path is read whole.
+    auto* folderRow = new QHBoxLayout;
+    folderRow->addWidget(new QLabel("Folder"));
+    folderRow->addWidget(folder_, 1);
+    folderRow->addWidget(chooseFolder);
+    imageLayout->addLayout(imageRow);
+    imageLayout->addLayout(folderRow);
 
+    // 640x480 at most as the thesis shows it, smaller when the screen is: the window fits
+    // a 1280x800 screen with its title bar and a panel.
     image_ = new QLabel;
-    image_->setMinimumSize(640, 480);
+    image_->setObjectName("image");
+    image_->setMinimumSize(320, 240);
+    image_->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     image_->setAlignment(Qt::AlignCenter);
     image_->setStyleSheet("background: #202020; color: #a0a0a0;");
     image_->setText("No image");
 
     figures_ = new QLabel;
+    figures_->setObjectName("figures");
+    figures_->setWordWrap(true);
     frameInfo_ = new QLabel;
+    frameInfo_->setWordWrap(true);
     camera_ = new QLabel;
+    camera_->setWordWrap(true);
     storeStatus_ = new QLabel;
+    storeStatus_->setWordWrap(true);
+    storeStatus_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     error_ = new QLabel;
+    error_->setObjectName("errorLabel");
     error_->setStyleSheet("color: #b00000;");
     error_->setWordWrap(true);
-    auto* info = new QFormLayout;
+    error_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
+    // A space kept for it (two lines): nothing moves when one appears.
+    error_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+    error_->setFixedHeight(2 * error_->fontMetrics().lineSpacing() + 4);
+    auto* infoBox = new QWidget;
+    infoBox->setMinimumWidth(300);
+    auto* info = new QFormLayout(infoBox);
+    info->setContentsMargins(0, 0, 0, 0);
+    info->setRowWrapPolicy(QFormLayout::WrapLongRows);
     info->addRow("Stream", figures_);
     info->addRow("Frame", frameInfo_);
     info->addRow("Camera", camera_);
     info->addRow("Stored", storeStatus_);
+    // The figures beside the picture, not under it: the window stays short.
+    auto* middle = new QHBoxLayout;
+    middle->addWidget(image_, 3);
+    middle->addWidget(infoBox, 2);
 
     auto* layout = new QVBoxLayout(this);
     layout->addWidget(hubBox);
     layout->addWidget(imageBox);
-    layout->addWidget(image_, 1);
-    layout->addLayout(info);
+    layout->addLayout(middle, 1);
     layout->addWidget(error_);
 
     connect(browse, &QPushButton::clicked, this, [this] {
@@ -135,6 +187,8 @@ VisionWindow::VisionWindow(VisionController& controller, QWidget* parent)
     connect(&controller_, &VisionController::connectionChanged, this, &VisionWindow::showButtons);
     connect(&controller_, &VisionController::receivingChanged, this, &VisionWindow::showButtons);
     connect(&controller_, &VisionController::errorOccurred, error_, &QLabel::setText);
+    connect(&controller_, &VisionController::errorCleared, error_, &QLabel::clear);
+    connect(folder_, &QLineEdit::textChanged, folder_, &QLineEdit::setToolTip);
     showButtons();
     showStats();
 }
@@ -171,6 +225,8 @@ void VisionWindow::showButtons() {
 
 void VisionWindow::showFrame() {
     const auto& frame = controller_.lastFrame();
+    // Not live (stale, the hub lost, stopped): the frame is an old one, greyed with its age.
+    const std::optional<Duration> age = controller_.frameStaleAge();
     if (frame) {
         // The capture time and pose show whether or not the picture does.
         const auto& h = frame->header;
@@ -181,12 +237,15 @@ void VisionWindow::showFrame() {
                                                 .arg(h.pose.yMm, 0, 'f', 0)
                                                 .arg(h.pose.headingDeg, 0, 'f', 1)
                                           : QString("pose unknown (no odometry)");
-        frameInfo_->setText(QString("#%1  %2x%3  taken %4  at %5")
-                                .arg(h.sequence)
-                                .arg(h.width)
-                                .arg(h.height)
-                                .arg(when, pose));
+        app_widgets::showValue(frameInfo_,
+                               QString("#%1  %2x%3  taken %4  at %5")
+                                   .arg(h.sequence)
+                                   .arg(h.width)
+                                   .arg(h.height)
+                                   .arg(when, pose),
+                               age);
     }
+    image_->setProperty("stale", age.has_value());
     if (!controller_.show() || !frame) {
         image_->setPixmap({});
         image_->setText(controller_.show() ? "No image" : "Show is off");
@@ -194,11 +253,33 @@ void VisionWindow::showFrame() {
     }
     QImage image;
     if (!image.loadFromData(frame->jpeg.data(), static_cast<int>(frame->jpeg.size()), "JPG")) {
+        image_->setPixmap({});
         image_->setText("The frame is not a readable JPEG");
         return;
     }
-    image_->setPixmap(QPixmap::fromImage(image).scaled(image_->size(), Qt::KeepAspectRatio,
-                                                       Qt::SmoothTransformation));
+    QPixmap shown = QPixmap::fromImage(
+        image.scaled(image_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    if (age) {
+        // Grey and faded, with its age across it: it is what the camera saw then.
+        QImage grey = shown.toImage().convertToFormat(QImage::Format_Grayscale8);
+        grey = grey.convertToFormat(QImage::Format_RGB32);
+        QPainter p(&grey);
+        p.fillRect(grey.rect(), QColor(128, 128, 128, 110));
+        QFont big = p.font();
+        big.setPointSizeF(big.pointSizeF() * 1.6);
+        big.setBold(true);
+        p.setFont(big);
+        const QString caption =
+            QString("LAST FRAME, %1 OLD\n%2")
+                .arg(QString::fromStdString(formatAge(*age)), lampWords(controller_.lamp()));
+        const QRect band(0, grey.height() / 2 - 40, grey.width(), 80);
+        p.fillRect(band, QColor(0, 0, 0, 150));
+        p.setPen(Qt::white);
+        p.drawText(band, Qt::AlignCenter, caption);
+        p.end();
+        shown = QPixmap::fromImage(grey);
+    }
+    image_->setPixmap(shown);
 }
 
 void VisionWindow::showStats() {
@@ -213,22 +294,41 @@ void VisionWindow::showStats() {
                                                                     : "connected, not receiving");
             break;
         case Lamp::Live:
-            lamp_->setState(State::Live, "frames arrive");
+            lamp_->setState(State::Live, lampWords(lamp));
             break;
         case Lamp::Stale:
-            lamp_->setState(State::Alarm, "stale: no frame lately");
+            lamp_->setState(State::Alarm, lampWords(lamp));
             break;
         case Lamp::Lost:
-            lamp_->setState(State::Alarm, "hub link lost, reconnecting");
+            lamp_->setState(State::Alarm, lampWords(lamp));
             break;
     }
+    // A rate and a latency only while frames arrive; otherwise what is true now (no
+    // frames, and since when), the counts kept.
     const auto latency = controller_.latencyMs();
-    figures_->setText(QString("%1  %2 fps, latency %3, %4 received, %5 dropped")
-                          .arg(toString(lamp))
-                          .arg(controller_.framesPerSecond(), 0, 'f', 1)
-                          .arg(latency ? QString("%1 ms").arg(*latency, 0, 'f', 0) : QString("-"))
-                          .arg(controller_.framesReceived())
-                          .arg(controller_.droppedFrames()));
+    const std::optional<Duration> age = controller_.frameStaleAge();
+    const QString counts = QString("%1 received, %2 dropped")
+                               .arg(controller_.framesReceived())
+                               .arg(controller_.droppedFrames());
+    if (lamp == Lamp::Live) {
+        figures_->setText(
+            QString("live  %1 fps, latency %2, %3")
+                .arg(controller_.framesPerSecond(), 0, 'f', 1)
+                .arg(latency ? QString("%1 ms").arg(*latency, 0, 'f', 0) : QString("-"), counts));
+        figures_->setStyleSheet({});
+    } else {
+        QString now = lamp == Lamp::Waiting && controller_.receiving()
+                          ? QString("waiting for frames")
+                      : lamp == Lamp::Waiting ? QString("not receiving")
+                                              : lampWords(lamp);
+        if (age)
+            now += QString(": no frame for %1").arg(QString::fromStdString(formatAge(*age)));
+        figures_->setText(QString("%1; %2").arg(now, counts));
+        figures_->setStyleSheet(
+            lamp == Lamp::Stale || lamp == Lamp::Lost ? "color: #b00000; font-weight: bold;" : "");
+    }
+    if (age && controller_.show() && controller_.lastFrame())
+        showFrame();  // the age across the picture grows
     if (const auto status = controller_.cameraStatus()) {
         QString text = QString("%1 (%2)").arg(QString::fromStdString(status->state),
                                               QString::fromStdString(status->source));

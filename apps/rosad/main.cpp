@@ -19,6 +19,7 @@
 #endif
 #ifdef ROSAD_WITH_MOBILITY
 #include "rosa/rosad_mobility/mobility_module.h"
+#include "rosa/rosad_mobility/module_config.h"
 #endif
 #ifdef ROSAD_WITH_CAMERA
 #include "rosa/rosad_camera/camera_module.h"
@@ -34,23 +35,28 @@ rosa::rosad::ModuleRegistry moduleRegistry() {
     using rosa::rosad::DaemonConfig;
     rosa::rosad::ModuleRegistry registry;
 #ifdef ROSAD_WITH_MARKER
-    registry.add("marker",
-                 [](const DaemonConfig&) { return rosa::rosad_marker::makeMarkerModule(); });
+    registry.add(
+        "marker", [](const DaemonConfig&) { return rosa::rosad_marker::makeMarkerModule(); },
+        rosa::rosad_marker::checkMarkerConfig);
 #else
     registry.addNotBuilt("marker");
 #endif
 #ifdef ROSAD_WITH_MOBILITY
-    registry.add("mobility",
-                 [](const DaemonConfig&) { return rosa::rosad_mobility::makeMobilityModule(); });
+    registry.add(
+        "mobility", [](const DaemonConfig&) { return rosa::rosad_mobility::makeMobilityModule(); },
+        [](const nlohmann::json& section) { rosa::rosad_mobility::parseMobilityConfig(section); });
 #else
     registry.addNotBuilt("mobility");
 #endif
 #ifdef ROSAD_WITH_CAMERA
-    registry.add("camera", [](const DaemonConfig& config) {
-        // Its odometry comes from rosad's own MobilityStatus, on a second hub connection.
-        return rosa::rosad_camera::makeCameraModule(
-            {config.hub, rosa::hub::readSecretFile(config.secretFile), config.name, {}});
-    });
+    registry.add(
+        "camera",
+        [](const DaemonConfig& config) {
+            // Its odometry comes from rosad's own MobilityStatus, on a second hub connection.
+            return rosa::rosad_camera::makeCameraModule(
+                {config.hub, rosa::hub::readSecretFile(config.secretFile), config.name, {}});
+        },
+        rosa::rosad_camera::checkCameraConfig);
 #else
     registry.addNotBuilt("camera");
 #endif
@@ -136,6 +142,7 @@ int main(int argc, char** argv) {
             rosa::rosad::setModuleEnabled(config, module, false);
         }
         selection = registry.select(config);  // unknown or unbuilt modules: exit 2
+        registry.check(config, selection);    // a section its module refuses: exit 2 too
         if (printConfig) {
             std::cout << rosa::rosad::configToJson(config).dump(2) << std::endl;
             return 0;

@@ -5,14 +5,17 @@
 // pan 0 and 10 deg at tilt -30 deg) without and with the PTU calibration.
 #include "rosa/calib/calibration.h"
 #include "rosa/calibrate/calibrate.h"
+#include "rosa/calibrate/opencv_sample.h"
 #include "rosa/scene/chessboard.h"
 #include "rosa/stereo/triangulate.h"
 
 #include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 using namespace rosa;
@@ -43,9 +46,9 @@ std::vector<calibrate::Detected> detect(const scene::ChessboardRenderer& r,
                                         uint64_t seed) {
     std::vector<calibrate::Detected> out;
     for (size_t i = 0; i < poses.size(); ++i) {
-        out.push_back(
-            {std::to_string(i),
-             calibrate::detectBoard(r.render(boardSpec(), poses[i], seed + i), spec(boardSpec()))});
+        out.push_back(calibrate::detected(
+            std::to_string(i),
+            calibrate::findBoard(r.render(boardSpec(), poses[i], seed + i), spec(boardSpec()))));
     }
     return out;
 }
@@ -101,6 +104,86 @@ double measuredError(const calib::Calibration& truth, const calib::Calibration& 
     return (p.leftCamera - x).norm();
 }
 
+// Real photographs: OpenCV's own stereo sample (Debian's opencv-doc), ours against the
+// sample's figure computed in the same run: its own detection and calibration, and its
+// calibration on our corners. Returns false (saying why) when the images are missing.
+bool realPhotographs(const std::filesystem::path& dir) {
+    std::vector<std::string> left, right;
+    for (int id : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+        char l[32], r[32];
+        std::snprintf(l, sizeof l, "left%02d.jpg", id);
+        std::snprintf(r, sizeof r, "right%02d.jpg", id);
+        left.push_back((dir / l).string());
+        right.push_back((dir / r).string());
+    }
+    for (const auto* set : {&left, &right}) {
+        for (const auto& f : *set) {
+            if (!std::filesystem::is_regular_file(f)) {
+                std::printf(
+                    "\n## Real photographs\n\nskipped: %s is missing (OpenCV's stereo "
+                    "sample, Debian package opencv-doc)\n",
+                    f.c_str());
+                return false;
+            }
+        }
+    }
+    const calibrate::BoardSpec board{9, 6, 25};
+    cv::Size size;
+    const auto l = calibrate::detectImages(left, board, size);
+    const auto r = calibrate::detectImages(right, board, size);
+    calibrate::StereoOptions options;
+    options.mono.requireCoverage = false;  // the sample's views do not reach the corners
+    options.refuseImplausible = false;     // print whatever comes out
+    const auto ours = calibrate::calibrateStereo(l, r, size, board, options);
+    // The sample itself: its detection (pairs found in both), its calibration.
+    std::vector<std::vector<cv::Point2f>> sl, sr, ol, orr;
+    for (size_t i = 0; i < left.size(); ++i) {
+        const auto a = calibrate::sampleDetect(cv::imread(left[i], cv::IMREAD_GRAYSCALE), board);
+        const auto b = calibrate::sampleDetect(cv::imread(right[i], cv::IMREAD_GRAYSCALE), board);
+        if (a && b) {
+            sl.push_back(*a);
+            sr.push_back(*b);
+        }
+        if (l[i].corners && r[i].corners) {
+            ol.push_back(*l[i].corners);
+            orr.push_back(*r[i].corners);
+        }
+    }
+    const auto sample = calibrate::sampleStereoCalibrate(sl, sr, size, board);
+    const auto peer = calibrate::sampleStereoCalibrate(ol, orr, size, board);
+    std::printf("\n## Real photographs: OpenCV's stereo sample (%s, 13 pairs, 9x6)\n\n",
+                dir.c_str());
+    std::printf(
+        "Lengths in squares (the data do not give the square size). The sample's epipolar "
+        "error adds both directions; ours is per direction.\n\n");
+    std::printf("| | pairs | stereo RMS px | epipolar px | baseline (squares) | vs sample's |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    const double sb = sample.baseline / board.squareMm;
+    std::printf(
+        "| OpenCV sample (its detection, its calibration) | %zu | %.3f | %.3f | %.4f | - |\n",
+        sample.pairs, sample.rmsPx, sample.epipolarPx, sb);
+    std::printf(
+        "| OpenCV sample's calibration on our corners | %zu | %.3f | %.3f | %.4f | %+.2f %% |\n",
+        peer.pairs, peer.rmsPx, peer.epipolarPx, peer.baseline / board.squareMm,
+        100 * (peer.baseline / board.squareMm - sb) / sb);
+    std::printf("| rosa calibrate stereo | %zu | %.3f | %.3f / %.3f | %.4f | %+.2f %% |\n",
+                ours.pairs, ours.stereoRmsPx, ours.epipolarLeftPx, ours.epipolarRightPx,
+                ours.baselineMm / board.squareMm,
+                100 * (ours.baselineMm / board.squareMm - sb) / sb);
+    std::printf("\nEach camera alone: %.3f and %.3f px.", ours.left.rmsPx, ours.right.rmsPx);
+    for (const auto* list : {&ours.left.farOff, &ours.right.farOff, &ours.farOff}) {
+        for (const auto& f : *list) {
+            std::printf(" Far off the rest and left out: %s (%.2f px, median %.2f px).",
+                        f.source.c_str(), f.rmsPx, f.medianPx);
+        }
+    }
+    for (const auto& p : ours.problems) {
+        std::printf(" Quality gate: %s.", p.c_str());
+    }
+    std::printf("\n");
+    return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -109,7 +192,15 @@ int main(int argc, char** argv) {
     int seeds = 4;
     app.add_option("--calib", calibFile, "The true calibration (rendered cameras)");
     app.add_option("--seeds", seeds, "Stereo calibration sessions to average over");
+    std::string sampleDir = "/usr/share/doc/opencv-doc/examples/data";
+    bool realOnly = false;
+    app.add_option("--sample-dir", sampleDir,
+                   "OpenCV's stereo sample (left01.jpg ... right14.jpg; Debian's opencv-doc)");
+    app.add_flag("--real-only", realOnly, "Only the real-photograph comparison (seconds)");
     CLI11_PARSE(app, argc, argv);
+    if (realOnly) {
+        return realPhotographs(sampleDir) ? 0 : 1;
+    }
     const auto started = std::chrono::steady_clock::now();
     const calib::Calibration truth = calib::loadCalibration(calibFile);
     const std::vector<double> ranges{1000, 2000, 3000, 5000, 7000, 10000, 13000};
@@ -239,7 +330,9 @@ int main(int argc, char** argv) {
     for (const auto& e : predictedPtu) {
         std::printf("%.0f m %.1f mm; ", e.rangeMm / 1000, e.predictedMm);
     }
-    std::printf("\n\n(%.0f s)\n",
+    std::printf("\n");
+    realPhotographs(sampleDir);
+    std::printf("\n(%.0f s)\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     return 0;
 }

@@ -190,3 +190,60 @@ TEST(Calibration, RefusesDeepNestingInsteadOfCrashing) {
     // The real file nests 3 and loads.
     EXPECT_NO_THROW(loadCalibration(rosa::testing::sourceDir() / "data/calib/thesis-lander.yaml"));
 }
+
+// Issue 22: lander.T1 1e308 or [0, 0, 1e9] loaded, and `rosa localize` gave null or 896 km
+// fixes. Every translation is range-checked as the rotations are: the chain's offsets and
+// its total within the 15 m ROSA works in, the baseline within a 2 m bar.
+TEST(Calibration, TranslationsAreRangeChecked) {
+    const std::string t1 = R"(T1: \[ -55.82, 168.73, 1169.67 \])";
+    expectError(edited(t1, "T1: [ 1e308, 0, 0 ]"), "lander.T1", "beyond 15000 mm");
+    expectError(edited(t1, "T1: [ 0, 0, 1e9 ]"), "lander.T1", "beyond 15000 mm");
+    expectError(edited(t1, "T1: [ 0, 0, 15001 ]"), "lander.T1", "beyond 15000 mm");
+    expectError(edited(R"(T2: \[ 1080., 240., 372. \])", "T2: [ 0, -20000, 0 ]"), "lander.T2",
+                "beyond");
+    expectError(edited(R"(T3: \[ 0., 12.65, -1511. \])", "T3: [ 0, 0, -1.6e4 ]"), "lander.T3",
+                "beyond");
+    expectError(edited(R"(T: \[ -398.55997, -0.27456, 3.47171 \])", "T: [ -3000, 0, 0 ]"),
+                "stereo.T", "beyond 2000 mm");
+    // Each part within 15 m, the whole chain not: the camera 21 m from the base frame.
+    const std::string both =
+        std::regex_replace(edited(R"(T2: \[ 1080., 240., 372. \])", "T2: [ 10000, 0, 0 ]"),
+                           std::regex(R"(T3: \[ 0., 12.65, -1511. \])"), "T3: [ 10000, 0, 0 ]");
+    expectError(both, "lander.T1", "from the base frame");
+    // 15 m itself is within.
+    EXPECT_NO_THROW(parseCalibration(edited(t1, "T1: [ 0, 0, 14000 ]"), "edge.yaml"));
+    // Writing is as strict as loading.
+    rosa::testing::TempDir dir;
+    Calibration c = loadCalibration(thesisFile());
+    c.lander.T1 = Eigen::Vector3d(0, 0, 1e9);
+    EXPECT_THROW(saveCalibration(dir.path() / "far.yaml", c), CalibrationError);
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "far.yaml"));
+}
+
+// OpenCV's parser narrows integers to 32 bits (image_width 2^32 + 640 read as 640) and
+// reads a leading 0 as octal (0640 as 416): the integers are checked in the text, before.
+TEST(Calibration, IntegersAreCheckedBeforeTheParserNarrowsThem) {
+    const auto refused = [](const std::string& text, const std::string& words) {
+        try {
+            parseCalibration(text, "edited.yaml");
+            ADD_FAILURE() << "no error for " << words;
+        } catch (const CalibrationError& e) {
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+        }
+    };
+    refused(edited(R"(image_width: 640)", "image_width: 4294967936"),
+            "edited.yaml: line 10: '4294967936' is beyond a 32-bit integer");
+    refused(edited(R"(image_width: 640)", "image_width: 0640"), "'0640' is not a decimal");
+    refused(edited(R"(image_width: 640)", "image_width: 0x280"), "'0x280' is not a decimal");
+    refused(edited(R"(fx: 776.32)", "fx: 4294967996"), "beyond a 32-bit integer");
+    refused(edited(R"(pan_sign: 1)", "pan_sign: -4294967295"), "beyond a 32-bit integer");
+    // Reals are not narrowed, and are range-checked after.
+    expectError(edited(R"(image_width: 640)", "image_width: 4294967936.0"), "left.image_width",
+                "above 8192");
+    expectError(edited(R"(image_width: 640)", "image_width: 1e12"), "left.image_width",
+                "above 8192");
+    expectError(edited(R"(fx: 776.32)", "fx: 1e9"), "left.fx", "above 100 image widths");
+    // Numbers in comments and strings are not values.
+    EXPECT_NO_THROW(
+        parseCalibration(thesisText() + "# 4294967936 0640\nnote: \"0640\"\n", "comment.yaml"));
+}

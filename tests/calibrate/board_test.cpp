@@ -24,27 +24,104 @@ TEST(Chessboard, DetectedCornersSitOnTheRenderedTruth) {
     for (size_t i = 0; i < truth.size(); ++i) {
         sum += (Eigen::Vector2d((*corners)[i].x, (*corners)[i].y) - truth[i]).squaredNorm();
     }
-    // Corners in the renderer's order (the detector's 180 deg ambiguity resolved), and
-    // found to a small fraction of a pixel through blur, noise and uneven light.
+    // Corners in the renderer's order (canonicalOrder(): the board's black-ended diagonal
+    // first), and found to a small fraction of a pixel through blur, noise and uneven light.
     EXPECT_LT(std::sqrt(sum / static_cast<double>(truth.size())), 0.1);
 }
 
-TEST(Chessboard, UpsideDownBoardKeepsTheImageTopLeftFirst) {
-    const auto& cam = thesisCalibration().left;
-    const scene::ChessboardRenderer renderer(cam);
-    const auto board = testBoard();
-    Eigen::Isometry3d pose = scene::boardFacing(cam, board, {320, 240}, 700, 10, 5);
+namespace {
+
+// The board turned 180 deg about its normal through its centre.
+Eigen::Isometry3d turnedHalfway(const scene::ChessboardSpec& board) {
     const Eigen::Vector3d centre((board.cols - 1) * board.squareMm / 2,
                                  (board.rows - 1) * board.squareMm / 2, 0);
-    // Turned 180 deg about its normal through its centre: the same pattern, numbered from
-    // the other end by the renderer, but the detector still starts at the image top-left.
     Eigen::Isometry3d flip = Eigen::Isometry3d::Identity();
     flip.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     flip.translation() = centre - flip.linear() * centre;
-    const auto corners =
-        calibrate::detectBoard(renderer.render(board, pose * flip, 2), boardSpec(board));
-    ASSERT_TRUE(corners);
-    EXPECT_LT(corners->front().x + corners->front().y, corners->back().x + corners->back().y);
+    return flip;
+}
+
+double rmsFromTruth(const std::vector<cv::Point2f>& corners,
+                    const std::vector<Eigen::Vector2d>& truth) {
+    double sum = 0;
+    for (size_t i = 0; i < truth.size(); ++i) {
+        sum += (Eigen::Vector2d(corners[i].x, corners[i].y) - truth[i]).squaredNorm();
+    }
+    return std::sqrt(sum / static_cast<double>(truth.size()));
+}
+
+}  // namespace
+
+// A 9x6 board (10 x 7 squares) has a black end and a white end to its diagonal: turned
+// upside down, or on its side, it keeps its own numbering (the old rule renumbered it
+// from the image's top-left, so two cameras could disagree; issue 18).
+TEST(Chessboard, UpsideDownOrSidewaysBoardKeepsItsOwnNumbering) {
+    const auto& cam = thesisCalibration().left;
+    const scene::ChessboardRenderer renderer(cam);
+    const auto board = testBoard();
+    const Eigen::Isometry3d pose = scene::boardFacing(cam, board, {320, 240}, 700, 10, 5);
+    Eigen::Isometry3d sideways = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d centre((board.cols - 1) * board.squareMm / 2,
+                                 (board.rows - 1) * board.squareMm / 2, 0);
+    sideways.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    sideways.translation() = centre - sideways.linear() * centre;
+    for (const auto& turn : {turnedHalfway(board), sideways}) {
+        const auto found =
+            calibrate::findBoard(renderer.render(board, pose * turn, 2), boardSpec(board));
+        ASSERT_TRUE(found);
+        EXPECT_TRUE(found->orientedByColour);
+        EXPECT_LT(rmsFromTruth(found->corners, renderer.cornerPixels(board, pose * turn)), 0.1);
+    }
+    // Both detectors, the same corners.
+    const cv::Mat image = renderer.render(board, pose * turnedHalfway(board), 3);
+    const auto sb = calibrate::findBoard(image, boardSpec(board), calibrate::Detector::SectorBased);
+    const auto classic =
+        calibrate::findBoard(image, boardSpec(board), calibrate::Detector::Classic);
+    ASSERT_TRUE(sb && classic);
+    EXPECT_LT(
+        rmsFromTruth(classic->corners, renderer.cornerPixels(board, pose * turnedHalfway(board))),
+        0.1);
+}
+
+// An 8x6 board looks the same turned 180 deg: numbered from the end nearer the image's
+// top-left (and the stereo step makes each pair agree).
+TEST(Chessboard, SymmetricBoardIsNumberedFromTheImageTopLeft) {
+    const auto& cam = thesisCalibration().left;
+    const scene::ChessboardRenderer renderer(cam);
+    auto board = testBoard();
+    board.cols = 8;
+    EXPECT_TRUE(calibrate::isSymmetric(boardSpec(board)));
+    EXPECT_FALSE(calibrate::isSymmetric(boardSpec(testBoard())));
+    const Eigen::Isometry3d pose = scene::boardFacing(cam, board, {320, 240}, 700, 10, 5);
+    const auto found = calibrate::findBoard(renderer.render(board, pose * turnedHalfway(board), 2),
+                                            boardSpec(board));
+    ASSERT_TRUE(found);
+    EXPECT_FALSE(found->orientedByColour);
+    EXPECT_LT(found->corners.front().x + found->corners.front().y,
+              found->corners.back().x + found->corners.back().y);
+    EXPECT_LT(rmsFromTruth(found->corners, renderer.cornerPixels(board, pose)), 0.1);
+}
+
+// orientPairs: a pair oriented by the image rule is turned to agree with its partner.
+TEST(Chessboard, PairsAgreeWhereTheColoursCannotTell) {
+    std::vector<cv::Point2f> a{{10, 10}, {20, 10}, {30, 12}}, reversed(a.rbegin(), a.rend());
+    calibrate::Detected l, r;
+    l.source = "l";
+    l.corners = a;
+    r.source = "r";
+    r.corners = reversed;
+    std::vector<calibrate::Detected> left{l}, right{r};
+    EXPECT_EQ(calibrate::orientPairs(left, right), 1u);
+    EXPECT_EQ(right[0].corners->front(), a.front());
+    // The colours decided the right one: the left one turns.
+    right[0].corners = reversed;
+    right[0].orientedByColour = true;
+    EXPECT_EQ(calibrate::orientPairs(left, right), 1u);
+    EXPECT_EQ(left[0].corners->front(), reversed.front());
+    // Both decided by the colours: left alone (a camera may be mounted upside down).
+    left[0].orientedByColour = true;
+    left[0].corners = a;
+    EXPECT_EQ(calibrate::orientPairs(left, right), 0u);
 }
 
 TEST(Chessboard, NoBoardIsNotFound) {

@@ -1,4 +1,6 @@
 // `rosa calibrate` as an operator runs it: rendered views on disk, the real program.
+#include "real_photographs.h"
+
 #include "rosa/calib/calibration.h"
 #include "rosa/testing/paths.h"
 #include "rosa/testing/thesis_calibration.h"
@@ -6,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -28,10 +32,11 @@ struct Outcome {
     std::string out;
 };
 
-Outcome run(const std::string& args) {
+// `withErrors`: stderr too (after stdout's text, for the messages).
+Outcome run(const std::string& args, bool withErrors = false) {
     Outcome r;
-    const std::string command =
-        (buildDir() / "apps/rosa/rosa").string() + " " + args + " 2>/dev/null";
+    const std::string command = (buildDir() / "apps/rosa/rosa").string() + " " + args +
+                                (withErrors ? " 2>&1" : " 2>/dev/null");
     FILE* pipe = popen(command.c_str(), "r");
     if (pipe == nullptr) {
         return r;
@@ -140,4 +145,126 @@ TEST(CalibrateCli, CaptureTakesPtuViewsLiveFromTheSimulatedHead) {
     EXPECT_EQ(run("calibrate capture --board 9x6 --square 40 --out " + (dir.path() / "x").string())
                   .status,
               2);
+}
+
+namespace {
+
+bool contains(const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+}
+
+// The sample's pairs copied as left-NN.jpg / right-NN.jpg (the layout docs/calibration.md
+// asks for), `rightNames` giving each right image's new NN.
+void copySample(const rosa::testing::OpenCvSample& sample, const fs::path& dir,
+                const std::vector<size_t>& rightNames) {
+    fs::create_directories(dir);
+    for (size_t i = 0; i < sample.left.size(); ++i) {
+        char l[32], r[32];
+        std::snprintf(l, sizeof l, "left-%02zu.jpg", i);
+        std::snprintf(r, sizeof r, "right-%02zu.jpg", rightNames[i]);
+        fs::copy_file(sample.left[i], dir / l);
+        fs::copy_file(sample.right[i], dir / r);
+    }
+}
+
+std::string stereoArgs(const fs::path& dir, const fs::path& out) {
+    return "calibrate stereo --left '" + (dir / "left-*.jpg").string() + "' --right '" +
+           (dir / "right-*.jpg").string() + "' --board 9x6 --square 25 --no-coverage-check --out " +
+           out.string();
+}
+
+}  // namespace
+
+// Issue 18 as filed: `rosa calibrate stereo` on OpenCV's own stereo sample, as a new user
+// would run it. It gave 43 px and a fifth of the baseline, exit 0; now it meets the
+// sample's own 0.63 px, and the file it writes loads.
+TEST(CalibrateCli, StereoOnRealPhotographs) {
+    const auto sample = rosa::testing::openCvSample();
+    if (!sample) {
+        GTEST_SKIP() << rosa::testing::openCvSampleMissing();
+    }
+    rosa::testing::TempDir dir;
+    std::vector<size_t> same(sample->left.size());
+    for (size_t i = 0; i < same.size(); ++i) {
+        same[i] = i;
+    }
+    copySample(*sample, dir.path() / "cal", same);
+    const fs::path out = dir.path() / "stereo.yaml";
+    const auto r = run(stereoArgs(dir.path() / "cal", out) + " --json");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto doc = nlohmann::json::parse(r.out);
+    EXPECT_LE(doc["stereo_rms_px"].get<double>(), 0.50);
+    EXPECT_LE(doc["epipolar_px"].get<double>(), 0.50);
+    EXPECT_EQ(doc["per_pair"].size(), doc["pairs"].get<size_t>());
+    EXPECT_TRUE(doc.contains("far_off_pairs"));
+    const auto loaded = rosa::calib::loadCalibration(out);
+    EXPECT_NEAR(loaded.stereo.T.norm(), doc["baseline"].get<double>(), 1e-9);
+}
+
+// The quality gate through the command: the right images of other moments (every pair
+// mismatched) give an implausible fit, refused with what is wrong, and no file.
+TEST(CalibrateCli, AnImplausibleStereoResultIsNotWritten) {
+    const auto sample = rosa::testing::openCvSample();
+    if (!sample) {
+        GTEST_SKIP() << rosa::testing::openCvSampleMissing();
+    }
+    rosa::testing::TempDir dir;
+    std::vector<size_t> shifted(sample->left.size());
+    for (size_t i = 0; i < shifted.size(); ++i) {
+        shifted[i] = (i + 1) % shifted.size();  // right-NN is the moment after left-NN
+    }
+    copySample(*sample, dir.path() / "cal", shifted);
+    const fs::path out = dir.path() / "stereo.yaml";
+    const auto r = run(stereoArgs(dir.path() / "cal", out), true);
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_TRUE(contains(r.out, "implausible")) << r.out;
+    EXPECT_TRUE(contains(r.out, "stereo RMS")) << r.out;
+    EXPECT_TRUE(contains(r.out, "what to do")) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+// Bad input: a clear error naming the files.
+TEST(CalibrateCli, BadStereoInputNamesTheFiles) {
+    rosa::testing::TempDir dir;
+    const fs::path blank = dir.path() / "blank";
+    fs::create_directories(blank);
+    cv::Mat noise(480, 640, CV_8U);
+    for (int i = 0; i < 10; ++i) {
+        cv::randu(noise, 0, 255);
+        char name[32];
+        std::snprintf(name, sizeof name, "left-%02d.png", i);
+        cv::imwrite((blank / name).string(), noise);
+        std::snprintf(name, sizeof name, "right-%02d.png", i);
+        cv::imwrite((blank / name).string(), noise);
+    }
+    // Photographs without a board.
+    const auto none = run("calibrate stereo --left '" + (blank / "left-*.png").string() +
+                              "' --right '" + (blank / "right-*.png").string() +
+                              "' --board 9x6 --square 25 --out " + (dir.path() / "x.yaml").string(),
+                          true);
+    EXPECT_EQ(none.status, 1);
+    EXPECT_TRUE(contains(none.out, "no board found in any of the 10")) << none.out;
+    EXPECT_TRUE(contains(none.out, "left-03.png")) << none.out;
+    // Left and right sets of different sizes: the unpaired one named, before any detection.
+    fs::remove(blank / "right-07.png");
+    const auto uneven =
+        run("calibrate stereo --left '" + (blank / "left-*.png").string() + "' --right '" +
+                (blank / "right-*.png").string() + "' --board 9x6 --square 25 --out " +
+                (dir.path() / "x.yaml").string(),
+            true);
+    EXPECT_EQ(uneven.status, 2);
+    EXPECT_TRUE(contains(uneven.out, "left-07.png (left)")) << uneven.out;
+    EXPECT_TRUE(contains(uneven.out, "10 image(s) and --right 9")) << uneven.out;
+    // Images of different sizes: both files named.
+    cv::imwrite((blank / "right-07.png").string(), cv::Mat(240, 320, CV_8U, cv::Scalar(9)));
+    const auto sizes =
+        run("calibrate stereo --left '" + (blank / "left-*.png").string() + "' --right '" +
+                (blank / "right-*.png").string() + "' --board 9x6 --square 25 --out " +
+                (dir.path() / "x.yaml").string(),
+            true);
+    EXPECT_EQ(sizes.status, 1);
+    EXPECT_TRUE(contains(sizes.out, "right-07.png: 320x240 differs from the 640x480 of"))
+        << sizes.out;
+    EXPECT_TRUE(contains(sizes.out, "left-00.png")) << sizes.out;
+    EXPECT_FALSE(fs::exists(dir.path() / "x.yaml"));
 }

@@ -36,8 +36,8 @@ inline std::vector<calibrate::Detected> renderAndDetect(const scene::ChessboardR
     std::vector<calibrate::Detected> out;
     for (size_t i = 0; i < poses.size(); ++i) {
         const cv::Mat image = renderer.render(board, poses[i], seed + i);
-        out.push_back(
-            {prefix + std::to_string(i), calibrate::detectBoard(image, boardSpec(board))});
+        out.push_back(calibrate::detected(prefix + std::to_string(i),
+                                          calibrate::findBoard(image, boardSpec(board))));
     }
     return out;
 }

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <sys/mount.h>
+#include <sys/time.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -46,6 +48,67 @@ TEST(ImageStore, NeverOverwritesAndSkipsForeignNames) {
     EXPECT_EQ(store.store(kJpeg), dir.path() / "image9.jpg");
     EXPECT_EQ(readFile(dir.path() / "image8.jpg"), "eight");
     EXPECT_EQ(readFile(dir.path() / "image7.jpg"), "seven");
+}
+
+// A pid that was a process and is gone now (a writer killed with -9 is just that).
+pid_t deadPid() {
+    const pid_t child = ::fork();
+    if (child == 0)
+        ::_exit(0);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return child;
+}
+
+void makeOld(const fs::path& path) {
+    const struct timeval old[2] = {{::time(nullptr) - 3600, 0}, {::time(nullptr) - 3600, 0}};
+    ASSERT_EQ(::lutimes(path.c_str(), old), 0) << path;
+}
+
+TEST(ImageStore, TheTemporariesOfAKilledWriterAreRemovedAtTheNextStartAndNothingElse) {
+    testing::TempDir dir;
+    const fs::path d = dir.path();
+    const std::string dead = std::to_string(deadPid());
+    const std::string self = std::to_string(::getpid());
+    // Ours, orphaned: the writer is gone (kill -9 mid-write), however new the file.
+    writeFileAtomically(d / (".rosa-vision-" + dead + "-rover3.jpg.Ab12Cd"), "half");
+    writeFileAtomically(d / (".rosa-vision-" + dead + "-crater.v2_17.jpg.zzzzzz"), "half");
+    // Ours, with this process's pid but older than its start: a process before us.
+    writeFileAtomically(d / (".rosa-vision-" + self + "-rover4.jpg.Q1w2E3"), "half");
+    makeOld(d / (".rosa-vision-" + self + "-rover4.jpg.Q1w2E3"));
+    // Kept: a live writer's (pid 1 is alive), new; a user's hidden files; a name that is
+    // nearly ours; a link named like ours (never followed, never removed); a folder.
+    const std::vector<std::string> kept = {
+        ".rosa-vision-1-rover5.jpg.Xy12Zw",
+        ".rover3.jpg.Ab12Cd",
+        ".rosa-vision-" + dead + "-rover.jpg.Ab12Cd",  // no number
+        ".rosa-vision-" + dead + "-rover3.jpg.Ab12",   // not mkstemp's six
+        ".rosa-vision-" + dead + "-rover3.png.Ab12Cd",
+        "rosa-vision-" + dead + "-rover3.jpg.Ab12Cd",
+        ".rosa-vision-x" + dead + "-rover3.jpg.Ab12Cd",
+        "rover2.jpg"};
+    for (const std::string& name : kept)
+        writeFileAtomically(d / name, "keep");
+    const fs::path target = dir.path() / "precious.txt";
+    writeFileAtomically(target, "a user's file");
+    fs::create_symlink(target, d / (".rosa-vision-" + dead + "-rover6.jpg.Link01"));
+    fs::create_directory(d / (".rosa-vision-" + dead + "-rover7.jpg.Dir001"));
+
+    ImageStore store(d, "rover");
+    EXPECT_EQ(store.nextNumber(), 3u);  // rover2.jpg is the highest
+    EXPECT_EQ(store.leftoversRemoved(), 3u);
+    EXPECT_FALSE(fs::exists(d / (".rosa-vision-" + dead + "-rover3.jpg.Ab12Cd")));
+    EXPECT_FALSE(fs::exists(d / (".rosa-vision-" + dead + "-crater.v2_17.jpg.zzzzzz")));
+    EXPECT_FALSE(fs::exists(d / (".rosa-vision-" + self + "-rover4.jpg.Q1w2E3")));
+    for (const std::string& name : kept)
+        EXPECT_TRUE(fs::exists(d / name)) << name;
+    EXPECT_TRUE(fs::is_symlink(d / (".rosa-vision-" + dead + "-rover6.jpg.Link01")));
+    EXPECT_EQ(readFile(target), "a user's file");
+    EXPECT_TRUE(fs::is_directory(d / (".rosa-vision-" + dead + "-rover7.jpg.Dir001")));
+    // This process's own temporaries carry its pid, so a later start can tell them apart.
+    EXPECT_EQ(ImageStore::tempPrefix(), ".rosa-vision-" + self + "-");
+    EXPECT_EQ(store.store(kJpeg), d / "rover3.jpg");
+    EXPECT_EQ(ImageStore::removeLeftovers(d), 0u);  // nothing of ours is left over
 }
 
 TEST(ImageStore, RefusesABaseThatNamesAnotherFolder) {

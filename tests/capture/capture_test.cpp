@@ -372,3 +372,117 @@ TEST(CaptureSet, SixteenBitAndColourFramesAreConvertedWithANote) {
     cv::imwrite((tmp.path() / "left-off.png").string(), cv::Mat(24, 32, CV_8U, cv::Scalar(7)));
     EXPECT_TRUE(readCaptureSet(tmp.path()).notes.empty());
 }
+
+namespace {
+
+// A PNG file that is only its signature and IHDR: enough for the header check, nothing a
+// decoder could decode. Whatever decodes it fails, so a refusal that names the totals proves
+// nothing was decoded.
+std::string pngHeaderOnly(std::uint32_t width, std::uint32_t height, int depth, int colour) {
+    std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+    for (std::uint32_t v : {width, height}) {
+        for (int shift = 24; shift >= 0; shift -= 8)
+            png.push_back(static_cast<char>((v >> shift) & 0xff));
+    }
+    png.push_back(static_cast<char>(depth));
+    png.push_back(static_cast<char>(colour));
+    png += std::string("\0\0\0\0\0\0\0", 7);
+    return png;
+}
+
+// A manifest of `count` whole frames of `side`x`side` (left/right alternating, all-off).
+void writeBigSet(const std::filesystem::path& dir, int count, int side, int depth, int colour) {
+    nlohmann::json frames = nlohmann::json::array();
+    for (int i = 0; i < count; ++i) {
+        const std::string name = "frame-" + std::to_string(i) + ".png";
+        frames.push_back({{"camera", i % 2 ? "right" : "left"},
+                          {"lit", nlohmann::json::array()},
+                          {"file", name}});
+        writeText(dir / name, pngHeaderOnly(side, side, depth, colour));
+    }
+    writeText(dir / kManifestName, nlohmann::json{{"format", kFormat},
+                                                  {"image_size", {side, side}},
+                                                  {"ptu", {{"pan_deg", 0}, {"tilt_deg", 0}}},
+                                                  {"frames", frames}}
+                                       .dump());
+}
+
+}  // namespace
+
+TEST(CaptureSet, ASetsDecodedTotalIsBoundedBeforeAnythingIsDecoded) {
+    // The set: 128 frames of 8192x8192 (each within the side limit) would decode to
+    // 8 GiB. Refused from the headers, naming the total; the old reader decoded frame by frame.
+    TempDir tmp;
+    writeBigSet(tmp.path(), 128, 8192, 8, 0);
+    try {
+        readCaptureSet(tmp.path());
+        ADD_FAILURE() << "a set of 8 GiB decoded was read";
+    } catch (const CaptureError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("capture.json: its 128 frames of 8192x8192 would decode to 8192.0 MiB, "
+                            "more than a set's limit of 256.0 MiB; nothing was decoded"),
+                  std::string::npos)
+            << what;
+    }
+    // One frame alone over the limit: 16-bit RGBA 8192x8192 is 512 MiB, counted from the
+    // IHDR's bit depth and colour type, not only its size.
+    TempDir one;
+    writeBigSet(one.path(), 1, 8192, 16, 6);
+    try {
+        readCaptureSet(one.path());
+        ADD_FAILURE() << "a frame of 512 MiB decoded was read";
+    } catch (const CaptureError& e) {
+        EXPECT_NE(std::string(e.what()).find("would decode to 512.0 MiB"), std::string::npos)
+            << e.what();
+    }
+    // Within the limit the header pass lets the set through to the decoder (which then
+    // finds these header-only files unreadable).
+    TempDir fine;
+    writeBigSet(fine.path(), 4, 64, 8, 0);
+    try {
+        readCaptureSet(fine.path());
+        ADD_FAILURE() << "a header-only PNG decoded";
+    } catch (const CaptureError& e) {
+        EXPECT_NE(std::string(e.what()).find("not a readable image"), std::string::npos)
+            << e.what();
+    }
+    // More frames than a set holds, and more file bytes than a set holds, are refused too.
+    TempDir many;
+    writeBigSet(many.path(), static_cast<int>(kMaxFrames) + 1, 4, 8, 0);
+    expectReadError(many.path(), "capture.json", "more than the limit of 1024");
+}
+
+TEST(CaptureSet, ManifestNumbersAreCheckedAfterConversion) {
+    TempDir tmp;
+    auto set = smallSet();
+    writeCaptureSet(tmp.path() / "s", set);
+    const auto manifest = tmp.path() / "s" / kManifestName;
+    const auto original = nlohmann::json::parse(rosa::readFile(manifest));
+    const auto rewrite = [&](const nlohmann::json& doc) {
+        std::filesystem::remove(manifest);
+        rosa::writeFileAtomically(manifest, doc.dump());
+    };
+    // 4294967297 narrowed to int is 1: it must be refused as the number it is.
+    auto doc = original;
+    doc["frames"][2]["roi"] = {4294967297LL, 0, 4, 4};
+    rewrite(doc);
+    expectReadError(tmp.path() / "s", "capture.json",
+                    "\"roi\" [4294967297, 0, 4, 4] is not inside");
+    doc["frames"][2]["roi"] = {0, 0, 4294967300LL, 4};
+    rewrite(doc);
+    expectReadError(tmp.path() / "s", "capture.json",
+                    "\"roi\" [0, 0, 4294967300, 4] is not inside");
+    doc["frames"][2]["roi"] = {0, 0, 18446744073709551615ULL, 4};
+    rewrite(doc);
+    expectReadError(tmp.path() / "s", "capture.json", "\"roi\" must be [x, y, width, height]");
+    // A NUL inside a file name would open a shorter name.
+    doc = original;
+    doc["frames"][0]["file"] = std::string("left-off.png\0x", 14);
+    rewrite(doc);
+    expectReadError(tmp.path() / "s", "capture.json", "no control characters");
+    // An LED listed twice in one frame.
+    doc = original;
+    doc["frames"][2]["lit"] = {"middle", "middle"};
+    rewrite(doc);
+    expectReadError(tmp.path() / "s", "capture.json", "listed twice in \"lit\"");
+}

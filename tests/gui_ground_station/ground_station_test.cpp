@@ -16,8 +16,10 @@
 #include <QScrollArea>
 #include <QSettings>
 #include <QStandardPaths>
+#include <QStatusBar>
 #include <QTest>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -305,6 +307,7 @@ TEST_F(GroundStationTest, RosadKilledMidDriveShowsNotRespondingAndCutsTheTrack) 
     QProcess* victim = startRosad("rosad-victim");
     Controller c;
     MainWindow w(c);
+    w.resize(1180, 720);  // the window's size as it opens
     w.show();
     connectAndLink(c, "gs-victim-watch", "rosad-victim");
     ASSERT_TRUE(c.start());
@@ -316,10 +319,18 @@ TEST_F(GroundStationTest, RosadKilledMidDriveShowsNotRespondingAndCutsTheTrack) 
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status() && c.status()->state == "moving"; }, 3000));
     ASSERT_TRUE(
         QTest::qWaitFor([&] { return c.linkState() == Controller::LinkState::Linked; }, 2000));
+    const QPointF start(c.status()->pose.x_mm, c.status()->pose.y_mm);
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] {
+            return std::hypot(c.status()->pose.x_mm - start.x(),
+                              c.status()->pose.y_mm - start.y()) > 200;
+        },
+        5000));  // far enough from where a restarted rosad starts
     auto* go = w.findChild<QPushButton*>("goButton");
     EXPECT_TRUE(go->isEnabled());
     EXPECT_EQ(w.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
     const int segmentsBefore = c.track().size();
+    const QSize mapBefore = w.map()->size();
 
     victim->kill();
     victim->waitForFinished(3000);
@@ -346,6 +357,18 @@ TEST_F(GroundStationTest, RosadKilledMidDriveShowsNotRespondingAndCutsTheTrack) 
         QTest::qWaitFor([&] { return c.linkState() == Controller::LinkState::Linked; }, 8000));
     EXPECT_GT(c.track().size(), segmentsBefore);
     EXPECT_FALSE(left->property("stale").toBool());
+    // Issue 22: the jump back to the start pose is told, in the log and as the last message.
+    auto* log = w.findChild<QPlainTextEdit*>("log");
+    EXPECT_TRUE(log->toPlainText().contains("rosad-victim back"))
+        << log->toPlainText().toStdString();
+    EXPECT_TRUE(c.message().contains("its position jumped")) << c.message().toStdString();
+    EXPECT_FALSE(c.messageAge());  // current
+    auto* reason = w.findChild<QLabel*>("reasonLabel");
+    EXPECT_TRUE(reason->text().contains("jumped")) << reason->text().toStdString();
+    EXPECT_FALSE(reason->property("stale").toBool());
+    QTest::qWait(50);
+    EXPECT_EQ(w.map()->size(), mapBefore) << "a long message shrank the map";
+    EXPECT_LE(reason->heightForWidth(reason->width()), reason->height()) << "the message is cut";
     EXPECT_TRUE(QTest::qWaitFor([&] { return go->isEnabled(); }, 2000));
     victim->terminate();
     victim->waitForFinished(5000);
@@ -491,6 +514,91 @@ TEST_F(GroundStationTest, StereoFixesAreKeptAndDrawnApartFromTheTrack) {
                 ++magenta;
         }
     EXPECT_GT(magenta, 40);
+}
+
+// Issue 22: "Last message" is what holds now: a refusal is current until a newer command
+// is accepted, then greyed with its age.
+TEST_F(GroundStationTest, TheLastMessageIsMarkedOldWhenANewerCommandIsAccepted) {
+    Controller c;
+    Replies replies(c);
+    MainWindow w(c);
+    w.show();
+    connectAndLink(c, "gs-last-message");
+    ASSERT_TRUE(c.start());
+    ASSERT_TRUE(QTest::qWaitFor([&] { return replies.has("accepted", "start"); }, 3000));
+    mobility::DriveCommand d;
+    d.mode = mobility::DriveMode::StraightDistance;
+    d.speed_mm_s = 100;
+    d.distance_mm = 8000;  // beyond the 5 m tether reach: refused
+    ASSERT_TRUE(c.drive(d));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return replies.has("refused", "drive"); }, 3000));
+    auto* reason = w.findChild<QLabel*>("reasonLabel");
+    EXPECT_TRUE(c.message().contains("tether reach")) << c.message().toStdString();
+    EXPECT_FALSE(c.messageAge());
+    EXPECT_TRUE(reason->text().contains("tether reach")) << reason->text().toStdString();
+    EXPECT_FALSE(reason->property("stale").toBool());
+    // A drive the rover takes: the refusal is history now.
+    d.distance_mm = 50;
+    ASSERT_TRUE(c.drive(d));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return replies.has("accepted", "drive"); }, 3000));
+    ASSERT_TRUE(c.messageAge());
+    EXPECT_TRUE(c.message().contains("tether reach"));  // kept, as history
+    EXPECT_TRUE(reason->property("stale").toBool()) << reason->text().toStdString();
+    EXPECT_TRUE(reason->text().contains("old)")) << reason->text().toStdString();
+    c.stop();
+}
+
+// Issue 22: the status line appearing never shrinks the map.
+TEST_F(GroundStationTest, TheMapKeepsItsSizeWhenTheStatusLineAppears) {
+    Controller c;
+    MainWindow w(c);
+    w.resize(1180, 720);
+    w.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+    QTest::qWait(50);
+    const QSize before = w.map()->size();
+    w.go();  // not connected: the reason goes to the status line
+    QTest::qWait(50);
+    EXPECT_FALSE(w.statusBar()->currentMessage().isEmpty());
+    EXPECT_EQ(w.map()->size(), before);
+}
+
+// Issue 22: a fix where the rover stands is drawn over it, never hidden by it.
+TEST_F(GroundStationTest, AStereoFixUnderAStillRoverStaysInView) {
+    Controller c;
+    MainWindow w(c);
+    w.resize(1180, 720);
+    w.show();
+    connectAndLink(c, "gs-fix-under-rover");
+    ASSERT_TRUE(QTest::qWaitFor([&] { return c.status().has_value(); }, 3000));
+    auto magenta = [&] {
+        const QImage image = w.map()->grab().toImage();
+        int n = 0;
+        for (int y = 0; y < image.height(); ++y)
+            for (int x = 0; x < image.width(); ++x) {
+                const QColor px = image.pixelColor(x, y);
+                if (px.red() > 180 && px.blue() > 180 && px.green() < 120)
+                    ++n;
+            }
+        return n;
+    };
+    const int legendOnly = magenta();
+    hub::ClientOptions o;
+    o.hub = {"127.0.0.1", server->port()};
+    o.secret = kSecret;
+    o.moduleName = "led-tracker-under-rover";
+    hub::Client tracker(o);
+    tracker.connect();
+    const nlohmann::json fix = {{"frame", "site"},
+                                {"x_mm", c.status()->pose.x_mm},
+                                {"y_mm", c.status()->pose.y_mm},
+                                {"z_mm", 45},
+                                {"time_ms", 1},
+                                {"residual_px", 0.3}};
+    ASSERT_TRUE(tracker.publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !c.fixes().isEmpty(); }, 3000));
+    EXPECT_GT(magenta(), legendOnly + 30) << "the fix is hidden under the rover";
 }
 
 TEST_F(GroundStationTest, TheWindowFitsA1280x800ScreenAndTheLogWraps) {

@@ -126,6 +126,58 @@ TEST(MarkerControlSerial, ALostBoardsReasonIsShownInTheWindow) {
     EXPECT_FALSE(window.onBox(Led::Front)->isEnabled());
 }
 
+// Issue 22: a lost serial board's long reason is read whole in its space, and the port
+// fields above it keep their height.
+TEST(MarkerControlSerial, ALostSerialBoardKeepsThePortFieldsAndTheWholeMessage) {
+    auto board = std::make_unique<marker::PtyBoardSimulator>();
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+    controller.setPort(QString::fromStdString(board->devicePath()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    QTest::qWait(50);
+    const QSize before = window.size();
+    const int portHeight = window.portBox()->height();
+    board.reset();  // unplugged
+    ASSERT_TRUE(eventually([&] { return !controller.boardReachable(); }, 5000));
+    QTest::qWait(50);
+    QLabel* status = window.statusLabel();
+    EXPECT_FALSE(status->text().isEmpty());
+    EXPECT_LE(status->heightForWidth(status->width()), status->height())
+        << "the status is cut: " << status->text().toStdString();
+    EXPECT_GE(window.portBox()->height(), window.portBox()->sizeHint().height());
+    EXPECT_EQ(window.portBox()->height(), portHeight);
+    EXPECT_EQ(window.size(), before);
+    QLabel* error = window.errorLabel();
+    EXPECT_LE(error->heightForWidth(error->width()), error->height())
+        << "the error is cut: " << error->text().toStdString();
+}
+
+// Issue 22: "On" at brightness 0 lights nothing, and the window says so.
+TEST(MarkerControlSerial, AnLedOnAtLevelZeroIsHinted) {
+    marker::PtyBoardSimulator board;
+    MarkerController controller;
+    MarkerWindow window(controller);
+    window.show();
+    controller.setPort(QString::fromStdString(board.devicePath()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    EXPECT_TRUE(window.hintLabel()->text().isEmpty());
+    controller.setBrightness(Led::Front, 0);
+    controller.setLedOn(Led::Front, true);
+    ASSERT_TRUE(eventually([&] { return board.state()[Led::Front] == LedState{true, 0}; }));
+    ASSERT_TRUE(eventually([&] { return controller.led(Led::Front) == LedState{true, 0}; }));
+    EXPECT_TRUE(controller.hint().contains("Front is on at brightness 0"))
+        << controller.hint().toStdString();
+    EXPECT_EQ(window.hintLabel()->text(), controller.hint());
+    EXPECT_TRUE(window.hintLabel()->isVisible());
+    // Raised: the hint goes.
+    controller.setBrightness(Led::Front, 90);
+    ASSERT_TRUE(eventually([&] { return controller.led(Led::Front) == LedState{true, 90}; }));
+    EXPECT_TRUE(controller.hint().isEmpty());
+    EXPECT_TRUE(window.hintLabel()->text().isEmpty());
+}
+
 // The serial link reports the board's state every poll, changed or not: a board left
 // alone is not shown as "not responding" after 1.5 s.
 TEST(MarkerControlSerial, AnIdleBoardStaysLive) {
@@ -328,6 +380,30 @@ TEST_F(MarkerControlThroughHub, StalenessFollowsTheInjectedClock) {
     EXPECT_TRUE(controller.statusText().contains("1.6 s")) << controller.statusText().toStdString();
     // rosad publishes again within its period: live again.
     ASSERT_TRUE(eventually([&] { return controller.responding(); }, 3000));
+}
+
+// Issue 22: after recovery the old red error goes; it never stands beside a green lamp.
+TEST_F(MarkerControlThroughHub, AnOldErrorClearsWhenTheBoardRespondsAgain) {
+    ManualClock clock;
+    MarkerController controller(nullptr, &clock);
+    MarkerWindow window(controller);
+    window.show();
+    controller.setMode(MarkerController::Mode::Hub);
+    controller.setHubPort(server_->port());
+    controller.setSecretFile(QString::fromStdString(secretPath_.string()));
+    ASSERT_TRUE(controller.connectBoard()) << controller.lastError().toStdString();
+    ASSERT_TRUE(eventually([&] { return controller.responding(); }));
+    clock.advance(std::chrono::milliseconds(1600));
+    controller.checkFreshness();
+    ASSERT_FALSE(controller.responding());
+    EXPECT_FALSE(controller.lastError().isEmpty());
+    EXPECT_FALSE(window.errorLabel()->text().isEmpty());
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Alarm);
+    // rosad publishes again within its period: live, and the error is gone.
+    ASSERT_TRUE(eventually([&] { return controller.responding(); }, 3000));
+    EXPECT_EQ(window.lamp()->state(), app_widgets::ConnectionLamp::State::Live);
+    EXPECT_TRUE(controller.lastError().isEmpty()) << controller.lastError().toStdString();
+    EXPECT_TRUE(window.errorLabel()->text().isEmpty()) << window.errorLabel()->text().toStdString();
 }
 
 TEST_F(MarkerControlThroughHub, FindsRosadByItsServiceWhenNoNameIsGiven) {

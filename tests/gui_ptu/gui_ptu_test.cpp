@@ -15,6 +15,9 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <cmath>
+#include <limits>
+
 #include "rosa/app_widgets/status_widgets.h"
 #include "rosa/core/clock.h"
 #include "rosa/ptu/simulator.h"
@@ -126,9 +129,11 @@ TEST_F(PtuGui, PanelDrivesThePtuThroughItsWidgets) {
     EXPECT_THAT(panel.stateLabel()->text().toStdString(), ::testing::HasSubstr("Connected"));
     EXPECT_EQ(panel.connectButton()->text(), "Disconnect");
     EXPECT_TRUE(panel.panSpin()->isEnabled());
-    // The spin boxes only accept what the unit allows; 0.01° steps.
-    EXPECT_NEAR(panel.panSpin()->maximum(), controller.panRange().max, 0.006);
-    EXPECT_NEAR(panel.tiltSpin()->minimum(), controller.tiltRange().min, 0.006);
+    // The spin boxes take what is typed (the controller refuses what the unit does not
+    // allow, issue 22); the dials turn within the unit's range; 0.01° steps.
+    EXPECT_GT(panel.panSpin()->maximum(), controller.panRange().max + 100);
+    EXPECT_NEAR(panel.panDial()->maximum(), std::floor(controller.panRange().max), 0.5);
+    EXPECT_NEAR(panel.tiltDial()->minimum(), std::ceil(controller.tiltRange().min), 0.5);
     EXPECT_EQ(panel.panSpin()->decimals(), 2);
 
     // Command window: a raw query and its reply.
@@ -163,6 +168,78 @@ TEST_F(PtuGui, PanelDrivesThePtuThroughItsWidgets) {
     QTest::mouseClick(panel.connectButton(), Qt::LeftButton);
     QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Disconnected, kWaitMs);
     EXPECT_FALSE(panel.resetButton()->isEnabled());
+}
+
+// Issue 22: 200 typed in the pan box is 200, refused with the range, and never sent; it
+// never becomes 20.00 nor moves the PTU there.
+TEST_F(PtuGui, ATypedPositionOutOfRangeIsRefusedWithTheRangeAndNothingMoves) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    PtuPanel panel(&controller);
+    panel.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&panel));
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.panReadback()->text() == "0.00°", kWaitMs);
+    QSignalSpy errors(&controller, &PtuController::errorOccurred);
+    const long served = sim_->state().commandsServed;
+    panel.panSpin()->setFocus();
+    panel.panSpin()->selectAll();
+    QTest::keyClicks(panel.panSpin(), "200");
+    EXPECT_EQ(panel.panSpin()->cleanText(), "200");  // what was typed, not 20
+    QTest::keyClick(panel.panSpin(), Qt::Key_Return);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 1, kWaitMs);
+    const std::string message = panel.errorLabel()->text().toStdString();
+    EXPECT_THAT(message, ::testing::HasSubstr("Pan 200.00°"));
+    EXPECT_THAT(message, ::testing::HasSubstr("outside the PTU's range"));
+    EXPECT_THAT(message, ::testing::HasSubstr("nothing was sent"));
+    QTest::qWait(300);
+    EXPECT_EQ(sim_->state().panTarget, 0);
+    EXPECT_EQ(controller.panTargetDeg(), 0.0);
+    EXPECT_FALSE(panel.commandLog()->toPlainText().contains("-- move to"));
+    EXPECT_GT(sim_->state().commandsServed, served);  // polls went on, but no move
+    // The box shows the controller's target again once the refusal is out.
+    QTRY_VERIFY_WITH_TIMEOUT(std::abs(panel.panSpin()->value()) < 0.006, kWaitMs);
+    // The controller refuses on its own too (NaN as well), before anything is queued.
+    controller.moveTo(std::nullopt, -200.0);
+    controller.moveTo(std::numeric_limits<double>::quiet_NaN(), std::nullopt);
+    QTRY_VERIFY_WITH_TIMEOUT(errors.count() == 3, kWaitMs);
+    EXPECT_THAT(errors.at(1).at(0).toString().toStdString(), ::testing::HasSubstr("Tilt -200.00°"));
+    EXPECT_EQ(sim_->state().tiltTarget, 0);
+    // In range still moves.
+    QTest::keyClicks(panel.panSpin(), "");
+    panel.panSpin()->selectAll();
+    QTest::keyClicks(panel.panSpin(), "20");
+    QTest::keyClick(panel.panSpin(), Qt::Key_Return);
+    QTRY_VERIFY_WITH_TIMEOUT(sim_->state().panTarget == degToPositions(20.0), kWaitMs);
+}
+
+// Issue 22: after HALT, Target shows where the PTU stops, not the old goal, even with the
+// keyboard focus still in the box the goal was typed in.
+TEST_F(PtuGui, AfterHaltTheTargetIsWhereThePtuStops) {
+    PtuController controller(nullptr, &settings_);
+    controller.setPollInterval(50);
+    PtuPanel panel(&controller);
+    panel.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&panel));
+    controller.connectTo(link());
+    QTRY_VERIFY_WITH_TIMEOUT(controller.state() == State::Connected, kWaitMs);
+    controller.sendCommand("PS100");  // slow: the halt comes mid-way
+    QTRY_VERIFY_WITH_TIMEOUT(panel.commandLog()->toPlainText().contains("> PS100"), kWaitMs);
+    QTRY_VERIFY_WITH_TIMEOUT(!controller.busy(), kWaitMs);
+    panel.panSpin()->setFocus();
+    panel.panSpin()->selectAll();
+    QTest::keyClicks(panel.panSpin(), "100");
+    QTest::keyClick(panel.panSpin(), Qt::Key_Return);
+    QTRY_VERIFY_WITH_TIMEOUT(controller.panMoving(), kWaitMs);
+    QTest::keyClick(panel.panSpin(), Qt::Key_Escape);  // halt, the focus still in the box
+    QTRY_VERIFY_WITH_TIMEOUT(!controller.moving() && controller.panTargetDeg() < 99.0, kWaitMs);
+    ASSERT_GT(controller.panDeg(), 0.5);
+    EXPECT_NEAR(controller.panTargetDeg(), controller.panDeg(), 0.02);
+    QTRY_VERIFY_WITH_TIMEOUT(std::abs(panel.panSpin()->value() - controller.panTargetDeg()) < 0.006,
+                             kWaitMs);
+    EXPECT_NE(panel.panSpin()->value(), 100.0);
+    EXPECT_EQ(panel.panDial()->value(), static_cast<int>(std::lround(controller.panTargetDeg())));
 }
 
 TEST_F(PtuGui, PanelOffersTheLastPort) {

@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -48,6 +49,12 @@ class RosaVisionTest : public ::testing::Test {
         { std::ofstream(secretPath_) << kSecret; }
         ::chmod(secretPath_.c_str(), 0600);
         startHub(0);
+        startRosad();
+        settings_ = std::make_unique<QSettings>(
+            QString::fromStdString((dir_.path() / "vision.ini").string()), QSettings::IniFormat);
+    }
+
+    void startRosad() {
         rosad::DaemonConfig config;
         config.hub = {"127.0.0.1", port_};
         config.simulate = true;
@@ -63,15 +70,15 @@ class RosaVisionTest : public ::testing::Test {
         daemon_->addModule(rosad_camera::makeCameraModule(camera));
         loop_ = std::thread([this] { daemon_->run(); });
         ASSERT_TRUE(eventually([&] { return daemon_->running(); }));
-        settings_ = std::make_unique<QSettings>(
-            QString::fromStdString((dir_.path() / "vision.ini").string()), QSettings::IniFormat);
     }
 
     void TearDown() override {
         window_.reset();
         controller_.reset();
-        daemon_->requestStop();
-        loop_.join();
+        if (daemon_) {
+            daemon_->requestStop();
+            loop_.join();
+        }
     }
 
     void startHub(std::uint16_t port) {
@@ -103,6 +110,26 @@ class RosaVisionTest : public ::testing::Test {
         window_->folderEdit()->setText(QString::fromStdString(folder.string()));
         window_->baseEdit()->setText(base);
         window_->storeBox()->setChecked(true);
+    }
+
+    // The picture shown is grey (an old frame), and the frame line says how old it is.
+    void expectGreyedWithItsAge() {
+        EXPECT_TRUE(window_->imageLabel()->property("stale").toBool());
+        EXPECT_TRUE(window_->frameInfoLabel()->property("stale").toBool());
+        EXPECT_NE(window_->frameInfoLabel()->text().indexOf(" old)"), -1)
+            << window_->frameInfoLabel()->text().toStdString();
+        const QImage shown = window_->imageLabel()->pixmap(Qt::ReturnByValue).toImage();
+        ASSERT_FALSE(shown.isNull());
+        int coloured = 0;
+        for (int y = 0; y < shown.height(); y += 4)
+            for (int x = 0; x < shown.width(); x += 4) {
+                const QColor c = shown.pixelColor(x, y);
+                if (std::max({c.red(), c.green(), c.blue()}) -
+                        std::min({c.red(), c.green(), c.blue()}) >
+                    12)
+                    ++coloured;
+            }
+        EXPECT_EQ(coloured, 0) << "the old frame is still in colour";
     }
 
     bool framesCome(std::uint64_t more = 3) {
@@ -243,6 +270,12 @@ TEST_F(RosaVisionTest, ALinkDroppedAndRestoredMidStreamShowsAndRecovers) {
     server_.reset();  // the hub goes away: both links drop
     ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Lost; }));
     EXPECT_EQ(window_->lamp()->state(), State::Alarm);
+    // What is true now: no stream, so no rate; the last frame greyed with its age.
+    EXPECT_EQ(controller_->framesPerSecond(), 0);
+    EXPECT_EQ(window_->figuresLabel()->text().indexOf("fps"), -1)
+        << window_->figuresLabel()->text().toStdString();
+    EXPECT_NE(window_->figuresLabel()->text().indexOf("HUB LOST"), -1);
+    expectGreyedWithItsAge();
     ASSERT_TRUE(eventually([&] { return daemon_->linkState() != hub::LinkState::Connected; }));
     startHub(port_);
     ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Live; }, 15000))
@@ -272,6 +305,52 @@ TEST_F(RosaVisionTest, ACameraThatFailsMidStreamIsShownStaleAndComesBack) {
     ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Live; }));
     ASSERT_TRUE(framesCome(3));
     EXPECT_EQ(controller_->cameraStatus()->state, "streaming");
+}
+
+TEST_F(RosaVisionTest, RosadKilledGreysTheFrameAndItsReturnResumesTheStreamUnasked) {
+    openAndStart(15);
+    ASSERT_TRUE(framesCome(5));
+    EXPECT_FALSE(window_->imageLabel()->property("stale").toBool());
+    // rosad killed (its hub link closes; the hub stays).
+    daemon_->requestStop();
+    loop_.join();
+    daemon_.reset();
+    ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Stale; }));
+    EXPECT_EQ(controller_->framesPerSecond(), 0);
+    EXPECT_EQ(window_->figuresLabel()->text().indexOf("fps"), -1)
+        << window_->figuresLabel()->text().toStdString();
+    EXPECT_NE(window_->figuresLabel()->text().indexOf("no frame for"), -1);
+    expectGreyedWithItsAge();
+    EXPECT_NE(window_->cameraLabel()->text().indexOf("last known"), -1);
+    // rosad back: frames come again without Stop and Start.
+    startRosad();
+    ASSERT_TRUE(eventually([&] { return controller_->lamp() == Lamp::Live; }, 15000))
+        << toString(controller_->lamp());
+    ASSERT_TRUE(framesCome(3));
+    EXPECT_TRUE(controller_->receiving());
+    EXPECT_GE(controller_->restartsAsked(), 1u);
+    EXPECT_FALSE(window_->imageLabel()->property("stale").toBool());
+    EXPECT_NE(window_->figuresLabel()->text().indexOf("fps"), -1);
+}
+
+TEST_F(RosaVisionTest, TheWindowFitsA1280x800ScreenAndTheFolderIsReadWhole) {
+    controller_ = std::make_unique<VisionController>(nullptr, settings_.get());
+    window_ = std::make_unique<VisionWindow>(*controller_);
+    // 800 less a title bar and a panel.
+    EXPECT_LE(window_->sizeHint().height(), 740) << window_->sizeHint().height();
+    EXPECT_LE(window_->minimumSizeHint().height(), 740);
+    EXPECT_LE(window_->sizeHint().width(), 1280);
+    window_->resize(window_->sizeHint());
+    window_->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(window_.get()));
+    const QString folder = "/home/operator/rosa/missions/2026-12-24-line/rover-camera/images";
+    window_->folderEdit()->setText(folder);
+    QLineEdit* edit = window_->folderEdit();
+    const int room =
+        edit->contentsRect().width() - edit->textMargins().left() - edit->textMargins().right() - 8;
+    EXPECT_GE(room, edit->fontMetrics().horizontalAdvance(folder))
+        << "the folder field cuts the path: " << edit->width() << " px wide";
+    EXPECT_EQ(edit->toolTip(), folder);
 }
 
 TEST_F(RosaVisionTest, SettingsAreRemembered) {

@@ -7,3 +7,6 @@ rosa_test(NAME hub_cli SOURCES cli_test.cpp LINK rosa::hub nlohmann_json::nlohma
 add_dependencies(test_hub_cli rosa)
 # The program's path, known at build time (not from the environment).
 target_compile_definitions(test_hub_cli PRIVATE ROSA_PROGRAM="$<TARGET_FILE:rosa>")
+# The stand-alone hub program too (its flags are checked before it listens).
+add_dependencies(test_hub_cli rosa-hub)
+target_compile_definitions(test_hub_cli PRIVATE ROSA_HUB_PROGRAM="$<TARGET_FILE:rosa-hub>")

@@ -9,6 +9,9 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -74,6 +77,14 @@ TEST_F(HubCli, SendListPingAndStats) {
     EXPECT_EQ(run(ctl_ + " send --to nobody --major 100 --minor 0 --data x").status, 1);
     EXPECT_EQ(run(ctl_ + " send --to rosad --major 100 --minor 0").status, 0) << "empty payload";
     EXPECT_EQ(run(ctl_ + " send --to rosad --major 100 --minor 0 --data a --file b").status, 2);
+    // An ID beyond 32 bits is refused, not wrapped onto ID 1 (4294967297 = 2^32 + 1).
+    EXPECT_EQ(run(ctl_ + " send --to 4294967297 --major 100 --minor 0 --data x").status, 2);
+    EXPECT_EQ(run(ctl_ + " send --to 0 --major 100 --minor 0 --data x").status, 2);
+    // hubctl's seconds are checked as used too.
+    for (const char* timeout : {"1e308", "nan", "1e-300", "-1"})
+        EXPECT_EQ(run(ctl_ + " --timeout " + timeout + " list").status, 2) << timeout;
+    EXPECT_EQ(run(ctl_ + " subscribe --major 100 --wait 1e308").status, 2);
+    EXPECT_EQ(run(ctl_ + " subscribe --major 100 --wait nan").status, 2);
 
     CommandRun list = run(ctl_ + " list --json");
     ASSERT_EQ(list.status, 0);
@@ -96,6 +107,13 @@ TEST_F(HubCli, SendListPingAndStats) {
     CommandRun stats = run(ctl_ + " stats --json");
     ASSERT_EQ(stats.status, 0);
     EXPECT_GE(nlohmann::json::parse(stats.out)["totals"]["messages_in"].get<int>(), 3);
+    const auto memory = nlohmann::json::parse(stats.out)["memory"];
+    EXPECT_EQ(memory["budget_bytes"].get<std::size_t>(), ServerOptions{}.memoryBudget);
+    EXPECT_LE(memory["held_bytes"].get<std::size_t>(), memory["budget_bytes"].get<std::size_t>());
+    const CommandRun text = run(ctl_ + " stats");
+    ASSERT_EQ(text.status, 0);
+    EXPECT_NE(text.out.find("memory "), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find(" of 128.0 MiB"), std::string::npos) << text.out;
 }
 
 TEST_F(HubCli, SubscribePrintsOneJsonObjectPerMessage) {
@@ -231,6 +249,49 @@ TEST_F(HubCli, TheHubRefusesABadSecretFileAndStopsOnSigterm) {
     EXPECT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
     std::fclose(out);
+}
+
+// Issue 22: `--handshake-timeout 1e308` (or nan), `--peer-timeout 1e308`: the hub started,
+// then refused every client. Every flag is checked as the hub uses it, before it listens:
+// exit 2 naming the flag. (`timeout 10`: a value taken would leave the hub running.)
+TEST_F(HubCli, FlagsThatWouldDefeatTheirRuleAreRefusedAtStartWithExit2) {
+    const std::vector<std::pair<std::string, std::string>> bad = {
+        {"--handshake-timeout", "1e308"}, {"--handshake-timeout", "nan"},
+        {"--handshake-timeout", "inf"},   {"--handshake-timeout", "1e-300"},  // 0 ns once converted
+        {"--peer-timeout", "1e308"},      {"--peer-timeout", "-1"},
+        {"--write-timeout", "0"},         {"--frame-timeout", "1e-300"},
+        {"--heartbeat", "0.0000001"},  // 100 ns: 0 ms on the wire
+        {"--peer-timeout", "1"},       // not longer than --heartbeat 2
+        {"--queue-limit", "-1"},       // CLI11 took it as SIZE_MAX
+        {"--queue-limit", "0"},           {"--queue-limit", "1.5"},
+        {"--max-payload", "4294967295"},  // + 1024 wrapped the decoder's limit
+        {"--max-payload", "0"},           {"--max-connections", "99999999999999999999"},
+        {"--max-connections", "0"},       {"--receiver-limit", "nan"},
+        {"--receiver-limit", "1e308"},    {"--memory-budget", "1"},  // under --receiver-limit
+        {"--memory-budget", "nan"},       {"--memory-budget", "-5"},
+        {"--log-level", "loud"},
+    };
+    auto expectRefused = [&](const std::string& program, const std::string& flag,
+                             const std::string& value) {
+        const std::string command = "timeout 10 " + program +
+                                    " --listen 127.0.0.1:0 --secret-file " + secret_ + " " + flag +
+                                    " " + value;
+        std::string out;
+        FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+        std::array<char, 4096> buffer{};
+        while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr)
+            out += buffer.data();
+        const int raw = pclose(pipe);
+        EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 2) << command << "\n" << out;
+        EXPECT_NE(out.find(flag), std::string::npos) << command << "\n" << out;
+        EXPECT_EQ(out.find("listening"), std::string::npos) << command << "\n" << out;
+    };
+    for (const auto& [flag, value] : bad)
+        expectRefused(ROSA_HUB_PROGRAM, flag, value);
+    // `rosa hub` shares the same checks (hub_program); the issue's three, through it too.
+    expectRefused(rosa_ + " hub", "--handshake-timeout", "1e308");
+    expectRefused(rosa_ + " hub", "--handshake-timeout", "nan");
+    expectRefused(rosa_ + " hub", "--peer-timeout", "1e308");
 }
 
 }  // namespace

@@ -280,5 +280,40 @@ TEST(HubCodec, ModuleNames) {
     EXPECT_FALSE(isValidModuleName("caf\xc3\xa9"));
 }
 
+// A count too big for its u16 field is refused when encoding, never wrapped into a frame
+// that says 0 services and carries 65536.
+TEST(HubCodec, CountsThatDoNotFitTheirFieldAreRefusedNotWrapped) {
+    const std::vector<Service> many(65536, Service{1, 0, Service::Role::Provides, ""});
+    EXPECT_THROW(encode(ServicesBody{1, many}), std::length_error);
+    ModuleListBody list{1, {}};
+    list.modules.push_back(ModuleInfo{1, "m", many});
+    EXPECT_THROW(encode(list), std::length_error);
+    const std::vector<Service> most(65535, Service{1, 0, Service::Role::Provides, ""});
+    EXPECT_EQ(decodeServices(encode(ServicesBody{1, most})).services.size(), 65535u);
+}
+
+// The decoder says when a frame has begun but is not whole (the hub's frame deadline), and
+// gives its memory back when cleared.
+TEST(HubCodec, TheDecoderTellsAnUnfinishedFrameFromWholeOnesAndGivesItsMemoryBack) {
+    FrameDecoder decoder(1u << 20);
+    EXPECT_FALSE(decoder.midFrame());
+    const Bytes frame = encodeFrame(FrameType::Ack, encode(AckBody{7}));
+    decoder.feed(frame.data(), 3);
+    EXPECT_TRUE(decoder.midFrame()) << "inside the header";
+    decoder.feed(frame.data() + 3, frame.size() - 4);
+    EXPECT_TRUE(decoder.midFrame()) << "inside the body";
+    decoder.feed(frame.data() + frame.size() - 1, 1);
+    EXPECT_FALSE(decoder.midFrame()) << "a whole frame waiting owes nothing";
+    ASSERT_TRUE(decoder.next());
+    EXPECT_FALSE(decoder.midFrame());
+    const Bytes big = encodeFrame(FrameType::Message, Bytes(100000, 1));
+    decoder.feed(big.data(), 50000);
+    EXPECT_GE(decoder.heldBytes(), 50000u);
+    decoder.clear();
+    EXPECT_EQ(decoder.heldBytes(), 0u);
+    EXPECT_EQ(decoder.buffered(), 0u);
+    EXPECT_FALSE(decoder.midFrame());
+}
+
 }  // namespace
 }  // namespace rosa::hub::wire

@@ -159,6 +159,7 @@ TEST(HubLimits, PongsNobodyAskedForAreNotForwarded) {
 TEST(HubLimits, AReceiversQueuesStayUnderItsByteLimit) {
     ServerOptions options = fastServerOptions();
     options.receiverByteLimit = 4u << 20;
+    options.maxPayloadBytes = 2u << 20;  // a receiver holds at least one largest message
     options.writeTimeout = 30s;
     options.peerTimeout = 30s;
     Server server(options);

@@ -370,3 +370,48 @@ TEST(LocalizeCli, BadAnglesSizesAndFramesAreNamed) {
     EXPECT_NE(result["notes"][0].get<std::string>().find("left-off.png: colour frame converted"),
               std::string::npos);
 }
+
+TEST(LocalizeCli, AHugeSetIsRefusedFromItsManifestBeforeAFrameIsDecoded) {
+    // The set: 128 frames of 8192x8192 against a 640x480 calibration. The sizes the
+    // manifest gives are checked against the calibration before any frame is read; the
+    // frames here are PNG headers only, so decoding one would fail differently.
+    rosa::testing::TempDir tmp;
+    nlohmann::json frames = nlohmann::json::array();
+    std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x20\0\0\0\x20\0\x08\0\0\0\0", 29);
+    for (int i = 0; i < 128; ++i) {
+        const std::string name = "f" + std::to_string(i) + ".png";
+        frames.push_back({{"camera", i % 2 ? "right" : "left"},
+                          {"lit", i < 2 ? nlohmann::json::array() : nlohmann::json{"middle"}},
+                          {"file", name}});
+        rosa::writeFileAtomically(tmp.path() / name, png);
+    }
+    rosa::writeFileAtomically(tmp.path() / capture::kManifestName,
+                              nlohmann::json{{"format", capture::kFormat},
+                                             {"image_size", {8192, 8192}},
+                                             {"ptu", {{"pan_deg", 0}, {"tilt_deg", 0}}},
+                                             {"frames", frames}}
+                                  .dump());
+    const Shell r = run("localize --calib " + rosa::testing::thesisCalibrationFile().string() +
+                        " " + tmp.path().string());
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("the frames are 8192x8192 but the calibration's left camera is 640x480"),
+              std::string::npos)
+        << r.out;
+}
+
+TEST(LocalizeCli, RenderFlagsAreCheckedBeforeAnythingIsRendered) {
+    // Values that pass "not negative" but are no usable value: refused as usage errors (2),
+    // nothing written.
+    rosa::testing::TempDir tmp;
+    const std::string calib = rosa::testing::thesisCalibrationFile().string();
+    const std::string out = (tmp.path() / "set").string();
+    for (const char* flags :
+         {"--rover nan,0,0", "--rover -3000,1e308,0", "--psf 1e308", "--noise nan",
+          "--brightness 7", "--ambient inf", "--pan 1e308", "--led-height -5", "--peak 0"}) {
+        const std::string rover =
+            std::string(flags).rfind("--rover", 0) == 0 ? "" : " --rover -3000,0,45";
+        const Shell r = run("render --calib " + calib + rover + " " + flags + " --out " + out);
+        EXPECT_EQ(r.status, 2) << flags << ": " << r.out;
+        EXPECT_FALSE(std::filesystem::exists(out)) << flags;
+    }
+}

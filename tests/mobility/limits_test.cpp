@@ -58,7 +58,9 @@ TEST(Limits, AnAbsurdFixIsRefusedAndTheGeofenceStillHolds) {
     Pose badHeading;
     badHeading.heading_rad = 1e300;
     EXPECT_FALSE(rig.engine.positionFix(badHeading, rig.clock.now()).ok);
-    // A sane fix is still taken, with or without a heading.
+    // A sane fix is still taken, with or without a heading (500 mm from the estimate: after
+    // a relocalize).
+    rig.engine.relocalize();
     EXPECT_TRUE(rig.engine.positionFix(-300.0, 400.0, std::nullopt, rig.clock.now()).ok);
     EXPECT_NEAR(rig.engine.status().pose.x_mm, -300.0, 1e-9);
     EXPECT_NEAR(rig.engine.status().pose.heading_rad, kPi / 2, 1e-9);  // kept from before

@@ -121,8 +121,13 @@ TEST(Geofence, StopsOpenEndedMotionBeforeTheReach) {
     ASSERT_EQ(events.size(), 1u);
     EXPECT_NE(events[0].reason.find("geofence"), std::string::npos) << events[0].reason;
     const double d = std::hypot(rig.drive.truePose().x_mm, rig.drive.truePose().y_mm);
-    EXPECT_LE(d, 2000.0);
-    EXPECT_GT(d, 1900.0);
+    // Where the rover may be: the estimate and its uncertainty, 10 % of the distance driven
+    // since the last fix (FixGate::drift_fraction), stays inside the fence.
+    const auto s = rig.engine.status();
+    EXPECT_NEAR(s.position_uncertainty_mm, 0.1 * s.driven_since_fix_mm, 1e-6);
+    EXPECT_LE(d + s.position_uncertainty_mm, 2000.0);
+    EXPECT_GT(d + s.position_uncertainty_mm, 1900.0);
+    EXPECT_GT(d, 1700.0);
     // At the fence: heading out is refused, heading back in is allowed.
     const auto out = rig.engine.drive(straight(100), 2);
     EXPECT_FALSE(out.ok);
@@ -136,7 +141,8 @@ TEST(Geofence, ALocalizationFixBeyondTheReachStopsOutwardMotion) {
     rig.run(0.5);
     Pose far;
     far.y_mm = 2100;
-    rig.engine.positionFix(far, rig.clock.now());
+    rig.engine.relocalize();  // 2 m from the estimate: only after the operator's word
+    ASSERT_TRUE(rig.engine.positionFix(far, rig.clock.now()).ok);
     const auto events = rig.run(0.1);
     ASSERT_EQ(events.size(), 1u);
     EXPECT_NE(events[0].reason.find("geofence"), std::string::npos);

@@ -259,6 +259,21 @@ TEST_F(MobilityClientTest, ReplyMatchingIgnoresAnotherClientsReplies) {
     a.stop();
 }
 
+// The operator's re-localization (docs/mobility.md, "Fix gate"): the client's command is
+// one rosad accepts, and the rover's status then says it is armed.
+TEST_F(MobilityClientTest, RelocalizeIsAcceptedAndTheStatusSaysItIsArmed) {
+    auto& a = addClient("ground-a");
+    startRover(0);
+    const auto id = a.relocalize();
+    const auto answer = waitEvent(0, id, {Event::Kind::Accepted, Event::Kind::Refused});
+    ASSERT_TRUE(answer);
+    EXPECT_EQ(answer->kind, Event::Kind::Accepted) << answer->reason;
+    EXPECT_TRUE(stepUntil([&] {
+        const auto& s = a.statusDocument();
+        return s && s->value("relocalize_armed", false);
+    }));
+}
+
 // docs/mobility.md "Braking": every stop ramps the tracks down at the deceleration
 // setting, so from v the rover comes to rest within v^2 / (2 * deceleration). Measured on
 // the simulated rover's true pose, not computed.

@@ -225,5 +225,21 @@ TEST(PtuCli, SimulatorRefusesToReplaceAFile) {
     EXPECT_EQ(run("ptu-sim --link " + (dir.path() / "x").string() + " --model 46-99").status, 2);
 }
 
+TEST(PtuCli, FlagsAreCheckedAsTheValuesUsed) {
+    // Each a number that passes a naive check (positive, not negative) but is no usable
+    // value once converted: refused as usage errors (2) before anything is opened.
+    rosa::testing::TempDir dir;
+    const std::string link = (dir.path() / "ptu").string();
+    for (const char* flags : {"--timeout 1e-300", "--timeout nan", "--timeout 1e300",
+                              "--reset-timeout 1e308", "--reset-timeout 0.0001"}) {
+        EXPECT_EQ(run("ptu --port " + link + " " + flags + " status").status, 2) << flags;
+    }
+    for (const char* flags : {"--time-scale nan", "--time-scale 1e308", "--reset-seconds nan",
+                              "--reset-seconds 1e308"}) {
+        EXPECT_EQ(run("ptu-sim --link " + link + " " + flags).status, 2) << flags;
+        EXPECT_FALSE(fs::exists(fs::symlink_status(link))) << flags;
+    }
+}
+
 }  // namespace
 }  // namespace rosa::ptu

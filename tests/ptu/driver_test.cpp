@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cctype>
+#include <map>
+#include <optional>
 #include <thread>
+#include <vector>
 
 #include "rosa/core/clock.h"
 #include "rosa/ptu/driver.h"
@@ -343,6 +347,182 @@ TEST(PtuDriver, AwaitArrivalRefusesAMoveThatStoppedShort) {
         EXPECT_THAT(e.what(), HasSubstr("may be moving"));
     }
     EXPECT_LT(sim.state().panPosition, driver->toPositions(Axis::Pan, 100.0));
+}
+
+}  // namespace
+}  // namespace rosa::ptu
+
+namespace rosa::ptu {
+namespace {
+
+// A unit that reports what a test tells it to, on a real pty: terse replies to every query
+// the driver makes at start-up, `PP<n>`/`TP<n>` taken (and counted), `A` answered or not.
+// The adversarial peer for the start-up values (the simulator reports only sane ones).
+class ScriptedUnit {
+  public:
+    explicit ScriptedUnit(std::map<std::string, std::string> replies)
+        : replies_(std::move(replies)), thread_([this] { serve(); }) {}
+    ~ScriptedUnit() {
+        done_ = true;
+        thread_.join();
+    }
+    std::string devicePath() const { return pty_.devicePath(); }
+    int movesReceived() const { return moves_; }
+
+  private:
+    void serve() {
+        std::string pending;
+        while (!done_) {
+            pending += pty_.master().read(256, 20ms);
+            std::size_t end;
+            while ((end = pending.find_first_of(" \r\n")) != std::string::npos) {
+                std::string command = pending.substr(0, end);
+                pending.erase(0, end + 1);
+                if (command.empty())
+                    continue;
+                for (char& c : command)
+                    c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+                const auto reply = answer(command);
+                if (reply)
+                    pty_.master().write(*reply + "\r\n");
+            }
+        }
+    }
+    std::optional<std::string> answer(const std::string& command) {
+        if (auto it = replies_.find(command); it != replies_.end())
+            return it->second.empty() ? std::nullopt : std::optional<std::string>(it->second);
+        if ((command.rfind("PP", 0) == 0 || command.rfind("TP", 0) == 0) && command.size() > 2) {
+            ++moves_;
+            return "*";
+        }
+        if (command == "ED" || command == "FT" || command == "CI")
+            return "*";
+        return "! Illegal command";
+    }
+
+    std::map<std::string, std::string> replies_;
+    serial::PtyPair pty_;
+    std::atomic<bool> done_{false};
+    std::atomic<int> moves_{0};
+    std::thread thread_;
+};
+
+// What a PTU-46-70 reports at start-up (factory settings), terse.
+std::map<std::string, std::string> factoryReplies() {
+    std::map<std::string, std::string> r;
+    for (const char* axis : {"P", "T"}) {
+        const std::string a(axis);
+        r[a + "R"] = "* 46.2857";
+        r[a + "N"] = a == "P" ? "* -12440" : "* -3500";
+        r[a + "X"] = a == "P" ? "* 12440" : "* 2333";
+        r[a + "S"] = "* 1000";
+        r[a + "A"] = "* 2000";
+        r[a + "B"] = "* 1000";
+        r[a + "U"] = "* 2902";
+        r[a + "L"] = "* 31";
+        r[a + "P"] = "* 0";
+        r[a + "O"] = "* 0";
+    }
+    r["L"] = "* Limit bounds are ENABLED (soft limits enabled)";
+    r["C"] = "* Speed control mode is INDEPENDENT";
+    r["V"] = "* Pan-Tilt Controller v1.09.0b, (C)1999 Directed Perception";
+    r["A"] = "*";
+    return r;
+}
+
+void expectRefusedAtStartUp(std::map<std::string, std::string> replies,
+                            const std::vector<std::string>& words) {
+    ScriptedUnit unit(std::move(replies));
+    DriverOptions options;
+    options.replyTimeout = 500ms;
+    Driver driver(
+        [&] { return serial::openSerialPort(unit.devicePath(), serial::ptuSerialSettings()); },
+        options);
+    try {
+        driver.connect();
+        ADD_FAILURE() << "start-up accepted the values";
+    } catch (const ProtocolError& e) {
+        for (const auto& w : words)
+            EXPECT_THAT(e.what(), HasSubstr(w));
+    }
+    EXPECT_FALSE(driver.isConnected());
+    // A move after that connects again, is refused again, and sends nothing.
+    EXPECT_THROW(driver.moveTo(30.0, std::nullopt), PtuError);
+    EXPECT_EQ(unit.movesReceived(), 0);
+}
+
+TEST(PtuDriver, EveryStartUpValueIsRangeCheckedAndSaysWhatWasWrong) {
+    // The factory values pass, and a move is sent.
+    {
+        ScriptedUnit unit(factoryReplies());
+        auto driver = driverFor(unit.devicePath());
+        driver->moveTo(30.0, std::nullopt);
+        EXPECT_EQ(unit.movesReceived(), 1);
+    }
+    auto r = factoryReplies();
+    r["PA"] = "* 0";  // with no reply to A, the old wait was about 26 minutes
+    expectRefusedAtStartUp(r, {"an acceleration 'PA' of 0", "50…200000 positions/s²"});
+    r = factoryReplies();
+    r["PN"] = "* -1000000000";
+    expectRefusedAtStartUp(r, {"a minimum position 'PN' of -1000000000"});
+    r = factoryReplies();
+    r["TX"] = "* 1000000000";
+    expectRefusedAtStartUp(r, {"a maximum position 'TX' of 1000000000"});
+    r = factoryReplies();
+    r["PR"] = "* 1e308";  // turned 30 degrees into PP0, then "arrived at pan 0.000"
+    expectRefusedAtStartUp(r, {"a resolution 'PR' of 1e+308", "10…400 arc-seconds"});
+    r = factoryReplies();
+    r["TS"] = "* 0";
+    expectRefusedAtStartUp(r, {"a speed 'TS' of 0"});
+    r = factoryReplies();
+    r["PS"] = "* 5000";  // above its own upper bound
+    expectRefusedAtStartUp(r, {"bounds it reported, 31…2902"});
+    // Nor can an operator's raw command set what the next start-up would refuse.
+    ScaledClock clock(1.0);
+    Simulator sim({}, clock);
+    auto driver = driverFor(sim.devicePath());
+    const long served = sim.state().commandsServed;
+    EXPECT_THROW(driver->raw("PA0"), LimitError);
+    EXPECT_THROW(driver->raw("TS0"), LimitError);
+    EXPECT_EQ(sim.state().commandsServed, served);
+    EXPECT_EQ(driver->raw("PA3000"), "*");
+}
+
+TEST(PtuDriver, EveryWaitIsCapped) {
+    // Factory values: the whole range (24880 positions) at 1000/s, ramps at 2000/s², x1.5, +3 s.
+    {
+        ScriptedUnit unit(factoryReplies());
+        auto driver = driverFor(unit.devicePath());
+        EXPECT_NEAR(static_cast<double>(driver->awaitBound().count()), (24.88 + 1.0) * 1500 + 3000,
+                    1.0);
+        EXPECT_EQ(driver->awaitBound(10h), kMaxAwait);  // asked for: capped too
+    }
+    // The slowest values that pass their checks: capped at kMaxAwait, not 12 hours.
+    auto r = factoryReplies();
+    r["PS"] = "* 1";
+    r["PL"] = "* 1";
+    r["PA"] = "* 50";
+    ScriptedUnit unit(r);
+    auto driver = driverFor(unit.devicePath());
+    EXPECT_EQ(driver->awaitBound(), kMaxAwait);
+}
+
+TEST(PtuDriver, APositionBeyondTheUnitsReachIsRefusedNotUsed) {
+    auto r = factoryReplies();
+    r["PP"] = "* 99999999";
+    ScriptedUnit unit(r);
+    auto driver = driverFor(unit.devicePath());
+    try {
+        driver->position();
+        ADD_FAILURE() << "a pan position of 99999999 was used";
+    } catch (const ProtocolError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("pan position"));
+    }
+    r["PP"] = "* 1e300";
+    ScriptedUnit worse(r);
+    auto second = driverFor(worse.devicePath());
+    EXPECT_THROW(second->position(), ProtocolError);
+    EXPECT_THROW(second->isMoving(), ProtocolError);
 }
 
 }  // namespace

@@ -5,8 +5,14 @@
 #include <mutex>
 #include <thread>
 
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+
 #include "rosa/rosad/config.h"
 #include "rosa/rosad/daemon.h"
+#include "rosa/testing/paths.h"
 #include "support.h"
 
 namespace rosa::rosad {
@@ -218,6 +224,40 @@ TEST(RosadConfig, RefusesMistakesNamingTheKey) {
         configFromJson(nlohmann::json::parse(R"({"modules": {"mobility": {"enabled": false}}})"));
     EXPECT_FALSE(off.moduleEnabled("mobility"));
     EXPECT_TRUE(off.moduleEnabled("marker"));
+}
+
+// A whole number is checked as the number it is: get<int>() wrapped 4294967301 to 5.
+TEST(RosadConfig, TheTickIsCheckedBeforeItIsNarrowed) {
+    for (const char* text :
+         {R"({"tick_ms": 4294967301})", R"({"tick_ms": 18446744073709551615})",
+          R"({"tick_ms": -4294967291})", R"({"tick_ms": 5.0})", R"({"tick_ms": 0})"}) {
+        EXPECT_THROW(configFromJson(nlohmann::json::parse(text)), std::invalid_argument) << text;
+    }
+    EXPECT_EQ(configFromJson(nlohmann::json::parse(R"({"tick_ms": 5})")).tickPeriod,
+              std::chrono::milliseconds(5));
+}
+
+// The bounded reader: only a regular file, only so large, only so deep.
+TEST(RosadConfig, OnlyARegularFileOfBoundedSizeAndDepthIsRead) {
+    rosa::testing::TempDir dir;
+    const auto zero = dir.path() / "zero.json";
+    std::filesystem::create_symlink("/dev/zero", zero);
+    EXPECT_THROW(loadConfig(zero), std::runtime_error);
+    const auto fifo = dir.path() / "fifo.json";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_THROW(loadConfig(fifo), std::runtime_error);  // and never blocks
+    const auto big = dir.path() / "big.json";
+    std::ofstream(big) << "{\"name\": \"" << std::string(kMaxConfigBytes, 'x') << "\"}";
+    EXPECT_THROW(loadConfig(big), std::runtime_error);
+    const auto deep = dir.path() / "deep.json";
+    std::ofstream(deep) << "{\"modules\": " << std::string(100000, '[') << std::string(100000, ']')
+                        << "}";
+    try {
+        loadConfig(deep);
+        ADD_FAILURE() << "a 100000-deep document was taken";
+    } catch (const std::runtime_error& error) {
+        EXPECT_NE(std::string(error.what()).find("nested"), std::string::npos) << error.what();
+    }
 }
 
 }  // namespace

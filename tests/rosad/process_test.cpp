@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -81,6 +83,56 @@ TEST(RosadProgram, MapsNoQt) {
     const std::string modules = help.substr(builtIn, help.find(')', builtIn) - builtIn);
     const bool cameraBuiltIn = modules.find("camera") != std::string::npos;
     EXPECT_EQ(libraries.find("libopencv") != std::string::npos, cameraBuiltIn) << libraries;
+}
+
+// Issue 22: a module value that --print-config took and the start refused was exit 1;
+// every section is checked by its module before either, so both exit 2 (docs/rosad.md).
+TEST(RosadProgram, AModuleValueTheModuleRefusesIsAUsageErrorForPrintConfigAndStart) {
+    rosa::testing::TempDir dir;
+    const auto config = dir.path() / "rosad.json";
+    const char* bad[] = {
+        R"({"modules": {"mobility": {"watchdog_timeout_ms": 1e-300}}})",
+        R"({"modules": {"mobility": {"watchdog_timeout_ms": 0}}})",
+        R"({"modules": {"mobility": {"fix_sources": []}}})",
+        R"({"modules": {"marker": {"baud": 1e9}}})",
+        R"({"modules": {"marker": {"colour": "red"}}})",
+        R"({"modules": {"camera": {"rate_hz": 1000}}})",
+    };
+    for (const char* text : bad) {
+        std::ofstream(config) << text;
+        EXPECT_EQ(runQuiet("--config " + config.string() + " --print-config"), 2) << text;
+        // The start: it never gets to the secret file or the hub.
+        EXPECT_EQ(runQuiet("--config " + config.string() + " --sim --secret-file /nonexistent"), 2)
+            << text;
+    }
+    const std::string said =
+        output(std::string(ROSAD_PATH) + " --config " + config.string() + " --print-config 2>&1");
+    EXPECT_NE(said.find("modules.camera"), std::string::npos) << said;
+    std::ofstream(config) << R"({"modules": {"mobility": {"watchdog_timeout_ms": 1e-300}}})";
+    const std::string watchdog =
+        output(std::string(ROSAD_PATH) + " --config " + config.string() + " --print-config 2>&1");
+    EXPECT_NE(watchdog.find("watchdog_timeout_ms is 1e-300 ms (used as 0 ms)"), std::string::npos)
+        << watchdog;
+    std::ofstream(config) << R"({"modules": {"mobility": {"watchdog_timeout_ms": "off"}}})";
+    EXPECT_EQ(runQuiet("--config " + config.string() + " --print-config"), 0);
+}
+
+// Issue 22: a symlink to /dev/zero grew rosad by about 1 GB/s and a FIFO blocked it
+// forever; both are refused before a byte is read, as a usage error.
+TEST(RosadProgram, AConfigurationThatIsADeviceOrAFifoIsRefusedAtOnce) {
+    rosa::testing::TempDir dir;
+    const auto zero = dir.path() / "zero.json";
+    std::filesystem::create_symlink("/dev/zero", zero);
+    const auto fifo = dir.path() / "fifo.json";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    for (const auto& path : {zero, fifo}) {
+        const auto began = std::chrono::steady_clock::now();
+        const std::string said = output("timeout 10 " + std::string(ROSAD_PATH) + " --config " +
+                                        path.string() + " --print-config 2>&1; echo \"exit $?\"");
+        EXPECT_LT(std::chrono::steady_clock::now() - began, 5s) << path;
+        EXPECT_NE(said.find("not a regular file"), std::string::npos) << said;
+        EXPECT_NE(said.find("exit 2"), std::string::npos) << said;
+    }
 }
 
 class RosadRunning : public ::testing::TestWithParam<int> {};

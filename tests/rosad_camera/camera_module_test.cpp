@@ -120,6 +120,27 @@ class CameraModuleTest : public ::testing::Test {
     std::unique_ptr<hub::Client> ground_;
 };
 
+// Issue 22: a Start with bytes that are not UTF-8 stopped the Status (its reason quoted
+// them, and the dump threw) until the next valid Start. The Status goes on.
+TEST_F(CameraModuleTest, AStartWithBytesThatAreNotUtf8DoesNotStopTheStatus) {
+    startDaemon({{"status_period_ms", 100}});
+    ASSERT_TRUE(statusWhere([](const CameraStatus& s) { return s.state == "off"; }));
+    ASSERT_EQ(ground_->send("rosad", msg::CameraCommand, Start,
+                            hub::Message::bytes("{\"rate_hz\": \"\xff\xfe\"}")),
+              hub::SendStatus::Queued);
+    const auto refused = statusWhere([](const CameraStatus& s) {
+        return s.reason.find("last Start refused") != std::string::npos;
+    });
+    ASSERT_TRUE(refused);
+    // Statuses keep coming at the period (not only one), still saying why.
+    int more = 0;
+    const auto until = std::chrono::steady_clock::now() + 1s;
+    while (std::chrono::steady_clock::now() < until)
+        if (ground_->receive({msg::CameraImage, Status, "rosad"}, 100ms))
+            ++more;
+    EXPECT_GE(more, 4);
+}
+
 TEST_F(CameraModuleTest, StartStreamsJpegFramesWithSequenceAndCaptureTimeAndStopTurnsItOff) {
     startDaemon({{"status_period_ms", 200}});
     ASSERT_TRUE(statusWhere([](const CameraStatus& s) { return s.state == "off"; }));

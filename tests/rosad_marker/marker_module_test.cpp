@@ -112,6 +112,22 @@ TEST_F(MarkerModuleTest, ABadCommandIsAnsweredWithTheReasonAndChangesNothing) {
     EXPECT_EQ(board.state(), marker::BoardState{});
 }
 
+// Issue 22: the refusal quotes the command's bytes; invalid UTF-8 among them must not
+// lose the answer (nlohmann's dump throws type_error 316 on it).
+TEST_F(MarkerModuleTest, ACommandWithBytesThatAreNotUtf8IsStillAnswered) {
+    marker::PtyBoardSimulator board;
+    startDaemon(configFor(board.devicePath()));
+    for (const std::string& payload :
+         {std::string("{\"id\": 5, \"led\": \"\xff\xfe\", \"on\": true}"),
+          std::string("\xc0\x80\xff"), std::string("{\"\xff\": 1}")}) {
+        const marker::BoardEvent bad = request(marker::kSetLed, payload);
+        EXPECT_FALSE(bad.ok);
+        EXPECT_FALSE(bad.error.empty());
+    }
+    EXPECT_TRUE(request(marker::kQueryBoard, "{}").ok);  // and the module goes on
+    EXPECT_EQ(board.state(), marker::BoardState{});
+}
+
 TEST_F(MarkerModuleTest, AnUnpluggedBoardIsReportedAndFoundAgain) {
     auto board = std::make_unique<marker::PtyBoardSimulator>(
         std::filesystem::temp_directory_path() /

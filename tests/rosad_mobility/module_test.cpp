@@ -20,10 +20,16 @@ class MobilityModuleTest : public ::testing::Test {
   protected:
     void SetUp() override { start(json::object()); }
 
-    void start(const json& config, rosad::SimulatedRover* world = nullptr) {
+    // `groundSendsFixes`: the test's "ground" module is one of fix_sources (unless the
+    // config names them itself).
+    void start(const json& config, rosad::SimulatedRover* world = nullptr,
+               bool groundSendsFixes = true) {
         ground.reset();
         daemon.reset();
-        daemon = std::make_unique<rosa::testing::MobilityDaemon>(clock, config, "rosad", world);
+        json c = config;
+        if (groundSendsFixes && !c.contains("fix_sources"))
+            c["fix_sources"] = {"ground"};
+        daemon = std::make_unique<rosa::testing::MobilityDaemon>(clock, c, "rosad", world);
         ground = std::make_unique<hub::Client>(daemon->options("ground"));
         ground->connect();
         ASSERT_TRUE(ground->subscribe({msg::MobilityStatus, std::nullopt, ""}));
@@ -225,6 +231,9 @@ TEST_F(MobilityModuleTest, RefusalsSayWhy) {
 
 TEST_F(MobilityModuleTest, LocalizationFixesBecomeThePose) {
     startRover();
+    // 1.2 m from the odometry's estimate: taken only after the operator's relocalize.
+    command(proto::Relocalize, {});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
     const json fix{{"x_mm", 1200.0}, {"y_mm", -300.0}, {"heading_deg", 45.0}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
@@ -308,7 +317,10 @@ TEST_F(MobilityModuleTest, FixesOutOfRangeOrInAnotherFrameAreNeverApplied) {
     auto r = waitReply(lastId, {proto::Accepted, proto::Refused});
     ASSERT_TRUE(r);
     EXPECT_EQ(r->minor, proto::Refused);
-    // A fix of one LED (no heading) moves the position and keeps the heading.
+    // A fix of one LED (no heading) moves the position and keeps the heading (1.5 m from
+    // the estimate: after a relocalize).
+    command(proto::Relocalize, {});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
     const json one{{"frame", "site"}, {"x_mm", -1500.0}, {"y_mm", 20.0},
                    {"z_mm", 5.0},     {"time_ms", 1234}, {"residual_px", 0.4}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(one.dump()),
@@ -414,7 +426,152 @@ TEST(MobilityModuleConfig, ClearErrors) {
     const auto c = rosad_mobility::parseMobilityConfig(
         {{"tether_reach_mm", 12000}, {"watchdog_timeout_ms", 300}});
     EXPECT_EQ(c.engine.geofence.reach_mm, 12000);
-    EXPECT_EQ(c.engine.watchdog_timeout, std::chrono::milliseconds(300));
+    ASSERT_TRUE(c.engine.watchdog_timeout);
+    EXPECT_EQ(*c.engine.watchdog_timeout, std::chrono::milliseconds(300));
+}
+
+// Issue 22: 1e-300 ms passed the [0, 60000] check and became 0, "off". The value used is
+// checked, after conversion; "off" is a word, and no number turns the watchdog off.
+TEST(MobilityModuleConfig, DurationsAreCheckedAsUsedAndTheWatchdogIsOffOnlyByTheWord) {
+    auto refused = [](const json& config, const std::string& words) {
+        try {
+            rosad_mobility::parseMobilityConfig(config);
+            ADD_FAILURE() << "accepted " << config.dump();
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+        }
+    };
+    refused({{"watchdog_timeout_ms", 1e-300}}, "watchdog_timeout_ms is 1e-300 ms (used as 0 ms)");
+    refused({{"watchdog_timeout_ms", 0}}, "\"off\" turns the watchdog off");
+    refused({{"watchdog_timeout_ms", 99.9994}}, "must be in [100, 60000] ms");
+    refused({{"watchdog_timeout_ms", 1e300}}, "watchdog_timeout_ms is 1e+300 ms");
+    refused({{"watchdog_timeout_ms", "OFF"}}, "or \"off\"");
+    refused({{"watchdog_timeout_ms", false}}, "must be a number");
+    refused({{"status_period_ms", 1e-300}}, "status_period_ms is 1e-300 ms (used as 0 ms)");
+    refused({{"localization_max_age_ms", 1e-300}}, "localization_max_age_ms is 1e-300 ms");
+    refused({{"simulation", {{"counts_per_mm", 1e-300}}}}, "simulation.counts_per_mm");
+    refused({{"can", {{"counts_per_mm", 1e-300}}}}, "can.counts_per_mm");
+    refused({{"simulation", {{"seed", 0.5}}}}, "whole number");
+    refused({{"fix_sources", json::array()}}, "fix_sources");
+    refused({{"fix_sources", {"lander-tracker", "lander-tracker"}}}, "twice");
+    refused({{"fix_sources", {""}}}, "fix_sources");
+    refused({{"fix_gate", {{"sigmas", 1e-300}}}}, "fix_gate.sigmas");
+    refused({{"fix_gate", {{"drift", 1}}}}, "unknown key fix_gate.drift");
+    const auto off = rosad_mobility::parseMobilityConfig({{"watchdog_timeout_ms", "off"}});
+    EXPECT_FALSE(off.engine.watchdog_timeout);
+    const auto edge = rosad_mobility::parseMobilityConfig({{"watchdog_timeout_ms", 99.9996}});
+    ASSERT_TRUE(edge.engine.watchdog_timeout);
+    EXPECT_EQ(*edge.engine.watchdog_timeout, std::chrono::microseconds(100000));
+    // The default localizers: the mission's tracker and the LED Tracker window.
+    const auto d = rosad_mobility::parseMobilityConfig(json::object());
+    EXPECT_EQ(d.fix_sources, (std::vector<std::string>{"lander-tracker", "led-tracker"}));
+    ASSERT_TRUE(d.engine.watchdog_timeout);
+    EXPECT_EQ(*d.engine.watchdog_timeout, std::chrono::milliseconds(1000));
+}
+
+TEST_F(MobilityModuleTest, TheWatchdogOffDrivesOnWithoutKeepAlivesAndSaysSo) {
+    start({{"watchdog_timeout_ms", "off"}});
+    startRover();
+    command(proto::GetConfig, {});
+    auto config = waitReply(lastId, {proto::Config});
+    ASSERT_TRUE(config);
+    EXPECT_EQ(config->body["watchdog_timeout_ms"], "off");
+    EXPECT_TRUE(proto::configFromJson(config->body).watchdog_off);
+    command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 100}});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    EXPECT_FALSE(waitReply(lastId, {proto::Stopped}, 3.0, /*keepAlive=*/false));
+}
+
+// Issue 22: any module could publish a fix and rosad believed it.
+TEST_F(MobilityModuleTest, OnlyTheConfiguredLocalizersFixesAreTaken) {
+    start(json::object(), nullptr, /*groundSendsFixes=*/false);  // the defaults
+    startRover();
+    hub::Client tracker(daemon->options("lander-tracker"));
+    tracker.connect();
+    const json fix{{"frame", "site"}, {"x_mm", 30.0}, {"y_mm", 10.0}, {"z_mm", 0.0}};
+    ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    waitReply(999, {}, 0.5);
+    auto s = latestStatus();
+    EXPECT_EQ(s.position_source, "odometry");
+    EXPECT_NEAR(s.pose.x_mm, 0, 1e-6);
+    ASSERT_TRUE(tracker.publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
+        s = latestStatus();
+    EXPECT_EQ(s.position_source, "localization");
+    EXPECT_NEAR(s.pose.x_mm, 30, 1e-6);
+}
+
+// Issue 22: with a 2 m tether, "drive to the fence, publish a fix at (0, 0)" three times
+// took the rover 5.9 m out. Now the fix is refused (it jumps from the odometry by more than
+// its uncertainty allows), answered with the reason, and the fence still holds; the
+// operator's relocalize takes the next fix as it is.
+TEST_F(MobilityModuleTest, AFixThatJumpsFromTheOdometryIsRefusedUntilTheOperatorRelocalizes) {
+    start({{"tether_reach_mm", 2000}}, &simulatedWorld);
+    startRover();
+    for (int leg = 0; leg < 3; ++leg) {
+        command(proto::Drive, {{"mode", "straight"}, {"speed_mm_s", 200}});
+        const std::uint64_t drive = lastId;
+        auto r = waitReply(drive, {proto::Accepted, proto::Refused});
+        ASSERT_TRUE(r);
+        if (r->minor == proto::Accepted) {
+            const auto stopped = waitReply(drive, {proto::Stopped}, 20);
+            ASSERT_TRUE(stopped);
+            EXPECT_NE(stopped->reason.find("geofence"), std::string::npos) << stopped->reason;
+        } else {
+            EXPECT_NE(r->reason.find("geofence"), std::string::npos) << r->reason;
+        }
+        waitReply(999, {}, 1.5);  // at rest
+        const json fix{{"frame", "site"}, {"x_mm", 0.0}, {"y_mm", 0.0}, {"z_mm", 0.0}};
+        ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                    hub::Delivery::Reliable));
+        const auto refusal = waitReply(0, {proto::Refused}, 1.0);
+        ASSERT_TRUE(refusal);
+        EXPECT_EQ(refusal->command, "localization");
+        EXPECT_NE(refusal->reason.find("jumps"), std::string::npos) << refusal->reason;
+        EXPECT_NE(refusal->reason.find("relocalize"), std::string::npos) << refusal->reason;
+        const auto truth = simulatedWorld.truePose();
+        ASSERT_TRUE(truth);
+        EXPECT_LT(std::hypot(truth->xMm, truth->yMm), 2000.0) << "leg " << leg;
+    }
+    EXPECT_EQ(latestStatus().position_source, "odometry");
+    // The operator says where it is: the next fix is taken however far it jumps.
+    command(proto::Relocalize, {});
+    ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
+    const json fix{{"frame", "site"}, {"x_mm", 0.0}, {"y_mm", 0.0}, {"z_mm", 0.0}};
+    ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
+                                hub::Delivery::Reliable));
+    proto::Status s;
+    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
+        s = latestStatus();
+    EXPECT_EQ(s.position_source, "localization");
+    EXPECT_NEAR(s.pose.x_mm, 0, 1e-6);
+}
+
+// Issue 22: a command with bytes that are not UTF-8 got no refusal at all (the reply's
+// dump threw). Every reply survives any byte string in any field.
+TEST_F(MobilityModuleTest, ACommandWithBytesThatAreNotUtf8IsStillAnswered) {
+    startRover();
+    const std::string bad = "\xff\xfe\xc0\x80";
+    const std::string payloads[] = {
+        R"({"command_id": 77, "mode": ")" + bad + R"("})",
+        R"({"command_id": 77, "mode": "straight", ")" + bad + R"(": 1})",
+        "{\"command_id\": 77, \"mode\": " + bad,  // malformed
+        bad,
+    };
+    for (const std::string& payload : payloads) {
+        replies.clear();
+        ASSERT_EQ(
+            ground->send("rosad", msg::MobilityCommand, proto::Drive, hub::Message::bytes(payload)),
+            hub::SendStatus::Queued);
+        // The parser refuses bad UTF-8 and quotes it: the refusal is for command 0.
+        const auto r = waitReply(0, {proto::Refused}, 1.0);
+        ASSERT_TRUE(r) << "no refusal for " << json(payload).dump(-1, ' ', true);
+        EXPECT_FALSE(r->reason.empty());
+    }
+    // And the status still goes out.
+    EXPECT_FALSE(latestStatus().state.empty());
 }
 
 }  // namespace

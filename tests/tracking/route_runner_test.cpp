@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "world_rig.h"
@@ -19,7 +21,7 @@ constexpr const char* kSecret = "route-runner-test-secret-0123456789";
 
 // The world with the rover at 1.5 m ahead of the lander, and the tracker's end of the links.
 struct Rig : rosa::testing::WorldRig {
-    Rig() : WorldRig({-1500, 0, 180}, kSecret, "route-runner-test") {
+    Rig() : WorldRig({-1500, 0, 180}, kSecret, "lander-tracker") {
         rover = std::make_unique<mobility_client::MobilityLink>(*client, "rosad");
         tracker = std::make_unique<tracking::Tracker>(world->calibration(), world->leftCamera(),
                                                       world->rightCamera(), *ptu, *marker);
@@ -157,4 +159,53 @@ TEST(RouteRunner, ARefusedStopIsReportedAndTheRouteGoesOn) {
     ASSERT_TRUE(done[2].record.ok) << done[2].record.error;
     EXPECT_TRUE(done[2].fixPublished);
     EXPECT_LT(rig.offBy(route.stops[2]), 150.0);
+}
+
+TEST(RouteRunner, ARoverStoppedBySomeoneElseEndsTheRouteAndSaysWho) {
+    Rig rig;
+    const mission::Route route = routeOf({{-1800, 0, "1"}, {-2600, 0, "2"}, {-3000, 0, "3"}});
+    // Another hub client (a local user who has the secret) that stops the rover while it
+    // drives to stop 2.
+    hub::ClientOptions c;
+    c.hub = rig.world->hubEndpoint();
+    c.secret = kSecret;
+    c.moduleName = "intruder";
+    hub::Client intruderHub(c);
+    intruderHub.connect();
+    mobility_client::MobilityLink intruder(intruderHub, "rosad");
+    std::thread stopper;
+    mission::RouteHooks hooks;
+    std::vector<std::string> steps;
+    hooks.progress = [&](const mission::RouteProgress& p) {
+        steps.push_back(std::to_string(p.index) + " " + stepName(p.step));
+        if (p.index == 2 && p.step == mission::RouteStep::Driving && !stopper.joinable()) {
+            stopper = std::thread([&] {
+                // Until the rover reports itself moving (bounded), then the stop.
+                const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+                while (std::chrono::steady_clock::now() < end) {
+                    const auto status = intruder.status(std::chrono::milliseconds(200));
+                    if (status && status->value("state", "") == "moving")
+                        break;
+                }
+                intruder.stop();
+            });
+        }
+    };
+    int stopsDone = 0;
+    hooks.stopDone = [&](const mission::StopOutcome&) { ++stopsDone; };
+    auto runner = rig.runner(std::move(hooks));
+    const std::vector<mission::StopOutcome> done = runner.run(route);
+    if (stopper.joinable())
+        stopper.join();
+
+    ASSERT_TRUE(runner.foreignStop().has_value()) << "the route did not notice the stop";
+    EXPECT_NE(runner.foreignStop()->find("stopped by intruder"), std::string::npos)
+        << *runner.foreignStop();
+    // The route ended at stop 2: reported as failed, stop 3 never driven to.
+    ASSERT_EQ(done.size(), 2u);
+    EXPECT_TRUE(done[1].driveFailed);
+    EXPECT_FALSE(done[1].record.ok);
+    EXPECT_EQ(stopsDone, 2);
+    for (const auto& s : steps)
+        EXPECT_NE(s.rfind("3 ", 0), 0u) << s;
 }

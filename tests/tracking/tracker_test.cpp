@@ -16,7 +16,7 @@ constexpr const char* kSecret = "tracker-test-secret-0123456789";
 
 // The world with a rover standing at `pose`, and the tracker's end of the links.
 struct Rig : rosa::testing::WorldRig {
-    explicit Rig(rosad::SitePose pose) : WorldRig(pose, kSecret, "tracker-test") {}
+    explicit Rig(rosad::SitePose pose) : WorldRig(pose, kSecret, "lander-tracker") {}
     void aim(double panOffsetDeg, double tiltOffsetDeg) {
         const frames::PtuAngles a =
             scene::aimAt(world->calibration(), world->trueLedBase(Led::Middle));

@@ -14,6 +14,8 @@
 
 namespace rosa::testing {
 
+// `name` is the tracker's hub module name: rosad takes fixes only from its fix_sources
+// ("lander-tracker", the mission's own, by default), so the tests use that name.
 struct WorldRig {
     WorldRig(rosad::SitePose roverStart, const std::string& secret, const std::string& name) {
         mission::SimWorldOptions o;

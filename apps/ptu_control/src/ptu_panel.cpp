@@ -25,6 +25,11 @@ namespace rosa::ptu {
 
 using State = PtuController::State;
 
+namespace {
+// What a target box takes as typed; the unit's range is checked by the controller.
+constexpr double kTypedLimitDeg = 999.99;
+}  // namespace
+
 PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
     : QWidget(parent), controller_(controller) {
     // --- connection ---------------------------------------------------------------------
@@ -195,6 +200,12 @@ PtuPanel::PtuPanel(PtuController* controller, QWidget* parent)
         tiltCommanded_.deg.reset();
         showError(message);
     });
+    // After a halt the old target is no goal any more: show where the PTU stops, as soon as
+    // the controller reads it back.
+    connect(controller_, &PtuController::haltSent, this, [this] {
+        panCommanded_.deg.reset();
+        tiltCommanded_.deg.reset();
+    });
     connect(controller_, &PtuController::logLine, this, [this](const QString& line) {
         log_->appendPlainText(line);
         log_->verticalScrollBar()->setValue(log_->verticalScrollBar()->maximum());
@@ -305,7 +316,13 @@ void PtuPanel::updateInfo() {
     auto apply = [](QDoubleSpinBox* spin, QDial* dial, QLabel* label, AngleRange r) {
         const QSignalBlocker b1(spin);
         const QSignalBlocker b2(dial);
-        spin->setRange(r.min, r.max);
+        // The box takes any number typed (a box held to the range would turn a typed 200
+        // into 20.00 and move there); the controller refuses what is out of range, saying
+        // so, and sends nothing. The dial only turns within the range.
+        spin->setRange(-kTypedLimitDeg, kTypedLimitDeg);
+        spin->setToolTip(QStringLiteral("Target, %1° … %2°; Enter moves")
+                             .arg(r.min, 0, 'f', 2)
+                             .arg(r.max, 0, 'f', 2));
         dial->setRange(static_cast<int>(std::ceil(r.min)), static_cast<int>(std::floor(r.max)));
         label->setText(QStringLiteral("%1° … %2°").arg(r.min, 0, 'f', 2).arg(r.max, 0, 'f', 2));
     };
@@ -358,7 +375,10 @@ void PtuPanel::updatePosition() {
     // The target boxes show the controller's targets, except while the operator edits them.
     auto follow = [](QDoubleSpinBox* spin, QDial* dial, Commanded& commanded, double target,
                      double step) {
-        if (spin->hasFocus() || dial->isSliderDown())
+        // Kept while the operator is typing a value not yet committed, or holds the dial.
+        const bool editing =
+            spin->hasFocus() && spin->cleanText().trimmed() != spin->textFromValue(spin->value());
+        if (editing || dial->isSliderDown())
             return;
         if (commanded.deg) {
             const bool arrived = std::abs(*commanded.deg - target) <= step;

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -100,6 +101,23 @@ void addCommon(CLI::App* cmd, Common& c, bool needsOut = true) {
     c.json = addJsonFlag(cmd);
 }
 
+nlohmann::json farOffJson(const std::vector<calibrate::FarOffView>& views) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& f : views) {
+        out.push_back(
+            {{"view", f.source}, {"rms_px", f.rmsPx}, {"median_px", f.medianPx}, {"kept", f.kept}});
+    }
+    return out;
+}
+
+void printFarOff(const std::string& what, const std::vector<calibrate::FarOffView>& views) {
+    for (const auto& f : views) {
+        std::printf("  far off the rest (%s): %s %.2f px against a median of %.2f px: %s\n",
+                    what.c_str(), f.source.c_str(), f.rmsPx, f.medianPx,
+                    f.kept ? "kept (--keep-outlier-views)" : "left out");
+    }
+}
+
 nlohmann::json monoJson(const calibrate::MonoResult& m) {
     nlohmann::json views = nlohmann::json::array();
     for (size_t i = 0; i < m.used.size(); ++i) {
@@ -123,6 +141,7 @@ nlohmann::json monoJson(const calibrate::MonoResult& m) {
               {"p2", m.sigma[7]},
               {"k3", m.sigma[8]}}},
             {"views", views},
+            {"far_off", farOffJson(m.farOff)},
             {"not_found", m.notFound},
             {"coverage", m.coverage}};
 }
@@ -137,6 +156,7 @@ void printMonoText(const std::string& name, const calibrate::MonoResult& m) {
     for (size_t i = 0; i < m.used.size(); ++i) {
         std::printf("  %-40s %.3f px\n", m.used[i].c_str(), m.perViewRmsPx[i]);
     }
+    printFarOff(name + " camera", m.farOff);
     for (const auto& n : m.notFound) {
         std::printf("  no board found: %s\n", n.c_str());
     }
@@ -150,18 +170,26 @@ void printPrediction(const std::vector<calibrate::ErrorAtRange>& errors, const c
     }
 }
 
+// Writes only what loading accepts: the exact text is parsed with every check of
+// loadCalibration() first (a value validate() passes but the text would not carry is
+// refused too), then written atomically, never over a file.
 void writeCalibration(const std::string& file, const calib::Calibration& c,
                       const nlohmann::json& report, const Eigen::MatrixXd& stereoCovariance) {
-    calib::validate(c);
-    rosa::writeFileAtomically(file,
-                              calib::toYaml(c) + calibrate::reportYaml(report, stereoCovariance));
+    const std::string text = calib::toYaml(c) + calibrate::reportYaml(report, stereoCovariance);
+    try {
+        calib::parseCalibration(text, file);
+    } catch (const calib::CalibrationError& e) {
+        throw calibrate::CalibrateError(std::string("not written: loading would refuse it: ") +
+                                        e.what());
+    }
+    rosa::writeFileAtomically(file, text);
 }
 
 // ---- mono ----
 struct MonoOptions {
     Common common;
     std::string images, cameraInfo;
-    bool k3 = false, noCoverage = false;
+    bool k3 = false, noCoverage = false, keepOutliers = false;
 };
 
 int runMono(const MonoOptions& o) {
@@ -172,6 +200,7 @@ int runMono(const MonoOptions& o) {
     calibrate::MonoOptions options;
     options.fixK3 = !o.k3;
     options.requireCoverage = !o.noCoverage;
+    options.keepOutliers = o.keepOutliers;
     const auto m = calibrate::calibrateMono(views, size, b, options);
     rosa::writeFileAtomically(o.common.out, calibrate::cameraYaml(m));
     if (!o.cameraInfo.empty()) {
@@ -192,26 +221,43 @@ int runMono(const MonoOptions& o) {
 struct StereoCmdOptions {
     Common common;
     std::string left, right, lander, cameraInfo;
-    bool joint = false, k3 = false, noCoverage = false;
+    bool joint = false, k3 = false, noCoverage = false, keepOutliers = false;
+    double baseline = 0;
 };
 
 int runStereo(const StereoCmdOptions& o) {
     const auto b = board(o.common);
-    cv::Size size;
-    const auto left =
-        calibrate::detectImages(expandGlob(o.left, "--left"), b, size, progress("left images"));
-    const auto right =
-        calibrate::detectImages(expandGlob(o.right, "--right"), b, size, progress("right images"));
-    calibrate::StereoOptions options;
-    options.joint = o.joint;
-    options.mono.fixK3 = !o.k3;
-    options.mono.requireCoverage = !o.noCoverage;
-    const auto s = calibrate::calibrateStereo(left, right, size, b, options);
-
+    if (!(o.baseline >= 0) || !std::isfinite(o.baseline)) {
+        throw UsageError("--baseline: must be a positive length (unit of --square)");
+    }
+    const auto leftFiles = expandGlob(o.left, "--left");
+    const auto rightFiles = expandGlob(o.right, "--right");
+    try {
+        calibrate::requireSamePairs(leftFiles, rightFiles);
+    } catch (const calibrate::CalibrateError& e) {
+        throw UsageError(e.what());
+    }
+    // Before an image is read: a result loading would refuse (the lander chain) is never
+    // computed for nothing.
     calib::Calibration c;
     if (!o.lander.empty()) {
         c.lander = calib::loadCalibration(o.lander).lander;
     }
+    cv::Size size;
+    std::string sizeOrigin;
+    const auto left =
+        calibrate::detectImages(leftFiles, b, size, progress("left images"), &sizeOrigin);
+    const auto right =
+        calibrate::detectImages(rightFiles, b, size, progress("right images"), &sizeOrigin);
+    calibrate::StereoOptions options;
+    options.joint = o.joint;
+    options.mono.fixK3 = !o.k3;
+    options.mono.requireCoverage = !o.noCoverage;
+    options.mono.keepOutliers = o.keepOutliers;
+    options.keepOutliers = o.keepOutliers;
+    options.expectedBaselineMm = o.baseline;
+    const auto s = calibrate::calibrateStereo(left, right, size, b, options);
+
     c.left = s.left.camera;
     c.right = s.right.camera;
     c.stereo = s.extrinsics;
@@ -225,11 +271,22 @@ int runStereo(const StereoCmdOptions& o) {
         {"epipolar_left_px", s.epipolarLeftPx},
         {"epipolar_right_px", s.epipolarRightPx},
         {"baseline", s.baselineMm},
+        {"baseline_per_pair_median", s.perPairBaselineMedianMm},
         {"pairs", s.pairs},
         {"intrinsics", o.joint ? "joint" : "individual, fixed in the stereo step"},
         {"lander_chain", o.lander.empty() ? "identity placeholder: run rosa calibrate world"
                                           : "copied from " + o.lander}};
     report["predicted_error"] = calibrate::toJson(predicted);
+    nlohmann::json perPair = nlohmann::json::array();
+    for (const auto& p : s.perPair) {
+        perPair.push_back({{"left", p.left},
+                           {"right", p.right},
+                           {"left_rms_px", p.leftRmsPx},
+                           {"right_rms_px", p.rightRmsPx}});
+    }
+    report["per_pair"] = perPair;
+    report["far_off_pairs"] = farOffJson(s.farOff);
+    report["reoriented_pairs"] = s.reoriented;
     writeCalibration(o.common.out, c, report, s.covariance);
     if (!o.cameraInfo.empty()) {
         const auto rect = calibrate::rectifyStereo(c);
@@ -250,8 +307,18 @@ int runStereo(const StereoCmdOptions& o) {
         printMonoText("right", s.right);
         std::printf(
             "stereo: %zu pairs, RMS %.3f px, epipolar %.3f px (left) %.3f px (right), "
-            "baseline %.2f\n",
-            s.pairs, s.stereoRmsPx, s.epipolarLeftPx, s.epipolarRightPx, s.baselineMm);
+            "baseline %.2f (each pair's own board poses: median %.2f)\n",
+            s.pairs, s.stereoRmsPx, s.epipolarLeftPx, s.epipolarRightPx, s.baselineMm,
+            s.perPairBaselineMedianMm);
+        for (const auto& p : s.perPair) {
+            std::printf("  %s + %s: %.3f / %.3f px\n", p.left.c_str(), p.right.c_str(), p.leftRmsPx,
+                        p.rightRmsPx);
+        }
+        printFarOff("pair", s.farOff);
+        if (s.reoriented > 0) {
+            std::printf("  %zu pair(s) renumbered to agree (a symmetric or dim board)\n",
+                        s.reoriented);
+        }
         printPrediction(predicted, "left camera frame");
         std::printf(
             "wrote %s%s\n", o.common.out.c_str(),
@@ -600,6 +667,8 @@ void registerCalibrateCommands(CLI::App& app) {
     m->add_option("--camera-info", mono->cameraInfo, "Also write a ROS camera_info YAML here");
     m->add_flag("--k3", mono->k3, "Estimate k3 too (default fixed at 0)");
     m->add_flag("--no-coverage-check", mono->noCoverage, "Calibrate even with poor coverage");
+    m->add_flag("--keep-outlier-views", mono->keepOutliers,
+                "Keep views far off the rest (named either way; default: left out)");
     addCommon(m, mono->common);
     setAction(m, [mono] { return runMono(*mono); });
 
@@ -616,6 +685,11 @@ void registerCalibrateCommands(CLI::App& app) {
     s->add_flag("--joint", stereo->joint, "Refine both cameras' intrinsics with the extrinsics");
     s->add_flag("--k3", stereo->k3, "Estimate k3 too (default fixed at 0)");
     s->add_flag("--no-coverage-check", stereo->noCoverage, "Calibrate even with poor coverage");
+    s->add_flag("--keep-outlier-views", stereo->keepOutliers,
+                "Keep views far off the rest (named either way; default: left out)");
+    s->add_option("--baseline", stereo->baseline,
+                  "Measured distance between the cameras (unit of --square): refuse a result "
+                  "more than 5 % off it");
     addCommon(s, stereo->common);
     setAction(s, [stereo] { return runStereo(*stereo); });
 

@@ -64,6 +64,12 @@ int runVision(const VisionOptions& o, bool asJson) {
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
     }
+    // At start: the numbers to continue from, and the temporaries a run killed mid-write
+    // (kill -9) left behind removed (only ours, only orphans: camera_client/image_store.h).
+    store->nextNumber();
+    if (const std::size_t leftovers = store->leftoversRemoved())
+        std::cerr << "rosa vision: removed " << leftovers
+                  << " temporary file(s) an earlier run left in " << o.store << "\n";
     c.secret = hub::readSecretFile(o.secretFile);
     c.moduleName = o.name.empty() ? "rosa-vision-" + std::to_string(::getpid()) : o.name;
     c.autoReconnect = false;
@@ -144,6 +150,7 @@ int runVision(const VisionOptions& o, bool asJson) {
         printJson({{"stored", stored},
                    {"count", stored.size()},
                    {"dropped", dropped},
+                   {"leftovers_removed", store->leftoversRemoved()},
                    {"median_latency_ms", std::round(median * 10) / 10},
                    {"error", failure.empty() ? json(nullptr) : json(failure)}});
     } else {

@@ -14,6 +14,7 @@
 #include "rosa/core/log.h"
 #include "rosa/hub/client.h"
 #include "rosa/hub/server.h"
+#include "rosa/hub_program/hub_program.h"
 
 namespace rosa::cli {
 
@@ -98,6 +99,16 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
     return out;
 }
 
+// A flag of seconds, checked as used (the hub's own rule: finite, at most 24 h, at least
+// 1 ms once converted; 1e308 or nan would not fit, 1e-300 would be 0).
+Duration secondsFlag(const std::string& flag, double seconds) {
+    try {
+        return hub_program::secondsOption(flag, seconds);
+    } catch (const hub_program::UsageError& e) {
+        throw UsageError(e.what());
+    }
+}
+
 // `reconnect`: a long-running command (subscribe) comes back after a hub restart and the
 // client library replays its subscription; one-shot commands fail instead.
 std::unique_ptr<hub::Client> connect(const CtlArgs& args, bool reconnect = false) {
@@ -108,10 +119,10 @@ std::unique_ptr<hub::Client> connect(const CtlArgs& args, bool reconnect = false
     } catch (const std::invalid_argument& e) {
         throw UsageError(std::string("--hub: ") + e.what());
     }
+    options.connectTimeout = secondsFlag("--timeout", args.timeout);
+    options.requestTimeout = options.connectTimeout;
     options.secret = hub::readSecretFile(args.secretFile);
     options.moduleName = args.name.empty() ? "hubctl-" + std::to_string(getpid()) : args.name;
-    options.connectTimeout = fromSeconds(args.timeout);
-    options.requestTimeout = fromSeconds(args.timeout);
     options.autoReconnect = reconnect;
     try {
         auto client = std::make_unique<hub::Client>(options);
@@ -193,12 +204,21 @@ int runStats(const CtlArgs& args, bool json) {
               << ", queue full " << totals["rejected_queue_full"] << ", reliable publish dropped "
               << totals["dropped_reliable_publish"] << ", no such target "
               << totals["no_such_target"] << "\n";
+    // The hub's memory budget (docs/hub-protocol.md): what it holds against it, in MiB.
+    const auto& memory = stats["memory"];
+    auto mib = [](const nlohmann::json& bytes) {
+        return static_cast<double>(bytes.get<std::uint64_t>()) / (1024.0 * 1024.0);
+    };
+    std::cout << "memory " << mib(memory["held_bytes"]) << " of " << mib(memory["budget_bytes"])
+              << " MiB (peak " << mib(memory["peak_bytes"])
+              << "); over budget: latest-only dropped " << memory["dropped_latest_only"]
+              << ", connections shed " << memory["connections_shed"] << "\n";
     std::cout << std::left << std::setw(6) << "ID" << std::setw(20) << "NAME" << std::right
               << std::setw(9) << "QUEUED" << std::setw(10) << "IN/s" << std::setw(10) << "OUT/s"
               << std::setw(10) << "DROPPED" << std::setw(10) << "REFUSED"
               << "\n";
     for (const auto& m : stats["per_module"]) {
-        std::cout << std::left << std::setw(6) << m["id"].get<int>() << std::setw(20)
+        std::cout << std::left << std::setw(6) << m["id"].get<std::uint32_t>() << std::setw(20)
                   << m["name"].get<std::string>() << std::right << std::setw(9)
                   << m["queued_reliable"].get<int>() + m["queued_latest_only"].get<int>()
                   << std::setw(10) << std::setprecision(1) << m["rate_in_per_s"].get<double>()
@@ -215,7 +235,7 @@ int runPing(const CtlArgs& args, const std::string& target, int count, bool json
     nlohmann::json rtts = nlohmann::json::array();
     int answered = 0;
     for (int i = 0; i < count; ++i) {
-        const auto rtt = client->ping(target, fromSeconds(args.timeout));
+        const auto rtt = client->ping(target, secondsFlag("--timeout", args.timeout));
         if (rtt) {
             ++answered;
             rtts.push_back(toSeconds(*rtt) * 1000.0);
@@ -239,12 +259,19 @@ int runPing(const CtlArgs& args, const std::string& target, int count, bool json
 int runSend(const CtlArgs& args, const std::string& to, const PayloadArgs& p, bool json) {
     const auto payload = payloadOf(p);
     const auto delivery = deliveryOf(p.delivery, hub::Delivery::Reliable);
-    auto client = connect(args);
     const bool numeric = !to.empty() && to.find_first_not_of("0123456789") == std::string::npos;
-    const hub::SendStatus status = numeric
-                                       ? client->send(static_cast<hub::ModuleId>(std::stoul(to)),
-                                                      p.major, p.minor, payload, delivery)
-                                       : client->send(to, p.major, p.minor, payload, delivery);
+    // An ID is 1..0xFFFFFFFF: 4294967297 must not become ID 1, nor 0 "none".
+    hub::ModuleId id = hub::kNoModule;
+    if (numeric) {
+        try {
+            id = static_cast<hub::ModuleId>(hub_program::countOption("--to", to, 1, 0xFFFFFFFFu));
+        } catch (const hub_program::UsageError& e) {
+            throw UsageError(e.what());
+        }
+    }
+    auto client = connect(args);
+    const hub::SendStatus status = numeric ? client->send(id, p.major, p.minor, payload, delivery)
+                                           : client->send(to, p.major, p.minor, payload, delivery);
     if (json) {
         printJson({{"to", to},
                    {"status", hub::toString(status)},
@@ -269,7 +296,7 @@ int runPublish(const CtlArgs& args, const PayloadArgs& p, bool json) {
         return 1;
     }
     // A ping to the hub answers after the hub has routed everything sent before it.
-    if (!client->ping("", fromSeconds(args.timeout))) {
+    if (!client->ping("", secondsFlag("--timeout", args.timeout))) {
         std::cerr << "rosa hubctl: the hub did not confirm the publish\n";
         return 1;
     }
@@ -289,6 +316,10 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
                  const std::string& from, int count, double waitSeconds) {
     if (minor && (*minor < 0 || *minor > 65535))
         throw UsageError("--minor must be 0..65535");
+    if (!(waitSeconds >= 0))
+        throw UsageError("--wait must be 0 (never) or a number of seconds");
+    const Duration wait = waitSeconds > 0 ? secondsFlag("--wait", waitSeconds) : Duration::zero();
+    secondsFlag("--timeout", args.timeout);  // refused before anything is opened
     auto client = connect(args, true);
     hub::Subscription subscription{major, std::nullopt, from};
     if (minor)
@@ -302,8 +333,8 @@ int runSubscribe(const CtlArgs& args, std::uint16_t major, const std::optional<i
     action.sa_handler = [](int) { interrupted = true; };
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
-    const TimePoint deadline = SteadyClock::instance().now() +
-                               (waitSeconds > 0 ? fromSeconds(waitSeconds) : Duration::max() / 2);
+    const TimePoint deadline =
+        SteadyClock::instance().now() + (wait > Duration::zero() ? wait : Duration::max() / 2);
     int printed = 0;
     bool reconnecting = false;
     std::uint64_t reconnectsSeen = client->stats().reconnects;

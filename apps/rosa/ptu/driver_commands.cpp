@@ -20,6 +20,12 @@ struct PtuOptions {
 std::unique_ptr<ptu::Driver> openDriver(const PtuOptions& o) {
     if (o.port.empty())
         throw UsageError("--port PATH is required (a serial device or a simulator's link)");
+    // Checked as the milliseconds used (1e-300 s would be 0 ms, NaN and 1e300 no number at
+    // all); written so that NaN fails.
+    if (!(o.timeoutSeconds >= 0.05 && o.timeoutSeconds <= 60))
+        throw UsageError("--timeout must be 0.05 to 60 seconds");
+    if (!(o.resetTimeoutSeconds >= 1 && o.resetTimeoutSeconds <= 600))
+        throw UsageError("--reset-timeout must be 1 to 600 seconds");
     ptu::DriverOptions options;
     options.replyTimeout = std::chrono::milliseconds(std::lround(o.timeoutSeconds * 1000));
     options.resetTimeout = std::chrono::milliseconds(std::lround(o.resetTimeoutSeconds * 1000));

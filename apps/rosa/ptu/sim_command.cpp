@@ -42,10 +42,11 @@ nlohmann::json stateJson(const ptu::SimulatorState& s) {
 }
 
 int runSimulator(const SimOptions& o, bool json) {
-    if (o.timeScale <= 0)
-        throw UsageError("--time-scale must be positive");
-    if (o.resetSeconds < 0)
-        throw UsageError("--reset-seconds must not be negative");
+    // Written so that NaN fails too; bounded so that clock arithmetic cannot overflow.
+    if (!(o.timeScale >= 0.01 && o.timeScale <= 1000))
+        throw UsageError("--time-scale must be 0.01 to 1000");
+    if (!(o.resetSeconds >= 0 && o.resetSeconds <= 600))
+        throw UsageError("--reset-seconds must be 0 to 600");
     ptu::SimulatorConfig config;
     try {
         config.model = ptu::parseModel(o.model);

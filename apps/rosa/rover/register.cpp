@@ -173,6 +173,15 @@ void registerRoverCommands(CLI::App& app) {
         return 0;
     });
 
+    auto* relocalize = rover->add_subcommand(
+        "relocalize",
+        "Accept a re-localization: the next fix is taken however far it jumps from odometry");
+    setAction(relocalize, [=] {
+        RoverSession(*options).link().relocalize();
+        std::cout << "relocalization armed: the next fix from a fix source is taken\n";
+        return 0;
+    });
+
     auto* drive = rover->add_subcommand("drive", "Drive in one of the seven modes");
     drive->require_subcommand(1);
     auto addWait = [](CLI::App* c, std::shared_ptr<bool> wait) {

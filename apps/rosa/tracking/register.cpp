@@ -1,5 +1,6 @@
 // `rosa follow-step`, `rosa sim`, `rosa mission`: the tracking system from the shell
 // (docs/tracking.md).
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -114,6 +115,12 @@ void registerSim(CLI::App& app) {
     setAction(cmd, [=] {
         if (*port < 1 || *port > 65535)
             throw UsageError("--port must be 1..65535");
+        // Written so that NaN fails: the start pose must be a place on the site.
+        if (!(std::fabs(*startX) <= 15000) || !(std::fabs(*startY) <= 15000) ||
+            std::hypot(*startX, *startY) > 15000)
+            throw UsageError("--start-x/--start-y must be within the site, 15 m of the lander");
+        if (!(std::fabs(*startHeading) <= 360))
+            throw UsageError("--start-heading must be -360..360 degrees");
         initLogging("rosa sim", "info");
         mission::SimWorldOptions o;
         o.calibration = loadCalib(*calibPath);
@@ -154,6 +161,9 @@ void registerMission(CLI::App& app) {
     auto oneStep = std::make_shared<bool>(false);
     auto fps = std::make_shared<double>(15);
     auto seed = std::make_shared<unsigned>(1);
+    auto field = std::make_shared<bool>(false);
+    auto fieldSeed = std::make_shared<std::uint64_t>(1);
+    auto fieldWithout = std::make_shared<std::vector<std::string>>();
     auto hfov = std::make_shared<double>(45), vfov = std::make_shared<double>(35);
     cmd->add_flag("--sim", *sim, "Run on the simulated world (the only kind there is yet)");
     cmd->add_option("--route", *route, "line, route1, route2 or short")->capture_default_str();
@@ -166,6 +176,16 @@ void registerMission(CLI::App& app) {
     cmd->add_option("--vfov", *vfov, "Follow-step vertical FOV, deg")->capture_default_str();
     cmd->add_flag("--one-step", *oneStep, "One follow step per stop, as the thesis did");
     cmd->add_option("--seed", *seed, "Noise seed")->capture_default_str();
+    cmd->add_flag("--field", *field,
+                  "A field world: hardware off the calibration (docs/simulation.md)");
+    auto* fieldSeedOption =
+        cmd->add_option("--field-seed", *fieldSeed, "Seed of the field world's draw (--field)")
+            ->capture_default_str();
+    auto* fieldWithoutOption =
+        cmd->add_option("--field-without", *fieldWithout,
+                        "Field effects left out, comma-separated (--field; names: "
+                        "docs/simulation.md)")
+            ->delimiter(',');
     bool* asJson = addJsonFlag(cmd);
     setAction(cmd, [=] {
         if (!*sim)
@@ -175,9 +195,6 @@ void registerMission(CLI::App& app) {
         if (*fps != 15 && *fps != 30)
             throw UsageError("--fps must be 15 or 30");
         namespace fs = std::filesystem;
-        std::error_code ec;
-        if (fs::exists(*out, ec) && !fs::is_empty(*out, ec))
-            throw UsageError("--out " + *out + " exists and is not empty (never overwritten)");
         initLogging("rosa mission", "warn");
         mission::MissionOptions o;
         try {
@@ -189,6 +206,18 @@ void registerMission(CLI::App& app) {
         o.cruiseMmS = *speed;
         o.cameraFps = *fps;
         o.seed = *seed;
+        if ((fieldSeedOption->count() > 0 || fieldWithoutOption->count() > 0) && !*field)
+            throw UsageError("--field-seed and --field-without need --field");
+        if (*field) {
+            o.field = scene::FieldEffects{};
+            o.field->seed = *fieldSeed;
+            try {
+                for (const std::string& name : *fieldWithout)
+                    o.field->set(name, false);
+            } catch (const std::invalid_argument& e) {
+                throw UsageError(std::string("--field-without: ") + e.what());
+            }
+        }
         o.tracker.exposures = *exposures;
         o.tracker.oneStepPerStop = *oneStep;
         o.tracker.follow.hfovDeg = *hfov;
@@ -198,24 +227,45 @@ void registerMission(CLI::App& app) {
         } catch (const std::invalid_argument& e) {
             throw UsageError(e.what());
         }
+        // The report folder is checked, created and written to before anything runs; the
+        // report then grows stop by stop.
+        mission::ReportWriter report(*out, o);
         const mission::MissionResult result = mission::runMission(
-            o, [&](const std::string& line) { std::cerr << "mission: " << line << "\n"; });
+            o, [&](const std::string& line) { std::cerr << "mission: " << line << "\n"; },
+            [&](const mission::StopReport& stop) { report.addStop(stop); });
         // Plots first: the summary page links the ones that exist.
-        fs::create_directories(*out, ec);
 #ifdef ROSA_WITH_PLOTS
-        writeMissionPlots(*out, result);
+        try {
+            writeMissionPlots(*out, result);
+        } catch (const std::exception& e) {
+            report.noteUnwritten("plots", e.what());
+        }
 #endif
-        mission::writeReport(*out, result, o);
+        const bool complete = report.finish(result);
         const json doc = mission::toJson(result, o);
         if (*asJson) {
-            printJson(doc["summary"]);
+            json summary = doc["summary"];
+            summary["report_complete"] = complete;
+            if (!result.failure.empty())
+                summary["failure"] = result.failure;
+            printJson(summary);
         } else {
             std::cout << "mission " << *route << ": " << result.localized() << " of "
                       << result.stops.size() << " stops localized, worst error "
                       << doc["summary"]["worst_error_percent_of_range"] << " % of range\n"
                       << "report: " << fs::absolute(*out).string() << "/summary.html\n";
         }
-        return result.localized() == static_cast<int>(result.stops.size()) ? 0 : 1;
+        if (!result.failure.empty())
+            std::cerr << "rosa: mission FAILED: " << result.failure << "\n";
+        for (const auto& u : report.unwritten())
+            std::cerr << "rosa: not written: " << u << "\n";
+        if (!complete)
+            std::cerr << "rosa: the report in " << *out
+                      << " is INCOMPLETE (report.json says \"complete\": false)\n";
+        return complete && result.failure.empty() &&
+                       result.localized() == static_cast<int>(result.stops.size())
+                   ? 0
+                   : 1;
     });
 }
 

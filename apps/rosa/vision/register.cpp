@@ -53,9 +53,42 @@ std::vector<double> parseNumbers(const std::string& text, size_t count, const st
     return out;
 }
 
+// `value` within lo..hi (written so that NaN fails), or a UsageError naming the flag.
+void checkRange(const char* flag, double value, double lo, double hi, const char* unit) {
+    if (!(value >= lo && value <= hi)) {
+        std::ostringstream text;
+        text << flag << " " << value << " is outside " << lo << " to " << hi << " " << unit;
+        throw UsageError(text.str());
+    }
+}
+
+// Every number of `rosa render` before anything is rendered: a value that passes "not
+// negative" can still be NaN, 1e308 (a blur kernel of 1e308 pixels) or off the site.
+void checkRenderOptions(const RenderOptions& o, const std::vector<double>& rover) {
+    checkRange("--rover X_MM", rover[0], -20000, 20000, "mm (the site: 15 m around the lander)");
+    checkRange("--rover Y_MM", rover[1], -20000, 20000, "mm (the site: 15 m around the lander)");
+    checkRange("--rover HEADING_DEG", rover[2], -360, 360, "degrees");
+    if (!o.aim) {
+        checkRange("--pan", o.pan, -capture::kMaxPanDeg, capture::kMaxPanDeg, "degrees");
+        checkRange("--tilt", o.tilt, -capture::kMaxTiltDeg, capture::kMaxTiltDeg, "degrees");
+    }
+    if (o.brightness != -1)
+        checkRange("--brightness", o.brightness, 0, 1, "(the marker board's 0..1)");
+    checkRange("--peak", o.peakDn, 1, 255, "grey levels");
+    if (o.readNoise != -1)
+        checkRange("--noise", o.readNoise, 0, 50, "grey levels");
+    if (o.psf != -1)
+        checkRange("--psf", o.psf, 0, 10, "pixels");
+    if (o.ambient != -1)
+        checkRange("--ambient", o.ambient, 0, 1, "(relative)");
+    checkRange("--led-height", o.ledHeight, 0, 2000, "mm");
+    checkRange("--inclination", o.inclination, -90, 90, "degrees");
+}
+
 int runRender(const RenderOptions& o) {
-    const calib::Calibration calibration = calib::loadCalibration(o.calib);
     const auto r = parseNumbers(o.rover, 3, "--rover X_MM,Y_MM,HEADING_DEG");
+    checkRenderOptions(o, r);
+    const calib::Calibration calibration = calib::loadCalibration(o.calib);
     scene::RoverPose pose;
     pose.xMm = r[0];
     pose.yMm = r[1];
@@ -247,6 +280,8 @@ void registerVisionCommands(CLI::App& app) {
     bool* json = addJsonFlag(l);
     setAction(l, [calibFile, dir, method, exposures, json] {
         const calib::Calibration calibration = calib::loadCalibration(*calibFile);
+        // The manifest's size against the calibration before a frame is read or decoded.
+        checkSizes(calibration, capture::readManifest(*dir), *dir);
         const capture::CaptureSet set = capture::readCaptureSet(*dir);
         checkSizes(calibration, set.manifest, *dir);
         for (const auto& note : set.notes) {

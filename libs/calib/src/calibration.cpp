@@ -185,6 +185,11 @@ class Reader {
         if (width < 1 || height < 1 || width != std::floor(width) || height != std::floor(height)) {
             fail(origin_, prefix + ".image_width", "image size must be positive whole pixels");
         }
+        // Before the narrowing to int: 1e12 is not taken for whatever int it would wrap to.
+        if (width > kMaxImageSide || height > kMaxImageSide) {
+            fail(origin_, prefix + ".image_width",
+                 "image size above " + std::to_string(kMaxImageSide) + " pixels per side");
+        }
         c.imageSize = cv::Size(static_cast<int>(width), static_cast<int>(height));
         c.fx = number(prefix + ".fx");
         c.fy = number(prefix + ".fy");
@@ -210,11 +215,22 @@ void validateCamera(const std::string& origin, const std::string& prefix, const 
     for (const auto& [key, v] : values) {
         requireFinite(origin, prefix + "." + key, v);
     }
+    if (c.imageSize.width > kMaxImageSide || c.imageSize.height > kMaxImageSide) {
+        fail(origin, prefix + ".image_width",
+             "image size above " + std::to_string(kMaxImageSide) + " pixels per side");
+    }
     if (!(c.fx > 0)) {
         fail(origin, prefix + ".fx", "focal length must be positive");
     }
     if (!(c.fy > 0)) {
         fail(origin, prefix + ".fy", "focal length must be positive");
+    }
+    const double maxFocal = kMaxFocalInWidths * std::max(c.imageSize.width, c.imageSize.height);
+    if (c.fx > maxFocal) {
+        fail(origin, prefix + ".fx", "focal length above 100 image widths");
+    }
+    if (c.fy > maxFocal) {
+        fail(origin, prefix + ".fy", "focal length above 100 image widths");
     }
     if (c.ox < 0 || c.ox > c.imageSize.width) {
         fail(origin, prefix + ".ox", "principal point outside the image");
@@ -242,9 +258,16 @@ void validateRotation(const std::string& origin, const std::string& key, const E
     }
 }
 
-void validateVector(const std::string& origin, const std::string& key, const Eigen::Vector3d& v) {
+void validateVector(const std::string& origin, const std::string& key, const Eigen::Vector3d& v,
+                    double maxNormMm) {
     if (!v.allFinite()) {
         fail(origin, key, "not finite");
+    }
+    if (!(v.norm() <= maxNormMm)) {
+        std::ostringstream why;
+        why << "length " << v.norm() << " mm is beyond " << maxNormMm
+            << " mm (ROSA works within 15 m of its lander; docs/calibration-format.md)";
+        fail(origin, key, why.str());
     }
 }
 
@@ -255,14 +278,25 @@ void validate(const Calibration& c) {
     validateCamera(origin, "left", c.left);
     validateCamera(origin, "right", c.right);
     validateRotation(origin, "stereo.R", c.stereo.R);
-    validateVector(origin, "stereo.T", c.stereo.T);
+    validateVector(origin, "stereo.T", c.stereo.T, kMaxBaselineMm);
     if (c.stereo.T.norm() < 1) {
         fail(origin, "stereo.T", "baseline below 1 mm");
     }
     validateRotation(origin, "lander.R1", c.lander.R1);
-    validateVector(origin, "lander.T1", c.lander.T1);
-    validateVector(origin, "lander.T2", c.lander.T2);
-    validateVector(origin, "lander.T3", c.lander.T3);
+    validateVector(origin, "lander.T1", c.lander.T1, kMaxChainOffsetMm);
+    validateVector(origin, "lander.T2", c.lander.T2, kMaxChainOffsetMm);
+    validateVector(origin, "lander.T3", c.lander.T3, kMaxChainOffsetMm);
+    // The total: the left camera's centre in the base frame through the whole chain
+    // (P_c = 0: P_w = -R1' T1, P_p = P_w - T2, P_b = P_p - T3).
+    const Eigen::Vector3d centre =
+        -c.lander.R1.transpose() * c.lander.T1 - c.lander.T2 - c.lander.T3;
+    if (!(centre.norm() <= kMaxChainOffsetMm)) {
+        std::ostringstream why;
+        why << "the chain puts the left camera " << centre.norm()
+            << " mm from the base frame, beyond " << kMaxChainOffsetMm
+            << " mm (T1, T2 and T3 together; ROSA works within 15 m of its lander)";
+        fail(origin, "lander.T1", why.str());
+    }
     if (c.lander.panSign != 1.0 && c.lander.panSign != -1.0) {
         fail(origin, "lander.pan_sign", "must be 1 or -1");
     }
@@ -315,6 +349,81 @@ std::size_t yamlNesting(const std::string& text) {
 
 }  // namespace
 
+void checkIntegerLiterals(const std::string& text, const std::string& origin) {
+    size_t line = 1;
+    size_t i = 0;
+    const auto delimiter = [](char c) {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == ',' || c == '[' ||
+               c == ']' || c == '{' || c == '}';
+    };
+    while (i < text.size()) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+            ++i;
+            continue;
+        }
+        if (c == '#') {  // a comment, to the end of the line
+            while (i < text.size() && text[i] != '\n') {
+                ++i;
+            }
+            continue;
+        }
+        if (c == '"' || c == '\'') {  // a quoted string (an unclosed one runs to the end)
+            ++i;
+            while (i < text.size() && text[i] != c) {
+                if (text[i] == '\n') {
+                    ++line;
+                }
+                i += (c == '"' && text[i] == '\\') ? 2 : 1;
+            }
+            ++i;
+            continue;
+        }
+        if (delimiter(c)) {
+            ++i;
+            continue;
+        }
+        // A plain scalar (or a key: it ends at ": " too).
+        size_t end = i;
+        while (end < text.size() && !delimiter(text[end]) &&
+               !(text[end] == ':' && (end + 1 == text.size() || delimiter(text[end + 1])))) {
+            ++end;
+        }
+        if (end == i) {  // a lone ':'
+            ++i;
+            continue;
+        }
+        const std::string token = text.substr(i, end - i);
+        i = end;
+        size_t digits = (token[0] == '-' || token[0] == '+') ? 1 : 0;
+        if (digits >= token.size() || !std::isdigit(static_cast<unsigned char>(token[digits]))) {
+            continue;  // not a number
+        }
+        if (token.find_first_of(".eE") != std::string::npos &&
+            token.find_first_of("xX") == std::string::npos) {
+            continue;  // a real number: the parser reads it as a double, checked later
+        }
+        const std::string body = token.substr(digits);
+        const bool decimal =
+            std::all_of(body.begin(), body.end(), [](char d) { return d >= '0' && d <= '9'; });
+        const auto bad = [&](const std::string& why) {
+            throw CalibrationError(origin + ": line " + std::to_string(line) + ": '" + token +
+                                   "' " + why);
+        };
+        if (!decimal || (body.size() > 1 && body[0] == '0')) {
+            bad("is not a decimal whole number (the parser would read a leading 0 as octal, 0x "
+                "as hexadecimal): write it in decimal without leading zeros");
+        }
+        // Compared as text: any length of digits is safe.
+        const std::string limit = token[0] == '-' ? "2147483648" : "2147483647";
+        if (body.size() > limit.size() || (body.size() == limit.size() && body > limit)) {
+            bad("is beyond a 32-bit integer, which the parser would silently wrap (2^32 + 640 "
+                "to 640)");
+        }
+    }
+}
+
 Calibration parseCalibration(const std::string& yamlText, const std::string& origin) {
     // OpenCV's YAML parser recurses once per level: a document nested 50,000 deep would
     // overflow the stack (SIGSEGV) before it could be refused.
@@ -325,6 +434,7 @@ Calibration parseCalibration(const std::string& yamlText, const std::string& ori
                                std::to_string(kMaxCalibrationNesting) +
                                " (a calibration file nests 3)");
     }
+    checkIntegerLiterals(yamlText, origin);
     cv::FileStorage fs;
     try {
         fs.open(yamlText,
@@ -419,7 +529,11 @@ std::string toYaml(const Calibration& c) {
 
 void saveCalibration(const std::filesystem::path& file, const Calibration& c) {
     validate(c);
-    rosa::writeFileAtomically(file, toYaml(c));
+    // The exact text, through every check loading makes: nothing is written that loading
+    // would refuse.
+    const std::string text = toYaml(c);
+    parseCalibration(text, file.string());
+    rosa::writeFileAtomically(file, text);
 }
 
 }  // namespace rosa::calib

@@ -54,27 +54,136 @@ std::vector<cv::Point3f> boardPoints(const BoardSpec& board) {
     return points;
 }
 
-std::optional<std::vector<cv::Point2f>> detectBoard(const cv::Mat& grey, const BoardSpec& board) {
-    if (grey.empty() || grey.type() != CV_8UC1) {
-        throw CalibrateError("detectBoard: expected an 8-bit grey image");
+const char* toString(Detector detector) {
+    return detector == Detector::SectorBased ? "findChessboardCornersSB" : "findChessboardCorners";
+}
+
+bool isSymmetric(const BoardSpec& board) {
+    return (board.cols + board.rows) % 2 == 0;
+}
+
+namespace {
+
+// Corner (i, j) of a cols x rows grid stored row by row.
+size_t at(const BoardSpec& b, int i, int j) {
+    return static_cast<size_t>(j * b.cols + i);
+}
+
+// Mean grey of a small patch around `p` (clamped to the image).
+double patchMean(const cv::Mat& grey, cv::Point2f p, int half) {
+    const int x0 = std::clamp(static_cast<int>(std::lround(p.x)) - half, 0, grey.cols - 1);
+    const int y0 = std::clamp(static_cast<int>(std::lround(p.y)) - half, 0, grey.rows - 1);
+    const int x1 = std::clamp(static_cast<int>(std::lround(p.x)) + half, 0, grey.cols - 1);
+    const int y1 = std::clamp(static_cast<int>(std::lround(p.y)) + half, 0, grey.rows - 1);
+    return cv::mean(grey(cv::Rect(cv::Point(x0, y0), cv::Point(x1 + 1, y1 + 1))))[0];
+}
+
+// Mean grey of the interior squares whose colour is that of the square between corners
+// (0,0) and (1,1), minus that of the others: negative when corner 0's diagonal is black.
+// Each square is sampled in the middle third between its four corners.
+double originSquareContrast(const cv::Mat& grey, const std::vector<cv::Point2f>& c,
+                            const BoardSpec& b) {
+    double sum[2] = {0, 0};
+    int count[2] = {0, 0};
+    for (int j = 0; j + 1 < b.rows; ++j) {
+        for (int i = 0; i + 1 < b.cols; ++i) {
+            const cv::Point2f a = c[at(b, i, j)], bb = c[at(b, i + 1, j)], d = c[at(b, i, j + 1)],
+                              e = c[at(b, i + 1, j + 1)];
+            const cv::Point2f centre = (a + bb + d + e) * 0.25f;
+            const double side = std::min(cv::norm(e - a), cv::norm(bb - d)) / std::sqrt(2.0);
+            const int half = std::clamp(static_cast<int>(side / 6), 0, 8);
+            const int parity = (i + j) % 2;
+            sum[parity] += patchMean(grey, centre, half);
+            ++count[parity];
+        }
     }
-    const cv::Size pattern(board.cols, board.rows);
-    std::vector<cv::Point2f> corners;
-    // The sector-based detector: fast to give up on a partial board (the classic one can
-    // take seconds there), and accurate; cornerSubPix then polishes on the raw image.
-    if (!cv::findChessboardCornersSB(grey, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE)) {
-        return std::nullopt;
+    return sum[0] / count[0] - sum[1] / count[1];
+}
+
+void flipColumns(std::vector<cv::Point2f>& c, const BoardSpec& b) {
+    for (int j = 0; j < b.rows; ++j) {
+        std::reverse(c.begin() + static_cast<std::ptrdiff_t>(at(b, 0, j)),
+                     c.begin() + static_cast<std::ptrdiff_t>(at(b, 0, j + 1)));
     }
-    const double square = cv::norm(corners[1] - corners[0]);
-    const int half = std::clamp(static_cast<int>(square / 3), 2, 11);
-    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-3));
+}
+
+}  // namespace
+
+bool canonicalOrder(const cv::Mat& grey, std::vector<cv::Point2f>& corners,
+                    const BoardSpec& board) {
+    if (corners.size() != static_cast<size_t>(board.cols * board.rows)) {
+        throw CalibrateError("canonicalOrder: " + std::to_string(corners.size()) +
+                             " corners for a " + std::to_string(board.cols) + "x" +
+                             std::to_string(board.rows) + " board");
+    }
+    // 1. Handedness, from the whole grid (the sum of every cell's cross product).
+    double cross = 0;
+    for (int j = 0; j + 1 < board.rows; ++j) {
+        for (int i = 0; i + 1 < board.cols; ++i) {
+            const cv::Point2f u = corners[at(board, i + 1, j)] - corners[at(board, i, j)];
+            const cv::Point2f v = corners[at(board, i, j + 1)] - corners[at(board, i, j)];
+            cross += static_cast<double>(u.x) * v.y - static_cast<double>(u.y) * v.x;
+        }
+    }
+    if (cross < 0) {
+        flipColumns(corners, board);
+    }
+    // 2. The colour of corner 0's diagonal, when the pattern has one end black and the
+    // other white. A contrast of under 8 grey levels between the two colours is no reading.
+    if (!isSymmetric(board) && grey.type() == CV_8UC1) {
+        const double contrast = originSquareContrast(grey, corners, board);
+        if (std::abs(contrast) >= 8) {
+            if (contrast > 0) {
+                std::reverse(corners.begin(), corners.end());  // 180 deg: the other end
+            }
+            return true;
+        }
+    }
+    // 3. The end of the diagonal nearer the image's top-left.
     const cv::Point2f& first = corners.front();
     const cv::Point2f& last = corners.back();
     if (first.x + first.y > last.x + last.y) {
         std::reverse(corners.begin(), corners.end());
     }
-    return corners;
+    return false;
+}
+
+std::optional<BoardDetection> findBoard(const cv::Mat& grey, const BoardSpec& board,
+                                        Detector detector) {
+    if (grey.empty() || grey.type() != CV_8UC1) {
+        throw CalibrateError("detectBoard: expected an 8-bit grey image");
+    }
+    const cv::Size pattern(board.cols, board.rows);
+    BoardDetection d;
+    d.detector = detector;
+    std::vector<cv::Point2f>& corners = d.corners;
+    const bool found =
+        detector == Detector::SectorBased
+            ? cv::findChessboardCornersSB(grey, pattern, corners, cv::CALIB_CB_NORMALIZE_IMAGE)
+            : cv::findChessboardCorners(grey, pattern, corners,
+                                        cv::CALIB_CB_ADAPTIVE_THRESH |
+                                            cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
+    if (!found || corners.size() != static_cast<size_t>(board.cols * board.rows)) {
+        return std::nullopt;
+    }
+    // cornerSubPix polishes both on the raw image, with a window of a third of a square.
+    const double square = cv::norm(corners[1] - corners[0]);
+    const int half = std::clamp(static_cast<int>(square / 3), 2, 11);
+    cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-3));
+    d.orientedByColour = canonicalOrder(grey, corners, board);
+    return d;
+}
+
+std::optional<BoardDetection> findBoard(const cv::Mat& grey, const BoardSpec& board) {
+    return findBoard(grey, board, Detector::SectorBased);
+}
+
+std::optional<std::vector<cv::Point2f>> detectBoard(const cv::Mat& grey, const BoardSpec& board) {
+    if (auto d = findBoard(grey, board)) {
+        return std::move(d->corners);
+    }
+    return std::nullopt;
 }
 
 Coverage::Coverage(cv::Size imageSize, BoardSpec board, double nominalFocalPx)

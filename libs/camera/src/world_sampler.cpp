@@ -9,6 +9,7 @@ WorldSampler::WorldSampler(WorldProbe probe, Clock& clock, Duration period, Dura
     {
         WorldState first = probe_();
         first.time = clock_.now();
+        first.ptuStart = first.ptuEnd = first.ptu;
         samples_.push_back(first);
     }
     thread_ = std::thread([this] { run(); });
@@ -24,6 +25,7 @@ void WorldSampler::run() {
         clock_.sleepFor(period_);
         WorldState state = probe_();
         state.time = clock_.now();
+        state.ptuStart = state.ptuEnd = state.ptu;
         std::lock_guard<std::mutex> lock(mutex_);
         samples_.push_back(std::move(state));
         while (samples_.size() > 2 && samples_.back().time - samples_.front().time > history_) {
@@ -54,6 +56,8 @@ std::optional<WorldState> WorldSampler::over(TimePoint t0, TimePoint t1) {
     if (samples_.front().time > t0 + period_)
         return std::nullopt;
     WorldState out = sampleAt(t0 + (t1 - t0) / 2);
+    out.ptuStart = sampleAt(t0).ptu;
+    out.ptuEnd = sampleAt(t1).ptu;
     // Each LED's light, averaged over the samples inside the exposure.
     std::map<rosa::Led, double> light;
     int count = 0;

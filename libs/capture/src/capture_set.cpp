@@ -10,6 +10,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <limits>
 #include <set>
 
 namespace rosa::capture {
@@ -67,6 +69,9 @@ std::size_t jsonNesting(const nlohmann::json& value, std::size_t limit) {
 // that must follow the signature; PGM: "P5 width height maxval".
 struct HeaderSize {
     int width = 0, height = 0;
+    // What the decoder will allocate for it (cv::IMREAD_UNCHANGED): width x height x
+    // channels x bytes per sample, from the header's bit depth and colour type.
+    std::uint64_t decodedBytes = 0;
     std::string error;
 };
 
@@ -74,7 +79,7 @@ HeaderSize headerSize(const std::string& bytes) {
     HeaderSize h;
     static const std::string kPng("\x89PNG\r\n\x1a\n", 8);
     if (bytes.compare(0, kPng.size(), kPng) == 0) {
-        if (bytes.size() < 24 || bytes.compare(12, 4, "IHDR") != 0) {
+        if (bytes.size() < 26 || bytes.compare(12, 4, "IHDR") != 0) {
             h.error = "a PNG file without its IHDR header";
             return h;
         }
@@ -94,6 +99,12 @@ HeaderSize headerSize(const std::string& bytes) {
         }
         h.width = static_cast<int>(w);
         h.height = static_cast<int>(hh);
+        // Bit depth and colour type (PNG 11.2.2): grey 1 channel; RGB, and a palette,
+        // decode to 3 (4 with transparency); grey+alpha and RGBA to 4. 16-bit: 2 bytes.
+        const int depth = static_cast<unsigned char>(bytes[24]);
+        const int colour = static_cast<unsigned char>(bytes[25]);
+        const std::uint64_t channels = colour == 0 ? 1 : 4;  // the most a type decodes to
+        h.decodedBytes = std::uint64_t{w} * hh * channels * (depth == 16 ? 2 : 1);
         return h;
     }
     if (bytes.size() >= 2 && bytes[0] == 'P' && bytes[1] == '5') {
@@ -129,6 +140,8 @@ HeaderSize headerSize(const std::string& bytes) {
         }
         h.width = static_cast<int>(numbers[0]);
         h.height = static_cast<int>(numbers[1]);
+        h.decodedBytes = static_cast<std::uint64_t>(numbers[0]) *
+                         static_cast<std::uint64_t>(numbers[1]) * (numbers[2] > 255 ? 2 : 1);
         return h;
     }
     h.error =
@@ -232,6 +245,10 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
     if (!frames.is_array()) {
         fail(origin, "\"frames\" must be a list");
     }
+    if (frames.size() > kMaxFrames) {
+        fail(origin, "\"frames\" lists " + std::to_string(frames.size()) +
+                         " frames, more than the limit of " + std::to_string(kMaxFrames));
+    }
     std::set<std::string> files;
     for (size_t i = 0; i < frames.size(); ++i) {
         const auto& f = frames[i];
@@ -248,38 +265,61 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin) 
                 if (!led.is_string()) {
                     throw std::invalid_argument("LED names must be strings");
                 }
-                frame.lit.push_back(parseLedName(led.get<std::string>()));
+                const Led parsed = parseLedName(led.get<std::string>());
+                if (std::find(frame.lit.begin(), frame.lit.end(), parsed) != frame.lit.end()) {
+                    throw std::invalid_argument("LED \"" + led.get<std::string>() +
+                                                "\" listed twice in \"lit\"");
+                }
+                frame.lit.push_back(parsed);
             }
         } catch (const std::invalid_argument& e) {
             fail(origin, where + ": " + e.what());
         }
         frame.file = f["file"].get<std::string>();
         const std::filesystem::path file(frame.file);
-        if (frame.file.empty() || file.is_absolute() || file.has_parent_path() ||
+        const bool control = std::any_of(frame.file.begin(), frame.file.end(), [](char c) {
+            return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+        });
+        // A NUL would end the name the system opens early ("left\u0000x" opens "left").
+        if (frame.file.empty() || control || file.is_absolute() || file.has_parent_path() ||
             frame.file == "." || frame.file == "..") {
-            fail(origin, where + ": \"file\" must be a plain file name in the set's folder");
+            fail(origin, where +
+                             ": \"file\" must be a plain file name in the set's folder (no "
+                             "path, no control characters)");
         }
         if (!files.insert(frame.file).second) {
             fail(origin, where + ": file \"" + frame.file + "\" listed twice");
         }
         if (f.contains("roi")) {
             const auto& roi = f["roi"];
-            const auto whole = [&roi](size_t k) { return roi[k].is_number_integer(); };
+            // Whole numbers within the image's side limit, checked before they are narrowed
+            // to int (4294967301 must not become 5).
+            const auto whole = [&roi](size_t k) {
+                return roi[k].is_number_integer() &&
+                       (!roi[k].is_number_unsigned() ||
+                        roi[k].get<std::uint64_t>() <=
+                            static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+            };
             if (!roi.is_array() || roi.size() != 4 || !whole(0) || !whole(1) || !whole(2) ||
                 !whole(3)) {
                 fail(origin, where + ": \"roi\" must be [x, y, width, height] in whole pixels");
             }
-            const cv::Rect r(roi[0].get<int>(), roi[1].get<int>(), roi[2].get<int>(),
-                             roi[3].get<int>());
-            if (r.width < 1 || r.height < 1 || r.x < 0 || r.y < 0 ||
-                // 64-bit sums: huge numbers in a manifest must not overflow.
-                std::int64_t{r.x} + r.width > m.imageSize.width ||
-                std::int64_t{r.y} + r.height > m.imageSize.height) {
-                fail(origin, where + ": \"roi\" " + describe(r) + " is not inside the " +
+            std::int64_t v[4];
+            for (size_t k = 0; k < 4; ++k)
+                v[k] = roi[k].get<std::int64_t>();
+            const auto inside = [&](std::int64_t at, std::int64_t extent, int side) {
+                return at >= 0 && extent >= 1 && at <= side && extent <= side &&
+                       at + extent <= side;
+            };
+            if (!inside(v[0], v[2], m.imageSize.width) || !inside(v[1], v[3], m.imageSize.height)) {
+                fail(origin, where + ": \"roi\" [" + std::to_string(v[0]) + ", " +
+                                 std::to_string(v[1]) + ", " + std::to_string(v[2]) + ", " +
+                                 std::to_string(v[3]) + "] is not inside the " +
                                  std::to_string(m.imageSize.width) + "x" +
                                  std::to_string(m.imageSize.height) + " image");
             }
-            frame.roi = r;
+            frame.roi = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]),
+                                 static_cast<int>(v[2]), static_cast<int>(v[3]));
         }
         // Frames of one camera with the same LEDs lit are successive exposures of that
         // state: they must cover the same part of the sensor to be averaged.
@@ -348,33 +388,55 @@ Manifest readManifest(const std::filesystem::path& dir) {
     return m;
 }
 
-cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Frame& frame,
-                  std::vector<std::string>* notes) {
-    const auto file = dir / frame.file;
-    std::string bytes;
+namespace {
+
+std::string readFrameFile(const std::filesystem::path& file) {
     try {
-        bytes = rosa::readBoundedFile(file, rosa::kMaxImageFileBytes);
+        return rosa::readBoundedFile(file, rosa::kMaxImageFileBytes);
     } catch (const std::exception& e) {
         throw CaptureError(e.what());
     }
-    // The size from the header, before a byte of pixels is decoded.
+}
+
+// The header of a frame file checked against the manifest (size, side limit), before
+// anything is decoded.
+HeaderSize checkedHeader(const std::filesystem::path& file, const std::string& bytes,
+                         const Manifest& m, const Frame& frame) {
     const HeaderSize header = headerSize(bytes);
     if (!header.error.empty()) {
         fail(file.string(), header.error);
     }
     const cv::Size expected = m.region(frame).size();
-    const auto sizeMismatch = [&](int width, int height) {
-        fail(file.string(), "image is " + std::to_string(width) + "x" + std::to_string(height) +
-                                ", the manifest says " + std::to_string(expected.width) + "x" +
-                                std::to_string(expected.height) + (frame.roi ? " (its roi)" : ""));
-    };
     if (cv::Size(header.width, header.height) != expected) {
-        sizeMismatch(header.width, header.height);
+        fail(file.string(), "image is " + std::to_string(header.width) + "x" +
+                                std::to_string(header.height) + ", the manifest says " +
+                                std::to_string(expected.width) + "x" +
+                                std::to_string(expected.height) + (frame.roi ? " (its roi)" : ""));
     }
+    return header;
+}
+
+std::string mib(std::uint64_t bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1 << 20));
+    return text;
+}
+
+// Decodes `bytes` (already read from `file`), whose decoded size may be at most `budget`.
+cv::Mat decodeFrame(const std::filesystem::path& file, const std::string& bytes, const Manifest& m,
+                    const Frame& frame, std::uint64_t budget, std::vector<std::string>* notes) {
+    const HeaderSize header = checkedHeader(file, bytes, m, frame);
+    if (header.decodedBytes > budget) {
+        fail(file.string(), "would decode to " + mib(header.decodedBytes) + ", more than the " +
+                                mib(budget) + " left of a set's limit of " +
+                                mib(kMaxSetDecodedBytes) + "; not decoded");
+    }
+    const cv::Size expected = m.region(frame).size();
     cv::Mat image;
     try {
-        image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data()),
-                             cv::IMREAD_UNCHANGED);
+        image = cv::imdecode(
+            cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
+            cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception& e) {
         fail(file.string(), "not a readable image: " + e.err);
     }
@@ -382,7 +444,10 @@ cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Fra
         fail(file.string(), "not a readable image");
     }
     if (image.size() != expected) {
-        sizeMismatch(image.cols, image.rows);
+        fail(file.string(), "image is " + std::to_string(image.cols) + "x" +
+                                std::to_string(image.rows) + ", the manifest says " +
+                                std::to_string(expected.width) + "x" +
+                                std::to_string(expected.height) + (frame.roi ? " (its roi)" : ""));
     }
     std::string converted;
     if (image.depth() == CV_16U) {
@@ -405,6 +470,14 @@ cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Fra
     return image;
 }
 
+}  // namespace
+
+cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& m, const Frame& frame,
+                  std::vector<std::string>* notes) {
+    const auto file = dir / frame.file;
+    return decodeFrame(file, readFrameFile(file), m, frame, kMaxSetDecodedBytes, notes);
+}
+
 Exposures CaptureSet::exposures(Camera camera, const std::vector<Led>& lit) const {
     Exposures out;
     for (const Frame* f : manifest.find(camera, lit)) {
@@ -417,8 +490,46 @@ Exposures CaptureSet::exposures(Camera camera, const std::vector<Led>& lit) cons
 CaptureSet readCaptureSet(const std::filesystem::path& dir) {
     CaptureSet set;
     set.manifest = readManifest(dir);
+    const auto manifestFile = (dir / kManifestName).string();
+    // 1. The files' sizes together, before one is read.
+    std::uint64_t fileBytes = 0;
     for (const auto& f : set.manifest.frames) {
-        set.images.push_back(loadFrame(dir, set.manifest, f, &set.notes));
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(dir / f.file, ec);
+        if (ec) {
+            fail((dir / f.file).string(), "cannot read its size: " + ec.message());
+        }
+        fileBytes += size;
+    }
+    if (fileBytes > kMaxSetFileBytes) {
+        fail(manifestFile, "its " + std::to_string(set.manifest.frames.size()) +
+                               " frame files hold " + mib(fileBytes) +
+                               ", more than a set's limit of " + mib(kMaxSetFileBytes) +
+                               "; nothing was decoded");
+    }
+    // 2. Every header against the manifest, and what decoding them all would take, before a
+    //    byte of pixels is decoded.
+    std::uint64_t decoded = 0;
+    for (const auto& f : set.manifest.frames) {
+        const auto file = dir / f.file;
+        decoded += checkedHeader(file, readFrameFile(file), set.manifest, f).decodedBytes;
+    }
+    if (decoded > kMaxSetDecodedBytes) {
+        fail(manifestFile, "its " + std::to_string(set.manifest.frames.size()) + " frames of " +
+                               std::to_string(set.manifest.imageSize.width) + "x" +
+                               std::to_string(set.manifest.imageSize.height) + " would decode to " +
+                               mib(decoded) + ", more than a set's limit of " +
+                               mib(kMaxSetDecodedBytes) + "; nothing was decoded");
+    }
+    // 3. Decode, each frame within what is left of the limit (a file replaced since step 2
+    //    is checked again).
+    std::uint64_t used = 0;
+    for (const auto& f : set.manifest.frames) {
+        const auto file = dir / f.file;
+        const std::string bytes = readFrameFile(file);
+        set.images.push_back(
+            decodeFrame(file, bytes, set.manifest, f, kMaxSetDecodedBytes - used, &set.notes));
+        used += headerSize(bytes).decodedBytes;
     }
     return set;
 }

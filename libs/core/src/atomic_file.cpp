@@ -21,8 +21,14 @@ std::runtime_error systemError(const std::string& what, const std::filesystem::p
 
 void writeFileAtomically(const std::filesystem::path& target, std::string_view bytes,
                          Overwrite policy) {
+    writeFileAtomically(target, bytes, policy, ".");
+}
+
+void writeFileAtomically(const std::filesystem::path& target, std::string_view bytes,
+                         Overwrite policy, std::string_view tempPrefix) {
     const auto dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-    std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+    std::string tmpl =
+        (dir / (std::string(tempPrefix) + target.filename().string() + ".XXXXXX")).string();
     const int fd = ::mkstemp(tmpl.data());
     if (fd < 0) {
         throw systemError("cannot create a temporary file for", target);

@@ -16,7 +16,9 @@ constexpr int kPollMs = 50;
 constexpr int kTrackLimit = 20000;
 constexpr int kFixLimit = 2000;
 constexpr auto kStatusPeriod = proto::kStatusPeriod;
-constexpr double kFarMm = 1e6;  // 1 km: no fix of a rover tethered within 15 m is further
+constexpr double kFarMm = 1e6;
+// A position that moved more than this across a gap in the status is told, not drawn.
+constexpr double kJumpMm = 100;  // 1 km: no fix of a rover tethered within 15 m is further
 
 double finiteField(const json& j, const char* name, double limit) {
     if (!j.contains(name) || !j[name].is_number())
@@ -132,6 +134,24 @@ std::optional<Duration> Controller::staleStatusAge() const {
     return statusFresh_.age().value_or(Duration::zero());
 }
 
+void Controller::setMessage(const QString& text) {
+    message_ = text;
+    messageAt_ = clock_->now();
+    messageOld_ = false;
+}
+
+void Controller::markMessageOld() {
+    if (message_.isEmpty() || messageOld_)
+        return;
+    messageOld_ = true;
+}
+
+std::optional<Duration> Controller::messageAge() const {
+    if (message_.isEmpty() || !messageOld_)
+        return std::nullopt;
+    return clock_->now() - messageAt_;
+}
+
 void Controller::checkFreshness() {
     if (statusFresh_.stale())
         cutTrack_ = true;
@@ -146,9 +166,11 @@ void Controller::updateLinkState() {
         return;
     const LinkState was = shownState_;
     shownState_ = now;
-    if (now == LinkState::RoverSilent)
+    if (now == LinkState::RoverSilent) {
         emit logMessage(linkText());
-    else if (now == LinkState::Linked && was == LinkState::RoverSilent) {
+        if (!silentSince_)
+            silentSince_ = clock_->now();
+    } else if (now == LinkState::Linked && was == LinkState::RoverSilent) {
         emit logMessage(QString("%1 responding again").arg(settings_.rover));
         linkRover();  // it may have restarted with another configuration
     }
@@ -305,10 +327,50 @@ void Controller::onStatus() {
     auto status = *rover_->status();
     if (!std::isfinite(status.pose.x_mm) || !std::isfinite(status.pose.y_mm))
         throw std::invalid_argument("the status's pose is not finite");
+    const bool afterGap = statusFresh_.stale() || cutTrack_;
+    if (afterGap && status_ && statusFresh_.known())
+        poseBeforeGap_ = QPointF(status_->pose.x_mm, status_->pose.y_mm);
     status_ = std::move(status);
     geofence_ = status_->geofence;
     if (statusFresh_.stale())
         cutTrack_ = true;
+    // The rover's own words: a new stop reason is news; the same one again is not.
+    if (status_->last_stop_reason != lastStopReason_) {
+        lastStopReason_ = status_->last_stop_reason;
+        if (!lastStopReason_.empty() && status_->state != "moving")
+            setMessage(QString::fromStdString(lastStopReason_));
+    }
+    if (status_->state == "moving")
+        markMessageOld();
+    if (afterGap && poseBeforeGap_) {
+        // Back after a gap somewhere else: say so, never just jump (a restarted rosad
+        // starts again at its start pose).
+        const QPointF now(status_->pose.x_mm, status_->pose.y_mm);
+        const double jump =
+            std::hypot(now.x() - poseBeforeGap_->x(), now.y() - poseBeforeGap_->y());
+        if (jump > kJumpMm) {
+            const QString gap =
+                silentSince_
+                    ? QString(" after %1 silent")
+                          .arg(QString::fromStdString(formatAge(clock_->now() - *silentSince_)))
+                    : QString();
+            const QString text =
+                QString(
+                    "%1 back%2: its position jumped %3 m, (%4, %5) -> (%6, %7) mm (a "
+                    "restarted rosad starts at its start pose); new track segment")
+                    .arg(settings_.rover, gap)
+                    .arg(jump / 1000.0, 0, 'f', 2)
+                    .arg(poseBeforeGap_->x(), 0, 'f', 0)
+                    .arg(poseBeforeGap_->y(), 0, 'f', 0)
+                    .arg(now.x(), 0, 'f', 0)
+                    .arg(now.y(), 0, 'f', 0);
+            emit logMessage(text);
+            setMessage(text);
+        }
+        poseBeforeGap_.reset();
+    }
+    if (afterGap)
+        silentSince_.reset();
     statusFresh_.touch();
     const QPointF p(status_->pose.x_mm, status_->pose.y_mm);
     if (cutTrack_ || track_.isEmpty()) {
@@ -356,6 +418,10 @@ void Controller::onRoverEvents() {
         const QString kind = mobility_client::toString(e.kind);
         if (e.kind != Kind::Accepted)
             lastReason_ = reason;
+        if (e.kind == Kind::Accepted)
+            markMessageOld();  // a new command: the rover's earlier words are history
+        else if (!reason.isEmpty())
+            setMessage(QString("%1: %2: %3").arg(command, kind, reason));
         emit logMessage(reason.isEmpty() ? QString("%1: %2").arg(command, kind)
                                          : QString("%1: %2: %3").arg(command, kind, reason));
         emit replyReceived(kind, command, reason);

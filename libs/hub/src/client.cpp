@@ -491,9 +491,15 @@ void Client::Impl::dispatch(Frame& frame) {
         case FrameType::StatsReply:
             requestId = decodeStatsReply(frame.body).requestId;
             break;
-        case FrameType::Error:
-            requestId = decodeError(frame.body).requestId;
+        case FrameType::Error: {
+            const ErrorBody error = decodeError(frame.body);
+            requestId = error.requestId;
+            // Request 0: the hub is closing the link and says why (memory budget, a frame
+            // left unfinished).
+            if (requestId == 0)
+                spdlog::warn("hub client '{}': the hub says: {}", options_.moduleName, error.text);
             break;
+        }
         case FrameType::Pong:
             requestId = decodePong(frame.body).requestId;
             break;

@@ -35,6 +35,13 @@ Mac hmac(const std::string& secret, const std::string& label, const Nonce& first
     return mac;
 }
 
+// A count for a u16 field: one that does not fit is refused, never wrapped.
+std::uint16_t count16(std::size_t n, const char* what) {
+    if (n > 0xFFFF)
+        throw std::length_error(std::to_string(n) + " " + what + " do not fit a u16 count");
+    return static_cast<std::uint16_t>(n);
+}
+
 void writeService(Writer& w, const Service& s) {
     w.u16(s.major).u16(s.minor).u8(static_cast<std::uint8_t>(s.role)).str16(s.description);
 }
@@ -165,6 +172,20 @@ void FrameDecoder::checkHeader() {
     }
 }
 
+bool FrameDecoder::midFrame() const {
+    const std::size_t n = buffered();
+    if (n == 0)
+        return false;
+    if (n < kHeaderBytes)
+        return true;
+    return n < kHeaderBytes + std::size_t{readU32(buffer_.data() + consumed_ + 4)};
+}
+
+void FrameDecoder::clear() {
+    std::vector<std::uint8_t>().swap(buffer_);
+    consumed_ = 0;
+}
+
 std::optional<Frame> FrameDecoder::next() {
     if (buffered() < kHeaderBytes)
         return std::nullopt;
@@ -216,6 +237,8 @@ Writer& Writer::str16(const std::string& s) {
     return *this;
 }
 Writer& Writer::bytes32(const std::vector<std::uint8_t>& b) {
+    if (b.size() > 0xFFFFFFFFu)
+        throw std::length_error("bytes over 4 GiB");
     u32(static_cast<std::uint32_t>(b.size()));
     out_.insert(out_.end(), b.begin(), b.end());
     return *this;
@@ -330,16 +353,16 @@ std::vector<std::uint8_t> encode(const AckBody& b) {
 }
 std::vector<std::uint8_t> encode(const ServicesBody& b) {
     Writer w;
-    w.u32(b.requestId).u16(static_cast<std::uint16_t>(b.services.size()));
+    w.u32(b.requestId).u16(count16(b.services.size(), "services"));
     for (const Service& s : b.services)
         writeService(w, s);
     return w.take();
 }
 std::vector<std::uint8_t> encode(const ModuleListBody& b) {
     Writer w;
-    w.u32(b.requestId).u16(static_cast<std::uint16_t>(b.modules.size()));
+    w.u32(b.requestId).u16(count16(b.modules.size(), "modules"));
     for (const ModuleInfo& m : b.modules) {
-        w.u32(m.id).str8(m.name).u16(static_cast<std::uint16_t>(m.services.size()));
+        w.u32(m.id).str8(m.name).u16(count16(m.services.size(), "services"));
         for (const Service& s : m.services)
             writeService(w, s);
     }

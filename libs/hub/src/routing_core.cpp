@@ -28,17 +28,31 @@ using LatestKey = std::tuple<std::uint16_t, std::uint16_t, ModuleId>;
 constexpr std::size_t kMaxControlQueue = 4096;
 constexpr std::size_t kReadPauseControl = 1024;
 constexpr std::size_t kMaxSubscriptions = 256;
-constexpr std::size_t kMaxServices = 256;
 // Charged per queued frame on top of its bytes (the shared pointer, the queue or map
 // node), so that a flood of tiny frames meets the byte limit too.
 constexpr std::size_t kFrameOverhead = 96;
 // Freed queue memory is handed back to the system (malloc_trim) once this much is free.
 constexpr std::size_t kTrimAfterBytes = 4u << 20;
 constexpr std::size_t kMaxTrackedAddresses = 16384;
+// IDs kept for gone modules at once; beyond it the one closest to lapsing goes first.
+constexpr std::size_t kMaxReservations = 4096;
 
-Shared share(Bytes bytes) {
-    return std::make_shared<const Bytes>(std::move(bytes));
-}
+// A queued frame that knows what it costs: the hub's count of frame memory goes up when
+// it is made and down when the last queue lets go of it, so a frame shared by many
+// receivers counts once. One allocation (the aliasing constructor below).
+struct CountedBytes {
+    CountedBytes(Bytes b, std::size_t* live) : bytes(std::move(b)), live_(live) {
+        *live_ += cost();
+    }
+    ~CountedBytes() { *live_ -= cost(); }
+    CountedBytes(const CountedBytes&) = delete;
+    CountedBytes& operator=(const CountedBytes&) = delete;
+    std::size_t cost() const { return bytes.capacity() + kFrameOverhead; }
+    Bytes bytes;
+
+  private:
+    std::size_t* live_;
+};
 
 bool subscriptionMatches(const Subscription& s, const Message& m) {
     return s.major == m.major && (!s.minor || *s.minor == m.minor) &&
@@ -55,7 +69,13 @@ struct Connection {
     TimePoint acceptedAt{}, lastHeard{}, lastSent{}, lastWriteProgress{};
     bool dead = false;
     bool closeAfterFlush = false;
+    bool shed = false;  // closing to bring the hub under its memory budget
     std::string deathReason;
+    // The decoder's memory as last counted in the hub's total (RoutingCore::Impl).
+    std::size_t inputHeld = 0;
+    // Since when the frame at the head of the input has been arriving unfinished.
+    bool midFrame = false;
+    TimePoint midFrameSince{};
 
     ModuleId id = kNoModule;
     std::string name;
@@ -178,6 +198,12 @@ class RoutingCore::Impl {
     ServerOptions options_;
     LogLimiter log_;
     std::uint16_t port_ = 0;
+    // Memory of every frame alive (CountedBytes) and of every decoder's buffer: held under
+    // ServerOptions::memoryBudget. Declared before the connections, whose frames count
+    // down into it as they go.
+    std::size_t liveFrameBytes_ = 0;
+    std::size_t inputBytes_ = 0;
+    std::size_t peakMemory_ = 0;
 
     std::map<int, std::unique_ptr<Connection>> connections_;
     std::unordered_map<ModuleId, Connection*> byId_;
@@ -193,6 +219,7 @@ class RoutingCore::Impl {
                   silentDropped_ = 0, stalledDropped_ = 0, accepted_ = 0;
     std::uint64_t refusedConnectionCap_ = 0, refusedRateLimited_ = 0, acceptErrors_ = 0,
                   pingsBusy_ = 0, droppedOverByteLimit_ = 0, trims_ = 0;
+    std::uint64_t droppedOverBudget_ = 0, shedOverBudget_ = 0, frameDeadlines_ = 0;
     std::unordered_map<std::string, AddressBudget> budgets_;
     std::size_t freedSinceTrim_ = 0;
     // Lines below the log level are neither written nor counted.
@@ -200,6 +227,54 @@ class RoutingCore::Impl {
         return spdlog::should_log(level) && log_.allow(kind, t);
     }
 
+    Shared share(Bytes bytes) {
+        auto counted = std::make_shared<const CountedBytes>(std::move(bytes), &liveFrameBytes_);
+        return Shared(counted, &counted->bytes);
+    }
+    std::size_t memoryHeld() const { return liveFrameBytes_ + inputBytes_; }
+    // Counts the connection's decoder memory again, and whether its head frame is
+    // arriving unfinished (`consumed`: whole frames were taken, so a new one began now).
+    void noteInput(Connection& c, bool consumed, TimePoint t) {
+        const std::size_t held = c.decoder.heldBytes();
+        inputBytes_ = inputBytes_ - c.inputHeld + held;
+        c.inputHeld = held;
+        const bool mid = c.decoder.midFrame();
+        if (mid && (!c.midFrame || consumed))
+            c.midFrameSince = t;
+        c.midFrame = mid;
+        peakMemory_ = std::max(peakMemory_, memoryHeld());
+    }
+    // Empties every queue of `c` but a frame already partly written (the stream must
+    // stay whole for what is sent after it), and its input; the memory goes back.
+    void emptyQueues(Connection& c) {
+        for (const auto& f : c.control)
+            release(c, f);
+        for (const auto& f : c.reliable)
+            release(c, f);
+        for (const auto& [key, f] : c.latest)
+            release(c, f);
+        c.control.clear();
+        c.reliable.clear();
+        c.latest.clear();
+        c.latestOrder.clear();
+        while (c.inflight.size() > (c.offset > 0 ? 1u : 0u)) {
+            release(c, c.inflight.back());
+            c.inflight.pop_back();
+        }
+        c.decoder.clear();
+        inputBytes_ -= c.inputHeld;
+        c.inputHeld = 0;
+        c.midFrame = false;
+    }
+    // Tells the peer why (Error `code`, `text`) and closes the connection once that is
+    // written; nothing more is read from it.
+    void closeWithError(Connection& c, ErrorCode code, const std::string& text, TimePoint t) {
+        emptyQueues(c);
+        c.deathReason = text;
+        c.closeAfterFlush = true;
+        sendControl(c, encodeFrame(FrameType::Error, encode(ErrorBody{0, code, text})), t);
+    }
+    void enforceBudget(TimePoint t);
     void charge(Connection& c, const Shared& f) { c.chargedBytes += f->size() + kFrameOverhead; }
     void release(Connection& c, const Shared& f) {
         const std::size_t n = f->size() + kFrameOverhead;
@@ -332,15 +407,74 @@ class RoutingCore::Impl {
 };
 
 void RoutingCore::Impl::decodeFrames(Connection& c, TimePoint t) {
+    bool consumed = false;
     try {
         while (!c.dead && !c.closeAfterFlush && !readPaused(c)) {
             auto frame = c.decoder.next();
             if (!frame)
                 break;
+            consumed = true;
             handleFrame(c, *frame, t);
         }
     } catch (const ProtocolError& e) {
         refuseProtocol(c, e, t);
+    }
+    if (!c.dead)
+        noteInput(c, consumed, t);
+}
+
+// Over the budget, the connection holding the most (its queued bytes plus its input) is
+// shed first: its latest-only frames are dropped (counted as drops); if it has none, it
+// is closed with Error TooManyRequests (its queues emptied at once); if it is already
+// closing and still the largest, it is closed without waiting to tell it.
+void RoutingCore::Impl::enforceBudget(TimePoint t) {
+    peakMemory_ = std::max(peakMemory_, memoryHeld());
+    while (memoryHeld() > options_.memoryBudget) {
+        Connection* worst = nullptr;
+        std::size_t worstBytes = 0;
+        for (auto& [handle, cp] : connections_) {
+            const std::size_t held = cp->chargedBytes + cp->inputHeld;
+            if (!cp->dead && held > worstBytes) {
+                worst = cp.get();
+                worstBytes = held;
+            }
+        }
+        if (worst == nullptr)
+            return;
+        Connection& c = *worst;
+        if (!c.latest.empty()) {
+            const std::size_t n = c.latest.size();
+            for (const auto& [key, f] : c.latest) {
+                ++dropsByMajor_[std::get<0>(key)];
+                release(c, f);
+            }
+            c.latest.clear();
+            c.latestOrder.clear();
+            c.droppedLatest += n;
+            droppedLatest_ += n;
+            droppedOverBudget_ += n;
+            continue;
+        }
+        ++shedOverBudget_;
+        if (logAllowed("memory budget", spdlog::level::warn, t)) {
+            spdlog::warn(
+                "hub: closing {}{}: the hub holds {} bytes, over its {}-byte budget, "
+                "and this connection the most ({} bytes)",
+                c.peer, c.name.empty() ? "" : " ('" + c.name + "')", memoryHeld(),
+                options_.memoryBudget, worstBytes);
+        }
+        if (c.shed || c.closeAfterFlush) {
+            emptyQueues(c);
+            drop(c, "over the hub's memory budget");
+            c.inflight.clear();
+            c.chargedBytes = 0;
+            continue;
+        }
+        c.shed = true;
+        closeWithError(c, ErrorCode::TooManyRequests,
+                       "the hub's memory budget is spent and this connection held the most (" +
+                           std::to_string(worstBytes) + " bytes): closing it",
+                       t);
     }
 }
 
@@ -415,8 +549,29 @@ void RoutingCore::Impl::handleFrame(Connection& c, Frame& frame, TimePoint t) {
         }
         case FrameType::DeclareServices: {
             ServicesBody body = decodeServices(frame.body);
+            // Bounded so that the module list every ListModules caller gets stays bounded
+            // (kMaxModuleListEntryBytes per module); a larger declaration is refused and
+            // the module keeps the one it had.
+            std::string wrong;
             if (body.services.size() > kMaxServices) {
-                throw ProtocolError("more than 256 services declared");
+                wrong = std::to_string(body.services.size()) + " services declared; at most " +
+                        std::to_string(kMaxServices) + " are kept";
+            }
+            for (std::size_t i = 0; i < body.services.size() && wrong.empty(); ++i) {
+                if (body.services[i].description.size() > kMaxServiceDescriptionBytes) {
+                    wrong = "service " + std::to_string(i) + "'s description is " +
+                            std::to_string(body.services[i].description.size()) +
+                            " bytes; at most " + std::to_string(kMaxServiceDescriptionBytes) +
+                            " are kept";
+                }
+            }
+            if (!wrong.empty()) {
+                sendControl(
+                    c,
+                    encodeFrame(FrameType::Error,
+                                encode(ErrorBody{body.requestId, ErrorCode::BadRequest, wrong})),
+                    t);
+                return;
             }
             c.services = std::move(body.services);
             sendControl(c, encodeFrame(FrameType::Ack, encode(AckBody{body.requestId})), t);
@@ -574,12 +729,20 @@ void RoutingCore::Impl::handleRegister(Connection& c, const RegisterBody& body, 
         }
     }
     if (id == kNoModule) {
-        while (byId_.count(nextId_) != 0 || reservations_.count(nextId_) != 0)
+        // IDs count up from 1 and wrap past 0xFFFFFFFF back to 1 (never 0, "none"),
+        // skipping every ID live or reserved: at most maxConnections + reservations of
+        // the 2^32 - 1 are taken, so the search ends.
+        while (nextId_ == kNoModule || byId_.count(nextId_) != 0 ||
+               reservations_.count(nextId_) != 0)
             ++nextId_;
         id = nextId_++;
         token = randomArray<kTokenBytes>();
+    } else if (id >= nextId_) {
+        // New IDs continue after an adopted one (a module back after a hub restart), so a
+        // newcomer does not take the ID of one still on its way back; past the top they
+        // wrap to 1.
+        nextId_ = id + 1;
     }
-    nextId_ = std::max(nextId_, id + 1);
     c.id = id;
     c.name = body.name;
     c.token = token;
@@ -715,6 +878,19 @@ void RoutingCore::Impl::timers(TimePoint t) {
         Connection& c = *cp;
         if (c.dead)
             continue;
+        if (c.midFrame && !c.closeAfterFlush && t - c.midFrameSince > options_.frameTimeout) {
+            ++frameDeadlines_;
+            if (logAllowed("frame deadline", spdlog::level::warn, t)) {
+                spdlog::warn("hub: closing {}{}: a frame left unfinished for {:.1f} s", c.peer,
+                             c.name.empty() ? "" : " ('" + c.name + "')",
+                             toSeconds(t - c.midFrameSince));
+            }
+            closeWithError(c, ErrorCode::BadRequest,
+                           fmt::format("a frame was left unfinished for more than {:g} s",
+                                       toSeconds(options_.frameTimeout)),
+                           t);
+            continue;
+        }
         if (c.state != Connection::State::Registered) {
             if (t - c.acceptedAt > options_.handshakeTimeout) {
                 ++handshakeTimeouts_;
@@ -804,6 +980,13 @@ std::vector<RoutingCore::Handle> RoutingCore::Impl::removeDead(TimePoint t) {
             auto byId = byId_.find(c.id);
             if (byId != byId_.end() && byId->second == &c) {
                 byId_.erase(byId);
+                if (reservations_.size() >= kMaxReservations) {
+                    reservations_.erase(std::min_element(reservations_.begin(), reservations_.end(),
+                                                         [](const auto& a, const auto& b) {
+                                                             return a.second.expires <
+                                                                    b.second.expires;
+                                                         }));
+                }
                 reservations_[c.id] = Reservation{c.name, c.token, t + options_.reclaimWindow};
             }
             auto byName = byName_.find(c.name);
@@ -814,6 +997,7 @@ std::vector<RoutingCore::Handle> RoutingCore::Impl::removeDead(TimePoint t) {
                          c.deathReason.empty() ? "before registering" : c.deathReason);
         }
         freedSinceTrim_ += c.chargedBytes;
+        inputBytes_ -= c.inputHeld;
         closed.push_back(c.handle);
         it = connections_.erase(it);
     }
@@ -853,6 +1037,7 @@ nlohmann::json RoutingCore::Impl::statsLocked(TimePoint t) const {
                            {"rejected_queue_full", c.rejectedFull},
                            {"dropped_reliable_publish", c.droppedReliablePublish},
                            {"charged_bytes", c.chargedBytes},
+                           {"input_bytes", c.inputHeld},
                            {"pings_busy", c.pingsBusy},
                            {"subscriptions", subs}});
     }
@@ -866,6 +1051,14 @@ nlohmann::json RoutingCore::Impl::statsLocked(TimePoint t) const {
             {"reliable_queue_limit", options_.reliableQueueLimit},
             {"receiver_byte_limit", options_.receiverByteLimit},
             {"max_connections", options_.maxConnections},
+            {"memory",
+             {{"budget_bytes", options_.memoryBudget},
+              {"held_bytes", memoryHeld()},
+              {"frame_bytes", liveFrameBytes_},
+              {"input_bytes", inputBytes_},
+              {"peak_bytes", peakMemory_},
+              {"dropped_latest_only", droppedOverBudget_},
+              {"connections_shed", shedOverBudget_}}},
             {"reserved_ids", reservations_.size()},
             {"log_lines_suppressed", log_.suppressedTotal()},
             {"totals",
@@ -886,6 +1079,8 @@ nlohmann::json RoutingCore::Impl::statsLocked(TimePoint t) const {
               {"name_taken", refusedName_},
               {"protocol_error", protocolErrors_},
               {"handshake_deadline", handshakeTimeouts_},
+              {"frame_deadline", frameDeadlines_},
+              {"memory_budget", shedOverBudget_},
               {"silent_dropped", silentDropped_},
               {"stalled_dropped", stalledDropped_},
               {"connection_cap", refusedConnectionCap_},
@@ -895,7 +1090,9 @@ nlohmann::json RoutingCore::Impl::statsLocked(TimePoint t) const {
 }
 
 RoutingCore::RoutingCore(ServerOptions options, TimePoint startedAt)
-    : impl_(std::make_unique<Impl>(std::move(options), startedAt)) {}
+    : impl_(std::make_unique<Impl>(std::move(options), startedAt)) {
+    validateOptions(impl_->options_);
+}
 
 RoutingCore::~RoutingCore() = default;
 
@@ -941,7 +1138,8 @@ TimePoint RoutingCore::acceptFailed(int error, TimePoint t) {
 
 void RoutingCore::received(Handle handle, const std::uint8_t* data, std::size_t size, TimePoint t) {
     Connection* c = impl_->find(handle);
-    if (c == nullptr || c->dead)
+    // A connection being closed reads nothing more (its input would only grow).
+    if (c == nullptr || c->dead || c->closeAfterFlush)
         return;
     c->lastHeard = t;
     try {
@@ -951,6 +1149,7 @@ void RoutingCore::received(Handle handle, const std::uint8_t* data, std::size_t 
         return;
     }
     impl_->decodeFrames(*c, t);
+    impl_->enforceBudget(t);
 }
 
 void RoutingCore::failed(Handle handle, const std::string& reason) {
@@ -975,12 +1174,15 @@ void RoutingCore::pendingOutput(Handle handle, std::vector<Span>& out) {
 }
 
 void RoutingCore::written(Handle handle, std::size_t bytes, TimePoint t) {
-    if (Connection* c = impl_->find(handle); c != nullptr)
+    if (Connection* c = impl_->find(handle); c != nullptr) {
         impl_->written(*c, bytes, t);
+        impl_->enforceBudget(t);
+    }
 }
 
 void RoutingCore::tick(TimePoint t) {
     impl_->timers(t);
+    impl_->enforceBudget(t);
 }
 
 std::vector<RoutingCore::Handle> RoutingCore::takeClosed(TimePoint t) {

@@ -9,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -17,7 +18,9 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 
+#include "rosa/hub/protocol.h"
 #include "rosa/hub/routing_core.h"
 #include "socket_util.h"
 
@@ -169,12 +172,69 @@ void Server::Impl::flush(int fd, TimePoint t) {
     }
 }
 
-Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
-    if (impl_->options_.secret.size() < kMinSecretBytes) {
-        throw std::invalid_argument(
-            "hub secret is " + std::to_string(impl_->options_.secret.size()) + " bytes; at least " +
-            std::to_string(kMinSecretBytes) + " are needed");
+void validateOptions(const ServerOptions& o) {
+    auto fail = [](const std::string& text) { throw std::invalid_argument("hub option " + text); };
+    if (o.secret.size() < kMinSecretBytes) {
+        throw std::invalid_argument("hub secret is " + std::to_string(o.secret.size()) +
+                                    " bytes; at least " + std::to_string(kMinSecretBytes) +
+                                    " are needed");
     }
+    const std::pair<const char*, Duration> durations[] = {
+        {"handshakeTimeout", o.handshakeTimeout},
+        {"peerTimeout", o.peerTimeout},
+        {"heartbeatInterval", o.heartbeatInterval},
+        {"writeTimeout", o.writeTimeout},
+        {"frameTimeout", o.frameTimeout},
+        {"reclaimWindow", o.reclaimWindow},
+        {"failedHandshakeRefill", o.failedHandshakeRefill},
+        {"acceptPause", o.acceptPause},
+        {"logWindow", o.logWindow},
+    };
+    for (const auto& [name, d] : durations) {
+        // Checked as the hub uses it, in nanoseconds: 1e-300 s arrives here as 0.
+        if (d <= Duration::zero() || d > kMaxOptionDuration) {
+            fail(std::string(name) + " is " + std::to_string(d.count()) +
+                 " ns; it must be more than 0 and at most 24 h");
+        }
+    }
+    // The interval goes to clients in whole milliseconds; 0 ms would mean "none".
+    if (o.heartbeatInterval < std::chrono::milliseconds(1))
+        fail("heartbeatInterval is under 1 ms");
+    const std::pair<const char*, std::pair<std::size_t, std::size_t>> counts[] = {
+        {"reliableQueueLimit", {o.reliableQueueLimit, kMaxReliableQueueLimit}},
+        {"maxConnections", {o.maxConnections, kMaxConnectionsLimit}},
+        {"pingsInFlightPerOrigin", {o.pingsInFlightPerOrigin, 1u << 16}},
+        {"pingsInFlightPerTarget", {o.pingsInFlightPerTarget, 1u << 20}},
+        {"failedHandshakeBurst", {o.failedHandshakeBurst, 1u << 20}},
+        {"logBurst", {o.logBurst, 1u << 20}},
+        {"maxPayloadBytes", {o.maxPayloadBytes, kMaxPayloadLimit}},
+    };
+    for (const auto& [name, value] : counts) {
+        if (value.first == 0 || value.first > value.second) {
+            fail(std::string(name) + " is " + std::to_string(value.first) + "; it must be 1.." +
+                 std::to_string(value.second));
+        }
+    }
+    // A receiver must be able to hold one largest message, and the largest module list
+    // (every connection with the most services it may declare).
+    const std::size_t largestList =
+        o.maxConnections * wire::kMaxModuleListEntryBytes + wire::kHeaderBytes + 6;
+    const std::size_t minReceiver =
+        std::max<std::size_t>(std::size_t{o.maxPayloadBytes} + 1024 + 96, largestList);
+    if (o.receiverByteLimit < minReceiver) {
+        fail("receiverByteLimit is " + std::to_string(o.receiverByteLimit) +
+             " bytes; it must hold one largest message and the largest module list (" +
+             std::to_string(minReceiver) + " bytes)");
+    }
+    if (o.memoryBudget < o.receiverByteLimit) {
+        fail("memoryBudget is " + std::to_string(o.memoryBudget) +
+             " bytes; it must be at least receiverByteLimit (" +
+             std::to_string(o.receiverByteLimit) + ")");
+    }
+}
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+    validateOptions(impl_->options_);
 }
 
 Server::~Server() {

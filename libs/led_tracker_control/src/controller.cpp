@@ -13,7 +13,7 @@
 #include <random>
 #include <sstream>
 
-#include "rosa/camera/replay_camera.h"
+#include "recorded_run.h"
 #include "rosa/camera/simulated_camera.h"
 #include "rosa/camera/v4l2_camera.h"
 #include "rosa/core/atomic_file.h"
@@ -79,25 +79,25 @@ std::shared_ptr<camera::FrameSource> borrow(camera::FrameSource& source) {
 
 }  // namespace
 
-// The board a replayed capture set was recorded with: it "lights" what the tracker asks,
-// and the replay cameras show the recorded frames of those LEDs.
-struct LedTrackerController::ReplayBoard final : marker_client::MarkerLink {
-    using marker_client::MarkerLink::forget;
-    void apply(rosa::Led led, bool on, std::optional<int> /*brightness*/) override {
-        std::lock_guard lock(mutex);
-        lit[static_cast<std::size_t>(led)] = on;
+std::vector<std::filesystem::path> defaultCalibrationCandidates(
+    const std::filesystem::path& executableDir) {
+    const std::filesystem::path name = "thesis-lander.yaml";
+    // Normalized: "<bin>/../share" must not need <bin> itself to exist.
+    return {
+        (executableDir / ROSA_LED_TRACKER_BIN_TO_DATA / "rosa" / "calib" / name).lexically_normal(),
+        executableDir / "data" / "calib" / name,
+        std::filesystem::path(ROSA_LED_TRACKER_SOURCE_DATA) / "calib" / name};
+}
+
+std::optional<std::filesystem::path> findCalibration(
+    const std::vector<std::filesystem::path>& candidates) {
+    for (const auto& c : candidates) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(c, ec))
+            return c;
     }
-    std::vector<rosa::Led> litNow() {
-        std::lock_guard lock(mutex);
-        std::vector<rosa::Led> out;
-        for (rosa::Led led : kAllLeds)
-            if (lit[static_cast<std::size_t>(led)])
-                out.push_back(led);
-        return out;
-    }
-    std::mutex mutex;
-    std::array<bool, kLedCount> lit{};
-};
+    return std::nullopt;
+}
 
 QString CameraChoice::text() const {
     switch (kind) {
@@ -121,7 +121,26 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
             [this](const QString& message) { report(QStringLiteral("PTU: ") + message); });
     for (auto& cam : cams_)
         cam.fresh = std::make_unique<Freshness>(*clock_, 200ms);
-    replayBoard_ = std::make_shared<ReplayBoard>();
+    replayBoard_ = std::make_shared<RecordedBoard>(*clock_);
+    // The map's field of view and the overlays follow a pan made from the panel.
+    connect(ptu_.get(), &ptu::PtuController::positionChanged, this,
+            [this](double pan, double tilt, double, double) {
+                checkOverlays(pan, tilt);
+                emit ptuMoved();
+            });
+    // A PTU that went away while the tracker held it: the panel tries again every second.
+    ptuRetryTimer_.setInterval(1000);
+    connect(&ptuRetryTimer_, &QTimer::timeout, this, [this] { retryPtu(); });
+    connect(ptu_.get(), &ptu::PtuController::stateChanged, this,
+            [this](ptu::PtuController::State st) {
+                if (st == ptu::PtuController::State::Connected) {
+                    ptuWanted_.clear();
+                    ptuRetryTimer_.stop();
+                } else if (st == ptu::PtuController::State::Disconnected && !ptuWanted_.isEmpty() &&
+                           !loopRunning_) {
+                    ptuRetryTimer_.start();
+                }
+            });
     worker_ = std::thread([this] { workerLoop(); });
     // The views show the newest frame every 200 ms while the tracker does not read them.
     previewTimer_.setInterval(200);
@@ -134,6 +153,9 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
 
 LedTrackerController::~LedTrackerController() {
     cancel_ = true;
+    exportCancel_ = true;
+    if (exportThread_.joinable())
+        exportThread_.join();
     if (stopHub_ && loopRunning_) {  // a drive under way ends now, not in minutes
         try {
             mobility_client::MobilityLink(*stopHub_).stop();
@@ -189,8 +211,25 @@ void LedTrackerController::workerLoop() {
     }
 }
 
-void LedTrackerController::setCalibration(const calib::Calibration& calibration) {
+void LedTrackerController::setCalibration(const calib::Calibration& calibration,
+                                          const QString& file) {
     calibration_ = calibration;
+    calibrationFile_ = file;
+    hasCalibration_ = true;
+}
+
+bool LedTrackerController::loadCalibrationFile(const QString& file) {
+    if (phase_ != Phase::Idle) {
+        lastError_ = QStringLiteral("stop tracking before changing the calibration");
+        return false;
+    }
+    try {
+        setCalibration(calib::loadCalibration(file.toStdString()), file);
+        return true;
+    } catch (const std::exception& e) {
+        lastError_ = QStringLiteral("calibration %1: %2").arg(file, e.what());
+        return false;
+    }
 }
 
 void LedTrackerController::setTrackerSettings(const tracking::TrackerSettings& settings) {
@@ -354,13 +393,11 @@ bool LedTrackerController::connectCamera(Side side, const CameraChoice& choice) 
                 source = std::make_shared<camera::V4l2Camera>(choice.deviceId,
                                                               camera::V4l2Settings{}, *clock_);
                 break;
-            case CameraChoice::Kind::Replay: {
-                auto set = capture::readCaptureSet(choice.replayFolder.toStdString());
-                auto board = replayBoard_;
-                source = std::make_shared<camera::ReplayCamera>(
-                    std::move(set), which, [board] { return board->litNow(); }, *clock_);
+            case CameraChoice::Kind::Replay:
+                source = std::make_shared<RecordedCamera>(
+                    capture::readCaptureSet(choice.replayFolder.toStdString()), which, replayBoard_,
+                    *clock_);
                 break;
-            }
         }
     } catch (const std::exception& e) {
         lastError_ = QStringLiteral("%1 camera (%2): %3")
@@ -414,6 +451,109 @@ void LedTrackerController::cameraLost(int side, const QString& why) {
             report(message);
         }
     });
+}
+
+SourceStatus LedTrackerController::cameraStatus(Side side) const {
+    const Cam& cam = cams_[index(side)];
+    SourceStatus st;
+    st.frameAge = cam.fresh->age();
+    const QString age =
+        st.frameAge ? QString::fromStdString(formatAge(*st.frameAge)) : QStringLiteral("-");
+    if (!cam.problem.isEmpty()) {
+        st.level = SourceStatus::Level::Alarm;
+        st.text = cam.problem;
+        st.stale = true;
+    } else if (!cam.connected) {
+        st.text = QStringLiteral("not connected");
+    } else if (loopRunning_) {
+        // The tracker reads the cameras at its steps only (a drive between stops takes
+        // seconds): a failed read is reported at once, so the last read working is news.
+        st.level = SourceStatus::Level::Live;
+        st.text = QStringLiteral("%1: held by the tracker, last frame %2 ago")
+                      .arg(cam.choice.text(), age);
+    } else if (!cam.fresh->known()) {
+        st.level = SourceStatus::Level::Waiting;
+        st.text = QStringLiteral("%1: waiting for the first frame").arg(cam.choice.text());
+    } else if (cam.fresh->stale()) {
+        st.level = SourceStatus::Level::Waiting;
+        st.text = QStringLiteral("%1: no frame for %2").arg(cam.choice.text(), age);
+        st.stale = true;
+    } else {
+        st.level = SourceStatus::Level::Live;
+        st.text = cam.choice.text();
+    }
+    return st;
+}
+
+SourceStatus LedTrackerController::ptuStatus() const {
+    using State = ptu::PtuController::State;
+    SourceStatus st;
+    const State state = ptu_->state();
+    if (phase_ != Phase::Idle) {
+        st.level = SourceStatus::Level::Live;
+        st.text = QStringLiteral("held by the tracker (%1)").arg(ptuPort_);
+    } else if (!ptuWanted_.isEmpty() && state != State::Connected) {
+        st.level = SourceStatus::Level::Alarm;
+        st.text = QStringLiteral("the PTU on %1 is gone (%2); retrying every second")
+                      .arg(ptuWanted_, ptu_->lastError().isEmpty() ? QStringLiteral("no answer")
+                                                                   : ptu_->lastError());
+    } else if (state == State::Connected) {
+        const auto stale = ptu_->positionStaleAge();
+        st.level = stale ? SourceStatus::Level::Waiting : SourceStatus::Level::Live;
+        st.text = stale ? QStringLiteral("%1: position %2 old")
+                              .arg(ptu_->portPath(), QString::fromStdString(formatAge(*stale)))
+                        : ptu_->portPath();
+    } else if (state == State::Lost) {
+        st.level = SourceStatus::Level::Alarm;
+        st.text = ptu_->lastError();
+    } else if (state == State::Connecting) {
+        st.level = SourceStatus::Level::Waiting;
+        st.text = ptu::PtuController::stateText(state);
+    } else {
+        st.text = ptu_->lastError().isEmpty()
+                      ? QStringLiteral("not connected")
+                      : QStringLiteral("not connected: %1").arg(ptu_->lastError());
+    }
+    return st;
+}
+
+void LedTrackerController::checkOverlays(double panDeg, double tiltDeg) {
+    bool cleared = false;
+    {
+        std::lock_guard lock(viewMutex_);
+        if (!overlayPose_)
+            return;
+        constexpr double kTurnedDeg = 0.2;  // a few pixels at 640 px over 45 deg
+        if (std::abs(panDeg - overlayPose_->first) <= kTurnedDeg &&
+            std::abs(tiltDeg - overlayPose_->second) <= kTurnedDeg)
+            return;
+        for (auto& cam : cams_) {
+            if (cam.view.overlayStop > 0)
+                cam.view.overlayNote =
+                    QStringLiteral("LEDs of stop %1 taken down: the PTU turned since")
+                        .arg(cam.view.overlayStop);
+            cam.view.seen.clear();
+            cam.view.epipolar.clear();
+            cam.view.saturated = false;
+            cam.view.overlayStop = 0;
+        }
+        overlayPose_.reset();
+        cleared = true;
+    }
+    if (cleared) {
+        emit frameChanged(Side::Left);
+        emit frameChanged(Side::Right);
+    }
+}
+
+void LedTrackerController::retryPtu() {
+    if (ptuWanted_.isEmpty() || loopRunning_ ||
+        ptu_->state() != ptu::PtuController::State::Disconnected) {
+        if (ptuWanted_.isEmpty())
+            ptuRetryTimer_.stop();
+        return;
+    }
+    ptu_->connectTo(ptuWanted_);
 }
 
 ViewState LedTrackerController::view(Side side) const {
@@ -478,8 +618,11 @@ QString LedTrackerController::takePtuFromPanel() {
 }
 
 void LedTrackerController::givePtuToPanel() {
-    if (!ptuPort_.isEmpty())
+    if (!ptuPort_.isEmpty()) {
+        // Until the panel has it again (a PTU killed while the tracker held it), retried.
+        ptuWanted_ = ptuPort_;
         ptu_->connectTo(ptuPort_);
+    }
     ptuPort_.clear();
 }
 
@@ -489,6 +632,8 @@ bool LedTrackerController::readyToTrack() {
     QStringList missing;
     if (phase_ != Phase::Idle)
         missing << QStringLiteral("tracking runs already");
+    if (!hasCalibration_)
+        missing << QStringLiteral("no calibration is loaded (Settings: Calibration)");
     if (!cams_[0].connected)
         missing << QStringLiteral("the left camera is not connected");
     if (!cams_[1].connected)
@@ -565,6 +710,8 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
     cancel_ = false;
     haltWanted_ = false;
     loopRunning_ = true;
+    failedInARow_ = 0;
+    lastProblem_.clear();  // an earlier refusal or failure is not true of this run
     ptuPort_ = takePtuFromPanel();
     setPhase(route ? Phase::Driving : Phase::Tracking);
     addStep(route ? QStringLiteral("driving route %1").arg(QString::fromStdString(route->name))
@@ -664,6 +811,7 @@ void LedTrackerController::runLoop(std::optional<mission::Route> route, double s
             hooks.stopDone = [this, &held](const mission::StopOutcome& outcome) {
                 showStop(outcome);
                 trackerPan_ = held.position().panDeg;
+                onUi([this] { emit ptuMoved(); });
             };
             mission::RouteRunner runner(calibration_, tracker, *driver, rover.get(), hub_.get(),
                                         *clock_, runSettings, std::move(hooks));
@@ -694,22 +842,41 @@ void LedTrackerController::showStop(const mission::StopOutcome& outcome) {
     const tracking::StopRecord& record = outcome.record;
     showRecord(record);
     if (!record.ok) {
-        // A lost camera ends the loop (cameraLost stops it); anything else goes on.
+        // A lost camera ends the loop (cameraLost stops it); a stop that fails now and then
+        // (the LED out of view) goes on, but not a stop that fails every time.
         const QString why = QString::fromStdString(record.error);
-        onUi([this, why] { report(why); });
+        onUi([this, why] {
+            ++failedInARow_;
+            if (failedInARow_ >= kMaxFailedStops &&
+                (phase_ == Phase::Tracking || phase_ == Phase::Driving)) {
+                stopTracking();
+                report(QStringLiteral("tracking stopped: %1 stops in a row failed: %2")
+                           .arg(failedInARow_)
+                           .arg(why));
+            } else {
+                report(QStringLiteral("stop failed (%1 in a row): %2").arg(failedInARow_).arg(why));
+            }
+        });
         return;
     }
     const bool published = outcome.fixPublished;
     const QString limit = QString::fromStdString(record.limit);
     const QString time = QDateTime::currentDateTime().toString(QStringLiteral("hh:mm:ss"));
-    auto set = std::make_shared<capture::CaptureSet>(record.captureSet);
+    auto set = std::make_shared<const capture::CaptureSet>(record.captureSet);
     const auto loc = record.localization;
     const double pan = record.after.panDeg, tilt = record.after.tiltDeg;
     onUi([this, loc, time, limit, published, set, pan, tilt] {
         ++stopsTracked_;
+        failedInARow_ = 0;
         if (published)
             ++published_;
-        captureSets_.push_back(*set);
+        captureSets_.push_back(set);
+        {
+            std::lock_guard lock(viewMutex_);
+            for (auto& cam : cams_)
+                if (!cam.view.seen.empty() || !cam.view.epipolar.empty())
+                    cam.view.overlayStop = stopsTracked_;
+        }
         if (!limit.isEmpty())
             report(QStringLiteral("PTU limit: ") + limit);
         for (const auto& [led, r] : loc.leds) {
@@ -741,7 +908,11 @@ void LedTrackerController::showRecord(const tracking::StopRecord& record) {
         cam.view.seen.clear();
         cam.view.epipolar.clear();
         cam.view.saturated = false;
+        cam.view.overlayNote.clear();
+        cam.view.overlayStop = 0;
     }
+    const ptu::Angles& pose = record.ok ? record.after : record.before;
+    overlayPose_ = std::make_pair(pose.panDeg, pose.tiltDeg);
     for (const auto& [led, r] : record.localization.leds) {
         if (r.left.ok()) {
             cams_[0].view.seen.push_back({led, r.left.centroid, r.left.saturated});
@@ -797,77 +968,152 @@ void LedTrackerController::pollOdometry() {
 
 // --- export -------------------------------------------------------------------------------
 
-QString LedTrackerController::exportTo(const QString& parent) {
+namespace {
+
+using CaptureSets = std::vector<std::shared_ptr<const capture::CaptureSet>>;
+
+// Writes one export into `dir` (must not exist or be empty); `progress(done, total)` after
+// each file, `cancelled` asked between them. Throws with what failed.
+void writeExport(const std::filesystem::path& dir, const QVector<FixRow>& fixes,
+                 const CaptureSets& sets, const std::function<void(int, int)>& progress,
+                 const std::function<bool()>& cancelled) {
+    namespace fs = std::filesystem;
+    if (fs::exists(dir) && !fs::is_empty(dir))
+        throw std::runtime_error("the folder " + dir.string() +
+                                 " is not empty: an export never overwrites");
+    fs::create_directories(dir);
+    const int total = 2 + static_cast<int>(sets.size());
+    int done = 0;
+    const auto step = [&] {
+        ++done;
+        if (progress)
+            progress(done, total);
+        if (cancelled && cancelled())
+            throw std::runtime_error("cancelled after " + std::to_string(done) + " of " +
+                                     std::to_string(total) + " files");
+    };
+    std::ostringstream csv;
+    csv << "time,stop,led,camera_x_mm,camera_y_mm,camera_z_mm,base_x_mm,base_y_mm,"
+           "base_z_mm,residual_px,heading_deg,inclination_deg,pan_deg,tilt_deg,saturated\n";
+    json rows = json::array();
+    csv.setf(std::ios::fixed);
+    csv.precision(2);
+    for (const FixRow& f : fixes) {
+        const char* led = rosa::ledName(f.led);
+        csv << f.time.toStdString() << ',' << f.stop << ',' << led << ',' << f.cameraMm.x() << ','
+            << f.cameraMm.y() << ',' << f.cameraMm.z() << ',' << f.baseMm.x() << ',' << f.baseMm.y()
+            << ',' << f.baseMm.z() << ',' << f.residualPx << ',';
+        if (f.headingDeg)
+            csv << *f.headingDeg;
+        csv << ',';
+        if (f.inclinationDeg)
+            csv << *f.inclinationDeg;
+        csv << ',' << f.panDeg << ',' << f.tiltDeg << ',' << (f.saturated ? 1 : 0) << '\n';
+        json r{{"time", f.time.toStdString()},
+               {"stop", f.stop},
+               {"led", led},
+               {"camera_mm", {f.cameraMm.x(), f.cameraMm.y(), f.cameraMm.z()}},
+               {"base_mm", {f.baseMm.x(), f.baseMm.y(), f.baseMm.z()}},
+               {"residual_px", f.residualPx},
+               {"pan_deg", f.panDeg},
+               {"tilt_deg", f.tiltDeg},
+               {"saturated", f.saturated}};
+        if (f.headingDeg)
+            r["heading_deg"] = *f.headingDeg;
+        if (f.inclinationDeg)
+            r["inclination_deg"] = *f.inclinationDeg;
+        rows.push_back(r);
+    }
+    json doc{{"format", "rosa-led-tracker-fixes/1"},
+             {"frame", "base (site)"},
+             {"stops", static_cast<int>(sets.size())},
+             {"fixes", rows}};
+    writeFileAtomically(dir / "fixes.csv", csv.str());
+    step();
+    writeFileAtomically(dir / "fixes.json", doc.dump(2) + "\n");
+    step();
+    for (std::size_t i = 0; i < sets.size(); ++i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "stop-%02zu", i + 1);
+        capture::writeCaptureSet(dir / "stops" / name, *sets[i]);
+        step();
+    }
+}
+
+}  // namespace
+
+QString LedTrackerController::newExportFolder(const QString& parent) {
     const QString stamp = QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
     QDir dir(parent);
-    if (!dir.exists()) {
+    if (parent.isEmpty() || !dir.exists()) {
         lastError_ = QStringLiteral("export: the folder %1 does not exist").arg(parent);
         return {};
     }
     QString name = QStringLiteral("led-tracker-") + stamp;
     for (int n = 2; dir.exists(name); ++n)
         name = QStringLiteral("led-tracker-%1-%2").arg(stamp).arg(n);
-    const QString folder = dir.filePath(name);
+    return dir.filePath(name);
+}
+
+QString LedTrackerController::exportTo(const QString& parent) {
+    const QString folder = newExportFolder(parent);
+    if (folder.isEmpty())
+        return {};
     return exportInto(folder) ? folder : QString();
 }
 
 bool LedTrackerController::exportInto(const QString& folder) {
-    namespace fs = std::filesystem;
-    const fs::path dir = folder.toStdString();
     try {
-        if (fs::exists(dir) && !fs::is_empty(dir))
-            throw std::runtime_error("the folder " + dir.string() +
-                                     " is not empty: an export never overwrites");
-        fs::create_directories(dir);
-        std::ostringstream csv;
-        csv << "time,stop,led,camera_x_mm,camera_y_mm,camera_z_mm,base_x_mm,base_y_mm,"
-               "base_z_mm,residual_px,heading_deg,inclination_deg,pan_deg,tilt_deg,saturated\n";
-        json rows = json::array();
-        csv.setf(std::ios::fixed);
-        csv.precision(2);
-        for (const FixRow& f : fixes_) {
-            const char* led = rosa::ledName(f.led);
-            csv << f.time.toStdString() << ',' << f.stop << ',' << led << ',' << f.cameraMm.x()
-                << ',' << f.cameraMm.y() << ',' << f.cameraMm.z() << ',' << f.baseMm.x() << ','
-                << f.baseMm.y() << ',' << f.baseMm.z() << ',' << f.residualPx << ',';
-            if (f.headingDeg)
-                csv << *f.headingDeg;
-            csv << ',';
-            if (f.inclinationDeg)
-                csv << *f.inclinationDeg;
-            csv << ',' << f.panDeg << ',' << f.tiltDeg << ',' << (f.saturated ? 1 : 0) << '\n';
-            json r{{"time", f.time.toStdString()},
-                   {"stop", f.stop},
-                   {"led", led},
-                   {"camera_mm", {f.cameraMm.x(), f.cameraMm.y(), f.cameraMm.z()}},
-                   {"base_mm", {f.baseMm.x(), f.baseMm.y(), f.baseMm.z()}},
-                   {"residual_px", f.residualPx},
-                   {"pan_deg", f.panDeg},
-                   {"tilt_deg", f.tiltDeg},
-                   {"saturated", f.saturated}};
-            if (f.headingDeg)
-                r["heading_deg"] = *f.headingDeg;
-            if (f.inclinationDeg)
-                r["inclination_deg"] = *f.inclinationDeg;
-            rows.push_back(r);
-        }
-        json doc{{"format", "rosa-led-tracker-fixes/1"},
-                 {"frame", "base (site)"},
-                 {"stops", static_cast<int>(captureSets_.size())},
-                 {"fixes", rows}};
-        writeFileAtomically(dir / "fixes.csv", csv.str());
-        writeFileAtomically(dir / "fixes.json", doc.dump(2) + "\n");
-        for (std::size_t i = 0; i < captureSets_.size(); ++i) {
-            char name[32];
-            std::snprintf(name, sizeof name, "stop-%02zu", i + 1);
-            capture::writeCaptureSet(dir / "stops" / name, captureSets_[i]);
-        }
+        writeExport(folder.toStdString(), fixes_, captureSets_, nullptr, nullptr);
         return true;
     } catch (const std::exception& e) {
         lastError_ = QStringLiteral("export: %1").arg(e.what());
         report(lastError_);
         return false;
     }
+}
+
+QString LedTrackerController::startExport(const QString& parent) {
+    if (exporting_) {
+        lastError_ = QStringLiteral("export: an export is being written; wait for it to end");
+        return {};
+    }
+    const QString folder = newExportFolder(parent);
+    if (folder.isEmpty())
+        return {};
+    try {
+        // Taken now, so the next export gets another name and no one else writes here.
+        std::filesystem::create_directories(folder.toStdString());
+    } catch (const std::exception& e) {
+        lastError_ = QStringLiteral("export: %1").arg(e.what());
+        return {};
+    }
+    if (exportThread_.joinable())
+        exportThread_.join();  // the previous one has ended (exporting_ is false)
+    exporting_ = true;
+    // Copies of the rows and the sets' handles: tracking may add stops meanwhile.
+    exportThread_ = std::thread([this, folder, fixes = fixes_, sets = captureSets_] {
+        QString error;
+        try {
+            writeExport(
+                folder.toStdString(), fixes, sets,
+                [this](int done, int total) {
+                    onUi([this, done, total] { emit exportProgress(done, total); });
+                },
+                [this] { return exportCancel_.load(); });
+        } catch (const std::exception& e) {
+            error = QStringLiteral("export into %1: %2").arg(folder, e.what());
+        }
+        onUi([this, folder, error] {
+            exporting_ = false;
+            if (!error.isEmpty()) {
+                lastError_ = error;
+                report(error);
+            }
+            emit exportFinished(folder, error);
+        });
+    });
+    return folder;
 }
 
 }  // namespace rosa::led_tracker_control

@@ -1,5 +1,7 @@
 #include "rosa/marker_control/controller.h"
 
+#include <QStringList>
+
 #include <algorithm>
 
 #include "rosa/marker_client/hub_link.h"
@@ -58,9 +60,12 @@ QString MarkerController::statusText() const {
     if (!connected_)
         return lastError_.isEmpty() ? QString("Not connected")
                                     : QString("Not connected: %1").arg(lastError_);
-    if (const auto age = staleAge())
-        return QString("%1 not responding: no board state for %2")
-            .arg(text(link_->answerer()), text(formatAge(*age)));
+    if (const auto age = staleAge()) {
+        QString who = text(link_->answerer());  // "the board" (serial), "rosad" (hub)
+        if (who.startsWith("the "))
+            who[0] = 'T';
+        return QString("%1 not responding: no board state for %2").arg(who, text(formatAge(*age)));
+    }
     if (!boardReachable_)
         return "Connected to " + location() + " — board not reachable" +
                (boardProblem_.isEmpty() ? QString() : ": " + boardProblem_);
@@ -72,8 +77,37 @@ void MarkerController::checkFreshness() {
     if (stale && !wasStale_)
         fail(text(link_->silenceHint()) + " The LEDs shown are the last known.");
     wasStale_ = stale;
+    noteResponding();
     if (stale)
         emit stateChanged();
+}
+
+void MarkerController::noteResponding() {
+    const bool now = responding();
+    if (now && !wasResponding_ && !lastError_.isEmpty()) {
+        // Recovered: what went wrong before (lost, not responding) is no longer true.
+        lastError_.clear();
+        emit errorCleared();
+    }
+    wasResponding_ = now;
+}
+
+QString MarkerController::hint() const {
+    if (!responding())
+        return {};
+    QStringList dark;
+    for (Led led : {Led::Front, Led::Middle, Led::Rear}) {
+        const LedState s = state_[led];
+        if (s.on && s.brightness == 0) {
+            QString name = text(std::string(rosa::ledName(led)));
+            dark << name.left(1).toUpper() + name.mid(1);
+        }
+    }
+    if (dark.isEmpty())
+        return {};
+    return QString("%1 %2 on at brightness 0: %3 no light; raise the brightness to see it")
+        .arg(dark.join(dark.size() == 2 ? " and " : ", "), dark.size() == 1 ? "is" : "are",
+             dark.size() == 1 ? "it gives" : "they give");
 }
 
 void MarkerController::allOff() {
@@ -146,6 +180,7 @@ void MarkerController::disconnectBoard() {
     freshnessTimer_.stop();
     fresh_.reset();
     wasStale_ = false;
+    wasResponding_ = false;
     boardProblem_.clear();
     notifier_.reset();
     link_.reset();  // closes it
@@ -239,6 +274,7 @@ void MarkerController::handleEvent(const marker::BoardEvent& event) {
     boardProblem_ = event.boardOk ? QString() : text(event.error);
     if (event.boardOk)
         state_ = event.leds;
+    noteResponding();
     emit stateChanged();
 }
 

@@ -2,11 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
-#include <unistd.h>
+#include <sys/random.h>
 
 #include <algorithm>
-#include <random>
+#include <cerrno>
+#include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "rosa/hub/client.h"
 #include "rosa/marker_client/hub_link.h"
@@ -39,19 +41,29 @@ double physicalFloorSeconds(const tracking::StopRecord& record, double fps, int 
     return frames + switching + record.timings.ptuTravelS;
 }
 
-namespace {
-
-std::string secretForThisRun(unsigned seed) {
-    std::mt19937_64 rng(seed * 7919ULL + static_cast<unsigned>(::getpid()));
-    std::string s;
-    for (int i = 0; i < 32; ++i)
-        s.push_back("0123456789abcdef"[rng() % 16]);
-    return s;
+std::string randomSecret(std::size_t bytes) {
+    std::string raw(bytes, '\0');
+    std::size_t got = 0;
+    while (got < bytes) {
+        const ssize_t n = ::getrandom(raw.data() + got, bytes - got, 0);
+        if (n < 0) {
+            if (errno == EINTR)
+                continue;
+            throw std::runtime_error(std::string("no secret: the system's random source failed: ") +
+                                     std::strerror(errno));
+        }
+        got += static_cast<std::size_t>(n);
+    }
+    std::string hex;
+    for (const char c : raw) {
+        hex.push_back("0123456789abcdef"[(static_cast<unsigned char>(c) >> 4) & 0xf]);
+        hex.push_back("0123456789abcdef"[static_cast<unsigned char>(c) & 0xf]);
+    }
+    return hex;
 }
 
-}  // namespace
-
-MissionResult runMission(const MissionOptions& options, const Progress& progress) {
+MissionResult runMission(const MissionOptions& options, const Progress& progress,
+                         const StopSink& stopSink) {
     const auto say = [&](const std::string& line) {
         if (progress)
             progress(line);
@@ -59,11 +71,12 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
     Clock& clock = SteadyClock::instance();
     SimWorldOptions worldOptions;
     worldOptions.calibration = options.calibration;
-    worldOptions.secret = secretForThisRun(options.seed);
+    worldOptions.secret = randomSecret();
     worldOptions.roverStart = {options.route.startXMm, options.route.startYMm,
                                options.route.startHeadingDeg};
     worldOptions.cameras.framesPerSecond = options.cameraFps;
     worldOptions.seed = options.seed;
+    worldOptions.field = options.field;
     say("starting the simulated world (hub, rosad, PTU, cameras)");
     SimWorld world(worldOptions, clock);
 
@@ -129,12 +142,18 @@ MissionResult runMission(const MissionOptions& options, const Progress& progress
             line << where.head() << ": FAILED: " << report.record.error;
         }
         say(line.str());
+        if (stopSink)
+            stopSink(report);
         result.stops.push_back(std::move(report));
     };
     RouteRunner runner(options.calibration, tracker, *ptu, &rover, &hub, clock, settings,
                        std::move(hooks));
     runner.run(options.route);
     result.wallS = toSeconds(clock.now() - missionStart);
+    if (runner.foreignStop()) {
+        result.failure = *runner.foreignStop();
+        say("FAILED: " + result.failure);
+    }
     try {
         marker.allOff();
     } catch (const std::exception&) {

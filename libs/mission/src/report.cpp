@@ -8,6 +8,8 @@
 #include "rosa/core/atomic_file.h"
 #include "rosa/mission/mission.h"
 
+#include <spdlog/spdlog.h>
+
 namespace rosa::mission {
 
 using nlohmann::json;
@@ -102,6 +104,12 @@ json toJson(const MissionResult& result, const MissionOptions& options) {
         stops.push_back(j);
     }
     return {{"format", "rosa-mission-report/1"},
+            {"mode", options.field ? "field" : "nominal"},
+            // The world is drawn deterministically from the file and the effects: what was
+            // drawn is that draw again (cheap: no rendering).
+            {"field", options.field ? scene::toJson(scene::drawFieldWorld(options.calibration,
+                                                                          *options.field))
+                                    : json(nullptr)},
             {"route", result.route},
             {"description", options.route.description},
             {"stops", stops},
@@ -124,19 +132,9 @@ json toJson(const MissionResult& result, const MissionOptions& options) {
               {"seed", options.seed}}}};
 }
 
-void writeReport(const std::filesystem::path& dir, const MissionResult& result,
-                 const MissionOptions& options) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::exists(dir / "report.json", ec))
-        throw std::runtime_error("report folder " + dir.string() +
-                                 " already holds a report: never overwritten; choose another");
-    fs::create_directories(dir, ec);
-    if (ec)
-        throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
-    const json doc = toJson(result, options);
-    rosa::writeFileAtomically(dir / "report.json", doc.dump(2) + "\n");
+namespace {
 
+std::string stopsCsv(const MissionResult& result) {
     std::ostringstream csv;
     csv << "index,label,true_x_mm,true_y_mm,true_z_mm,est_x_mm,est_y_mm,est_z_mm,error_mm,"
            "range_mm,error_percent,pan_deg,tilt_deg,follow_steps,compute_ms,wall_s,floor_s,"
@@ -156,8 +154,12 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
             << "," << s.record.timings.computeMs() << "," << s.record.timings.wallS << ","
             << s.floorS << "," << csvField(s.record.ok ? "" : s.record.error) << "\n";
     }
-    rosa::writeFileAtomically(dir / "stops.csv", csv.str());
+    return csv.str();
+}
 
+std::string summaryHtml(const std::filesystem::path& dir, const MissionResult& result,
+                        const MissionOptions& options, const json& doc) {
+    namespace fs = std::filesystem;
     const json& sum = doc["summary"];
     std::ostringstream html;
     html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>ROSA mission: "
@@ -194,19 +196,108 @@ void writeReport(const std::filesystem::path& dir, const MissionResult& result,
              << s.record.timings.wallS << "</td><td>" << s.floorS << "</td></tr>";
     }
     html << "</table></body></html>\n";
-    rosa::writeFileAtomically(dir / "summary.html", html.str());
+    return html.str();
+}
 
-    if (options.recordCaptureSets) {
-        for (const StopReport& s : result.stops) {
-            if (s.record.captureSet.images.empty())
-                continue;
-            capture::CaptureSet set = s.record.captureSet;
-            set.manifest.truth = json{{"true_base_mm", vec(s.trueBaseMm)},
-                                      {"source", "rosa mission (simulated world)"}};
-            std::ostringstream name;
-            name << "stop-" << std::setw(2) << std::setfill('0') << s.index;
-            capture::writeCaptureSet(dir / "stops" / name.str(), set);
+std::string stopSetName(int index) {
+    std::ostringstream name;
+    name << "stops/stop-" << std::setw(2) << std::setfill('0') << index;
+    return name.str();
+}
+
+}  // namespace
+
+ReportWriter::ReportWriter(std::filesystem::path dir, MissionOptions options)
+    : dir_(std::move(dir)), options_(std::move(options)) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(dir_, ec) && !fs::is_empty(dir_, ec))
+        throw std::runtime_error("report folder " + dir_.string() +
+                                 " exists and is not empty: a report is never overwritten; choose "
+                                 "another");
+    fs::create_directories(dir_, ec);
+    if (ec || !fs::is_directory(dir_, ec))
+        throw std::runtime_error("cannot create the report folder " + dir_.string() + ": " +
+                                 (ec ? ec.message() : std::string("not a folder")) +
+                                 "; nothing was run");
+    sofar_.route = options_.route.name;
+    try {
+        rosa::writeFileAtomically(dir_ / "report.json", document(sofar_, false).dump(2) + "\n",
+                                  rosa::Overwrite::Replace);
+    } catch (const std::exception& e) {
+        throw std::runtime_error("cannot write into the report folder " + dir_.string() + ": " +
+                                 e.what() + "; nothing was run");
+    }
+}
+
+bool ReportWriter::write(const std::string& name, const std::string& bytes, bool record) {
+    try {
+        rosa::writeFileAtomically(dir_ / name, bytes, rosa::Overwrite::Replace);
+        return true;
+    } catch (const std::exception& e) {
+        if (record)
+            noteUnwritten(name, e.what());
+        else
+            spdlog::warn("report: {} not updated: {}", name, e.what());
+        return false;
+    }
+}
+
+void ReportWriter::noteUnwritten(const std::string& file, const std::string& why) {
+    unwritten_.push_back(file + ": " + why);
+}
+
+json ReportWriter::document(const MissionResult& result, bool complete) const {
+    json doc = toJson(result, options_);
+    doc["complete"] = complete;
+    doc["unwritten"] = unwritten_;
+    doc["capture_sets"] = captureSets_;
+    if (!result.failure.empty())
+        doc["failure"] = result.failure;
+    return doc;
+}
+
+void ReportWriter::addStop(const StopReport& stop) {
+    sofar_.stops.push_back(stop);
+    if (options_.recordCaptureSets && !stop.record.captureSet.images.empty()) {
+        capture::CaptureSet set = stop.record.captureSet;
+        set.manifest.truth = json{{"true_base_mm", vec(stop.trueBaseMm)},
+                                  {"source", "rosa mission (simulated world)"}};
+        const std::string name = stopSetName(stop.index);
+        try {
+            capture::writeCaptureSet(dir_ / name, set);
+            captureSets_.push_back(name);
+        } catch (const std::exception& e) {
+            noteUnwritten(name, e.what());
         }
+    }
+    // The stops so far: what a run that ends here leaves. Only the last report.json counts
+    // towards "complete"; one of these that fails is said in the log.
+    write("report.json", document(sofar_, false).dump(2) + "\n", false);
+}
+
+bool ReportWriter::finish(const MissionResult& result) {
+    complete_ = false;
+    const json doc = document(result, false);
+    bool ok = write("stops.csv", stopsCsv(result));
+    ok = write("summary.html", summaryHtml(dir_, result, options_, doc)) && ok;
+    // The last file written; "complete" only when everything before it was.
+    const bool all = ok && unwritten_.empty();
+    if (write("report.json", document(result, all).dump(2) + "\n"))
+        complete_ = all;
+    return complete_;
+}
+
+void writeReport(const std::filesystem::path& dir, const MissionResult& result,
+                 const MissionOptions& options) {
+    ReportWriter writer(dir, options);
+    for (const StopReport& s : result.stops)
+        writer.addStop(s);
+    if (!writer.finish(result)) {
+        std::string what;
+        for (const auto& u : writer.unwritten())
+            what += (what.empty() ? "" : "; ") + u;
+        throw std::runtime_error("the report in " + dir.string() + " is incomplete: " + what);
     }
 }
 

@@ -102,6 +102,33 @@ void RouteRunner::publish(StopOutcome& outcome) {
         spdlog::warn("route: the hub did not take the fix of stop {}", outcome.index);
 }
 
+void RouteRunner::checkForeignStop(const std::string& text) {
+    if (foreignStop_ || !rover_)
+        return;
+    // rosad says "stopped by <the sender's module name>" for a stop command. The runner sends
+    // its own stop only when the route ends, so any other is someone else's.
+    const std::string own = "stopped by " + rover_->client().hub().name();
+    const auto foreign = [&own](const std::string& said) {
+        const auto at = said.find("stopped by ");
+        if (at == std::string::npos)
+            return std::string();
+        const std::string tail = said.substr(at);
+        const bool ours = tail.compare(0, own.size(), own) == 0 &&
+                          (tail.size() == own.size() || tail[own.size()] == ' ' ||
+                           tail[own.size()] == ';' || tail[own.size()] == ',');
+        return ours ? std::string() : tail;
+    };
+    std::string who = foreign(text);
+    if (who.empty()) {
+        if (const auto& status = rover_->client().status())
+            who = foreign(status->last_stop_reason);
+    }
+    if (!who.empty()) {
+        foreignStop_ = "the rover was " + who + ", not by the route; the route ends here";
+        spdlog::warn("route: {}", *foreignStop_);
+    }
+}
+
 std::vector<StopOutcome> RouteRunner::run(const Route& route) {
     if (!rover_)
         throw std::invalid_argument("running a route needs the rover's mobility link");
@@ -146,6 +173,20 @@ std::vector<StopOutcome> RouteRunner::run(const Route& route) {
             outcome.drive = std::string("drive failed: ") + e.what();
             progress.detail = e.what();
         }
+        checkForeignStop(outcome.drive);
+        if (foreignStop_) {
+            // Someone halted the rover: the stop is reported as it ended, and nothing more
+            // is driven.
+            progress.step = RouteStep::DriveFailed;
+            progress.detail = *foreignStop_;
+            say(progress);
+            outcome.driveFailed = true;
+            outcome.record.error = *foreignStop_;
+            if (hooks_.stopDone)
+                hooks_.stopDone(outcome);
+            done.push_back(std::move(outcome));
+            break;
+        }
         if (cancelled())
             break;
         if (outcome.driveFailed) {
@@ -166,6 +207,9 @@ std::vector<StopOutcome> RouteRunner::run(const Route& route) {
         if (hooks_.stopDone)
             hooks_.stopDone(outcome);
         done.push_back(std::move(outcome));
+        checkForeignStop({});  // a stop while tracking shows in the status
+        if (foreignStop_)
+            break;
     }
     return done;
 }

@@ -13,6 +13,8 @@ using namespace std::chrono_literals;
 
 SimWorld::SimWorld(SimWorldOptions options, Clock& clock)
     : options_(std::move(options)), clock_(clock) {
+    if (options_.field)
+        field_ = scene::drawFieldWorld(options_.calibration, *options_.field);  // validates
     hub::ServerOptions hubOptions;
     hubOptions.listen = options_.hub;
     hubOptions.secret = options_.secret;
@@ -20,6 +22,10 @@ SimWorld::SimWorld(SimWorldOptions options, Clock& clock)
     hub_->start();
 
     ptu::SimulatorConfig ptuConfig;
+    if (field_) {
+        ptuConfig.panZeroDeg = field_->panZeroDeg;
+        ptuConfig.tiltZeroDeg = field_->tiltZeroDeg;
+    }
     ptu_ = std::make_unique<ptu::Simulator>(ptuConfig, clock_, options_.ptuLink);
 
     rosad::DaemonConfig config;
@@ -58,11 +64,17 @@ SimWorld::SimWorld(SimWorldOptions options, Clock& clock)
         std::this_thread::sleep_for(5ms);  // start-up of real threads, not a test's wait
     }
 
-    renderer_ = std::make_shared<scene::Renderer>(options_.calibration, options_.realism);
+    renderer_ = field_ ? std::make_shared<scene::Renderer>(field_->cameras, options_.realism,
+                                                           field_->asBuilt)
+                       : std::make_shared<scene::Renderer>(options_.calibration, options_.realism);
     sampler_ = std::make_unique<camera::WorldSampler>([this] { return probe(); }, clock_);
     camera::SimulatedCameraOptions left = options_.cameras, right = options_.cameras;
     left.seed = options_.seed * 2 + 1;
     right.seed = options_.seed * 2 + 2;
+    if (field_) {
+        left.webcam = field_->left;
+        right.webcam = field_->right;
+    }
     left_ = std::make_unique<camera::SimulatedCamera>(capture::Camera::Left, renderer_, *sampler_,
                                                       left);
     right_ = std::make_unique<camera::SimulatedCamera>(capture::Camera::Right, renderer_, *sampler_,
@@ -107,7 +119,7 @@ Eigen::Vector3d SimWorld::trueLedBase(rosa::Led led) const {
         p.headingDeg = pose->headingDeg;
     }
     p.ledHeightMm = options_.ledHeightMm;
-    return scene::ledPositionBase(p, led);
+    return renderer_->ledBase(p, led);
 }
 
 camera::WorldState SimWorld::probe() const {
@@ -125,11 +137,11 @@ camera::WorldState SimWorld::probe() const {
         state.leds[rosa::kAllLeds[i]] = {leds[i].on && leds[i].brightness > 0,
                                          leds[i].lightFraction()};
     }
-    // The angles the PTU has really reached, from its positions and resolution.
+    // The angles the PTU has really reached, from its positions, resolution and (field)
+    // encoder zeros.
     const ptu::SimulatorState s = ptu_->state();
-    const double degPerPosition = ptu::geometryFor(ptu_->config().model).arcsecPerPosition / 3600.0;
-    state.ptu.panDeg = s.panPosition * degPerPosition;
-    state.ptu.tiltDeg = s.tiltPosition * degPerPosition;
+    state.ptu.panDeg = s.panDeg;
+    state.ptu.tiltDeg = s.tiltDeg;
     return state;
 }
 

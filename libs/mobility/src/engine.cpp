@@ -61,8 +61,23 @@ void validate(const EngineConfig& c) {
     if (!(c.limits.arrival_tolerance_mm >= kMinArrivalTolerance_mm &&
           c.limits.arrival_tolerance_mm <= kMaxArrivalTolerance_mm))
         throw InvalidParameter("arrival_tolerance_mm must be in [1, 1000] mm");
-    if (c.watchdog_timeout < Duration::zero() || c.fix_max_age < Duration::zero())
-        throw InvalidParameter("the watchdog time-out and the fix age must not be negative");
+    if (c.watchdog_timeout && *c.watchdog_timeout <= Duration::zero())
+        throw InvalidParameter("the watchdog time-out must be positive (off is nullopt)");
+    if (c.fix_max_age < Duration::zero())
+        throw InvalidParameter("the fix age must not be negative");
+    const FixGate& g = c.fix_gate;
+    if (!(g.sigmas >= 1.0 && g.sigmas <= 10.0))
+        throw InvalidParameter("fix_gate sigmas must be in [1, 10]");
+    if (!(g.sigma_mm >= 1.0 && g.sigma_mm <= 1000.0))
+        throw InvalidParameter("fix_gate sigma_mm must be in [1, 1000] mm");
+    if (!(g.sigma_fraction >= 0.0 && g.sigma_fraction <= 0.1))
+        throw InvalidParameter("fix_gate sigma_fraction must be in [0, 0.1]");
+    if (!(g.drift_fraction >= 0.0 && g.drift_fraction <= 1.0))
+        throw InvalidParameter("fix_gate drift_fraction must be in [0, 1]");
+    if (!(g.heading_sigma_deg >= 0.1 && g.heading_sigma_deg <= 60.0))
+        throw InvalidParameter("fix_gate heading_sigma_deg must be in [0.1, 60] deg");
+    if (!(g.heading_drift_deg_per_m >= 0.0 && g.heading_drift_deg_per_m <= 180.0))
+        throw InvalidParameter("fix_gate heading_drift_deg_per_m must be in [0, 180] deg/m");
 }
 
 const char* toString(StopCause cause) {
@@ -131,19 +146,31 @@ std::string Engine::geofenceViolation(const std::vector<Pose>& path) const {
     const double from = distanceFromLander(estimate_);
     if (!std::isfinite(from))
         return "geofence: the pose estimate is not a finite number";
-    double worst = 0.0;
+    // Each point with the estimate's uncertainty, grown by the drift bound over the path to
+    // it: where the rover may really be (FixGate).
+    double margin = uncertainty_mm();
+    double worst = 0.0, worstMargin = 0.0;
+    Pose last = estimate_;
     for (const Pose& p : path) {
         const double d = distanceFromLander(p);
         if (!std::isfinite(d))
             return "geofence: the predicted path is not finite";
+        margin +=
+            config_.fix_gate.drift_fraction * std::hypot(p.x_mm - last.x_mm, p.y_mm - last.y_mm);
+        last = p;
         // Beyond the reach, and not on the way back in (fails closed: NaN is a violation).
-        if (!(d <= reach || d <= from + 1.0))
+        if (!(d + margin <= reach || d <= from + 1.0)) {
+            if (d >= worst)
+                worstMargin = margin;
             worst = std::max(worst, d);
+        }
     }
     if (worst == 0.0)
         return {};
-    return "geofence: the motion would take the rover " + mm(worst) +
-           " from the lander, beyond the tether reach of " + mm(reach);
+    return "geofence: the motion would take the rover " + mm(worst) + " (+- " + mm(worstMargin) +
+           ", the pose's uncertainty with " + mm(drivenSinceFix()) +
+           " driven since the last accepted fix) from the lander, beyond the tether reach of " +
+           mm(reach);
 }
 
 Engine::Result Engine::drive(const DriveCommand& command, std::uint64_t command_id) {
@@ -175,10 +202,11 @@ Engine::Result Engine::drive(const DriveCommand& command, std::uint64_t command_
             v * (std::cos(estimate_.heading_rad) * rx + std::sin(estimate_.heading_rad) * ry);
         const bool inward = outward <= 0.0;
         const bool inside =
-            distanceFromLander(estimate_) + brakingMargin(ramp_, v) < config_.geofence.reach_mm;
+            distanceFromLander(estimate_) + uncertainty_mm() + brakingMargin(ramp_, v) <
+            config_.geofence.reach_mm;
         if (!(inward || inside))  // NaN fails closed
-            return {false, "geofence: the rover is " + mm(distanceFromLander(estimate_)) +
-                               " from the lander, at the tether reach of " +
+            return {false, "geofence: the rover is " + mm(distanceFromLander(estimate_)) + " (+- " +
+                               mm(uncertainty_mm()) + ") from the lander, at the tether reach of " +
                                mm(config_.geofence.reach_mm) + ", and this motion heads outward"};
     }
     if (controller_.active())
@@ -270,6 +298,10 @@ Engine::Result Engine::setPose(const Pose& pose) {
     estimate_ = pose;
     lastOdometry_ = pose;
     fromLocalization_ = false;
+    // The operator's pose is the new reference: exact, nothing driven since.
+    anchorSigma_mm_ = 0.0;
+    anchorTravel_mm_ = travel_mm_;
+    history_.clear();
     return {};
 }
 
@@ -284,9 +316,11 @@ Engine::Result Engine::positionFix(double x_mm, double y_mm, std::optional<doubl
     // Where the estimate was when the fix was measured: the motion since then, in the
     // rover's frame at that time, is added to the fix.
     Pose then = estimate_;
+    double travelThen = travel_mm_;
     for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
-        if (it->first <= measured) {
-            then = it->second;
+        if (it->time <= measured) {
+            then = it->estimate;
+            travelThen = it->travel_mm;
             break;
         }
     }
@@ -301,6 +335,35 @@ Engine::Result Engine::positionFix(double x_mm, double y_mm, std::optional<doubl
     fixed.heading_rad = wrapAngle(fixHeading + turned);
     if (!finite(fixed))
         return {false, "the fix carried forward is not a finite pose"};
+    // The jump gate (FixGate): the fix against the estimate, within its own uncertainty,
+    // the last fix's and the odometry's drift since.
+    const FixGate& g = config_.fix_gate;
+    const double sigma = g.sigma_mm + g.sigma_fraction * std::hypot(x_mm, y_mm);
+    const double driven = drivenSinceFix();
+    const double allowed = g.sigmas * (sigma + anchorSigma_mm_) + g.drift_fraction * driven;
+    const double jump = std::hypot(fixed.x_mm - estimate_.x_mm, fixed.y_mm - estimate_.y_mm);
+    const double allowedTurn =
+        degToRad(g.sigmas * g.heading_sigma_deg + g.heading_drift_deg_per_m * driven / 1000.0);
+    const double turn =
+        heading_rad ? std::abs(wrapAngle(fixed.heading_rad - estimate_.heading_rad)) : 0.0;
+    if (!relocalize_) {
+        std::ostringstream why;
+        if (!(jump <= allowed)) {
+            why << "the fix jumps " << mm(jump) << " from the odometry's estimate, more than the "
+                << mm(allowed) << " its uncertainty allows (" << g.sigmas << " x (" << mm(sigma)
+                << " + " << mm(anchorSigma_mm_) << " of the last fix) + " << g.drift_fraction
+                << " x " << mm(driven) << " driven since)";
+        } else if (!(turn <= allowedTurn)) {
+            why << "the fix turns the heading by " << std::lround(radToDeg(turn))
+                << " deg, more than the " << std::lround(radToDeg(allowedTurn))
+                << " deg its uncertainty and " << mm(driven) << " driven since allow";
+        }
+        if (!why.str().empty())
+            return {false, why.str() + "; send relocalize to take the next fix as it is"};
+    }
+    relocalize_ = false;
+    anchorSigma_mm_ = sigma;
+    anchorTravel_mm_ = std::min(travelThen, travel_mm_);
     estimate_.x_mm = fixed.x_mm;
     estimate_.y_mm = fixed.y_mm;
     if (heading_rad)
@@ -312,6 +375,15 @@ Engine::Result Engine::positionFix(double x_mm, double y_mm, std::optional<doubl
 
 Engine::Result Engine::positionFix(const Pose& pose, TimePoint measured) {
     return positionFix(pose.x_mm, pose.y_mm, pose.heading_rad, measured);
+}
+
+void Engine::relocalize() {
+    relocalize_ = true;
+}
+
+double Engine::uncertainty_mm() const {
+    return config_.fix_gate.sigmas * anchorSigma_mm_ +
+           config_.fix_gate.drift_fraction * drivenSinceFix();
 }
 
 bool Engine::readEncoders() {
@@ -328,6 +400,7 @@ bool Engine::readEncoders() {
         info.counts_per_mm;
     if (left_mm <= possible_mm && right_mm <= possible_mm) {
         odometry_.update(reading);
+        travel_mm_ += (left_mm + right_mm) / 2.0;
         return true;
     }
     odometry_.rebase(reading);  // not integrated: a recovered drive starts from here
@@ -370,8 +443,8 @@ std::vector<MotionEvent> Engine::tick() {
         fwd * std::sin(estimate_.heading_rad) + left * std::cos(estimate_.heading_rad);
     estimate_.heading_rad = wrapAngle(estimate_.heading_rad + dh);
     lastOdometry_ = o;
-    history_.emplace_back(now, estimate_);
-    while (!history_.empty() && now - history_.front().first > config_.fix_max_age)
+    history_.push_back({now, estimate_, travel_mm_});
+    while (!history_.empty() && now - history_.front().time > config_.fix_max_age)
         history_.pop_front();
     average_.add(odometry_.speed_mm_s());
     if (!finite(estimate_)) {
@@ -384,11 +457,11 @@ std::vector<MotionEvent> Engine::tick() {
 
     if (const std::string f = drive_.fault(); !f.empty() && state_ != State::Fault)
         stop(StopCause::Fault, "stopped: track drive fault: " + f);
-    if (state_ == State::Moving && config_.watchdog_timeout > Duration::zero() &&
-        now - lastKeepAlive_ > config_.watchdog_timeout)
+    if (state_ == State::Moving && config_.watchdog_timeout &&
+        now - lastKeepAlive_ > *config_.watchdog_timeout)
         stop(StopCause::Watchdog, "stopped by the watchdog: no keep-alive from the ground for " +
                                       std::to_string(millis(now - lastKeepAlive_)) + " ms (limit " +
-                                      std::to_string(millis(config_.watchdog_timeout)) + " ms)");
+                                      std::to_string(millis(*config_.watchdog_timeout)) + " ms)");
 
     TrackSpeeds target{};
     if (state_ == State::Moving) {
@@ -414,12 +487,15 @@ std::vector<MotionEvent> Engine::tick() {
         const double outward =
             v * (std::cos(estimate_.heading_rad) * rx + std::sin(estimate_.heading_rad) * ry);
         const bool inward = outward <= 0.0;
-        const bool inside = std::hypot(px, py) < config_.geofence.reach_mm;
+        const double u = uncertainty_mm();
+        const bool inside = std::hypot(px, py) + u < config_.geofence.reach_mm;
         if (!(inward || inside)) {  // NaN fails closed
-            stop(StopCause::Geofence, "stopped by the geofence: the rover is " +
-                                          mm(std::hypot(rx, ry)) +
-                                          " from the lander and would pass the tether reach of " +
-                                          mm(config_.geofence.reach_mm));
+            stop(StopCause::Geofence,
+                 "stopped by the geofence: the rover is " + mm(std::hypot(rx, ry)) + " (+- " +
+                     mm(u) + ", " + mm(drivenSinceFix()) +
+                     " driven since the last accepted fix) from the lander and would pass the "
+                     "tether reach of " +
+                     mm(config_.geofence.reach_mm));
             target = {};
         }
     }
@@ -480,6 +556,9 @@ EngineStatus Engine::status() const {
     }
     s.command_id = commandId_;
     s.position_source = fromLocalization_ ? "localization" : "odometry";
+    s.position_uncertainty_mm = uncertainty_mm();
+    s.driven_since_fix_mm = drivenSinceFix();
+    s.relocalize_armed = relocalize_;
     s.distance_from_lander_mm = distanceFromLander(estimate_);
     s.last_stop_reason = lastStopReason_;
     s.fault = fault_;

@@ -26,6 +26,9 @@ nlohmann::json statusToJson(const EngineStatus& s, const Geofence& g) {
         {"target", s.target ? nlohmann::json{{"x_mm", s.target->first}, {"y_mm", s.target->second}}
                             : nlohmann::json()},
         {"position_source", s.position_source},
+        {"position_uncertainty_mm", round2(s.position_uncertainty_mm)},
+        {"driven_since_fix_mm", round2(s.driven_since_fix_mm)},
+        {"relocalize_armed", s.relocalize_armed},
         {"distance_from_lander_mm", round2(s.distance_from_lander_mm)},
         {"tether",
          {{"centre_x_mm", g.centre_x_mm},

@@ -110,6 +110,10 @@ std::uint64_t MobilityClient::setPose(const mobility::Pose& pose) {
                                  {"heading_deg", mobility::radToDeg(pose.heading_rad)}});
 }
 
+std::uint64_t MobilityClient::relocalize() {
+    return send(proto::Relocalize, json::object());
+}
+
 hub::SendStatus MobilityClient::keepAlive() {
     const auto sent = hub_.send(options_.rover, msg::KeepAlive, proto::Alive, {});
     if (sent == hub::SendStatus::Queued)
@@ -343,6 +347,10 @@ void MobilityLink::stop() {
 
 void MobilityLink::stopAccepted() {
     accepted(client_.stop(), "stop");
+}
+
+void MobilityLink::relocalize() {
+    accepted(client_.relocalize(), "relocalize");
 }
 
 std::uint64_t MobilityLink::driveAccepted(const json& command) {

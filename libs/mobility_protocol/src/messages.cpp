@@ -41,6 +41,8 @@ const char* commandName(std::uint16_t minor) {
             return "get_config";
         case SetPose:
             return "set_pose";
+        case Relocalize:
+            return "relocalize";
     }
     return "unknown";
 }
@@ -117,6 +119,7 @@ RoverConfig configFromJson(const nlohmann::json& j) {
     }
     if (j.contains("watchdog_timeout_ms") && j.at("watchdog_timeout_ms").is_number_unsigned())
         c.watchdog_timeout_ms = j.at("watchdog_timeout_ms").get<std::uint64_t>();
+    c.watchdog_off = j.contains("watchdog_timeout_ms") && j.at("watchdog_timeout_ms") == "off";
     return c;
 }
 

@@ -187,19 +187,63 @@ void Driver::startUp() {
 void Driver::readInfo() {
     // Every number kept is read until two reads agree: a resolution that lost a digit on the
     // line would put every later move in the wrong place.
+    // And every number is range-checked before anything uses it (kReportedBounds): a
+    // resolution of 1e308 would turn 30 degrees into position 0, an acceleration of 0 or
+    // limits of 1e9 into waits of weeks.
+    const ReportedBounds& b = kReportedBounds;
+    const auto refuse = [](const std::string& command, double value, const std::string& what,
+                           const std::string& accepted) {
+        char text[40];
+        std::snprintf(text, sizeof text, "%.10g", value);
+        throw ProtocolError("the PTU reported " + what + " '" + trim(command) + "' of " + text +
+                            ", outside the accepted " + accepted +
+                            "; not used, the driver stays unconnected (a faulty unit, or not a "
+                            "PTU-46: docs/ptu-protocol.md)");
+    };
+    const auto inRange = [&](CommandId id, Axis a, double lo, double hi, const std::string& what,
+                             const std::string& unit) {
+        const std::string command = formatCommand(id, a);
+        const double v = agreedReal(command);
+        if (!std::isfinite(v) || v < lo || v > hi) {
+            char accepted[80];
+            std::snprintf(accepted, sizeof accepted, "%.10g…%.10g %s", lo, hi, unit.c_str());
+            refuse(command, v, what, accepted);
+        }
+        return v;
+    };
     auto readAxis = [&](Axis a, AxisInfo& info) {
-        info.arcsecPerPosition = agreedReal(formatCommand(CommandId::Resolution, a));
-        info.minPosition = agreedNumber(formatCommand(CommandId::MinPosition, a));
-        info.maxPosition = agreedNumber(formatCommand(CommandId::MaxPosition, a));
-        info.speed = agreedNumber(formatCommand(CommandId::Speed, a));
-        info.acceleration = agreedNumber(formatCommand(CommandId::Acceleration, a));
-        info.baseSpeed = agreedNumber(formatCommand(CommandId::BaseSpeed, a));
-        info.upperSpeed = agreedNumber(formatCommand(CommandId::UpperSpeed, a));
-        info.lowerSpeed = agreedNumber(formatCommand(CommandId::LowerSpeed, a));
-        if (info.arcsecPerPosition <= 0) {
-            throw ProtocolError("the PTU reported a resolution of " +
-                                std::to_string(info.arcsecPerPosition) +
-                                " arc-seconds per position");
+        const bool pan = a == Axis::Pan;
+        info.arcsecPerPosition =
+            inRange(CommandId::Resolution, a, b.minArcsecPerPosition, b.maxArcsecPerPosition,
+                    "a resolution", "arc-seconds per position");
+        // Limits: no further than kReportedBounds' angles, at this resolution.
+        const double maxDeg = pan ? b.maxPanDeg : b.maxTiltDeg;
+        const double most = std::floor(maxDeg * 3600.0 / info.arcsecPerPosition);
+        info.minPosition = std::lround(
+            inRange(CommandId::MinPosition, a, -most, 0, "a minimum position", "positions"));
+        info.maxPosition = std::lround(
+            inRange(CommandId::MaxPosition, a, 0, most, "a maximum position", "positions"));
+        if (info.minPosition >= info.maxPosition) {
+            refuse(formatCommand(CommandId::MaxPosition, a), static_cast<double>(info.maxPosition),
+                   "a maximum position",
+                   "range above the minimum " + std::to_string(info.minPosition));
+        }
+        const auto speed = [&](CommandId id, const std::string& what) {
+            return std::lround(inRange(id, a, static_cast<double>(b.minSpeed),
+                                       static_cast<double>(b.maxSpeed), what, "positions/s"));
+        };
+        info.speed = speed(CommandId::Speed, "a speed");
+        info.acceleration = std::lround(
+            inRange(CommandId::Acceleration, a, static_cast<double>(b.minAcceleration),
+                    static_cast<double>(b.maxAcceleration), "an acceleration", "positions/s²"));
+        info.baseSpeed = speed(CommandId::BaseSpeed, "a base speed");
+        info.upperSpeed = speed(CommandId::UpperSpeed, "an upper speed bound");
+        info.lowerSpeed = speed(CommandId::LowerSpeed, "a lower speed bound");
+        if (info.lowerSpeed > info.upperSpeed || info.speed < info.lowerSpeed ||
+            info.speed > info.upperSpeed) {
+            refuse(formatCommand(CommandId::Speed, a), static_cast<double>(info.speed), "a speed",
+                   "bounds it reported, " + std::to_string(info.lowerSpeed) + "…" +
+                       std::to_string(info.upperSpeed) + " positions/s");
         }
     };
     PtuInfo info;
@@ -292,12 +336,41 @@ Reply Driver::transactOk(const std::string& command, Ms timeout) {
     return reply;
 }
 
+namespace {
+
+// A whole number the PTU sent, refused before lround() when it is no count of positions
+// (lround of 1e300 is undefined).
+long wholeReply(double value, const std::string& command) {
+    if (!std::isfinite(value) || std::fabs(value) > 1e9) {
+        char text[40];
+        std::snprintf(text, sizeof text, "%.10g", value);
+        throw ProtocolError("the PTU answered '" + trim(command) + "' with " + text +
+                            ", not a number of positions");
+    }
+    return std::lround(value);
+}
+
+}  // namespace
+
 long Driver::queryNumber(const std::string& command) {
-    return std::lround(queryReal(command));
+    return wholeReply(queryReal(command), command);
 }
 
 long Driver::agreedNumber(const std::string& command) {
-    return std::lround(agreedReal(command));
+    return wholeReply(agreedReal(command), command);
+}
+
+long Driver::reportedPosition(Axis axis, double value, const std::string& command) const {
+    const long positions = wholeReply(value, command);
+    const double deg = toDegrees(axis, positions);
+    const double most = axis == Axis::Pan ? kReportedBounds.maxPanDeg : kReportedBounds.maxTiltDeg;
+    if (std::fabs(deg) > most) {
+        throw ProtocolError("the PTU reported " + std::string(axis == Axis::Pan ? "pan" : "tilt") +
+                            " position " + std::to_string(positions) + " for '" + trim(command) +
+                            "' (" + degText(deg) + "°), beyond ±" + degText(most) +
+                            "°: not a position this unit can be at");
+    }
+    return positions;
 }
 
 double Driver::agreedReal(const std::string& command) {
@@ -402,23 +475,32 @@ void Driver::checkTarget(Axis axis, double degrees) const {
 
 Angles Driver::position() {
     std::lock_guard lock(mutex_);
-    const long p = queryNumber(formatCommand(CommandId::Position, Axis::Pan));
-    const long t = queryNumber(formatCommand(CommandId::Position, Axis::Tilt));
-    return {toDegrees(Axis::Pan, p), toDegrees(Axis::Tilt, t)};
+    const auto read = [&](Axis a) {
+        const std::string command = formatCommand(CommandId::Position, a);
+        return toDegrees(a, reportedPosition(a, queryReal(command), command));
+    };
+    const double p = read(Axis::Pan);
+    return {p, read(Axis::Tilt)};
 }
 
 Angles Driver::target() {
     std::lock_guard lock(mutex_);
-    const long p = queryNumber(formatCommand(CommandId::Offset, Axis::Pan));
-    const long t = queryNumber(formatCommand(CommandId::Offset, Axis::Tilt));
-    return {toDegrees(Axis::Pan, p), toDegrees(Axis::Tilt, t)};
+    const auto read = [&](Axis a) {
+        const std::string command = formatCommand(CommandId::Offset, a);
+        return toDegrees(a, reportedPosition(a, queryReal(command), command));
+    };
+    const double p = read(Axis::Pan);
+    return {p, read(Axis::Tilt)};
 }
 
 Angles Driver::verifiedPosition() {
     std::lock_guard lock(mutex_);
-    const long p = agreedNumber(formatCommand(CommandId::Position, Axis::Pan));
-    const long t = agreedNumber(formatCommand(CommandId::Position, Axis::Tilt));
-    return {toDegrees(Axis::Pan, p), toDegrees(Axis::Tilt, t)};
+    const auto read = [&](Axis a) {
+        const std::string command = formatCommand(CommandId::Position, a);
+        return toDegrees(a, reportedPosition(a, agreedReal(command), command));
+    };
+    const double p = read(Axis::Pan);
+    return {p, read(Axis::Tilt)};
 }
 
 bool Driver::isMoving() {
@@ -471,26 +553,33 @@ void Driver::moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg)
 }
 
 Ms Driver::defaultAwaitTimeout() const {
+    return awaitBound(std::nullopt);
+}
+
+Ms Driver::awaitBound(std::optional<Ms> timeout) const {
+    std::lock_guard lock(mutex_);
+    if (timeout)
+        return std::clamp(*timeout, Ms(0), kMaxAwait);
     if (options_.awaitTimeout > 0ms)
-        return options_.awaitTimeout;
+        return std::min(options_.awaitTimeout, kMaxAwait);
+    // From the values read at start-up, each range-checked (readInfo): the whole range at the
+    // target speed, plus the ramps up and down.
     double worst = 0;
     for (const AxisInfo* a : {&info_.pan, &info_.tilt}) {
         const double range = static_cast<double>(a->maxPosition - a->minPosition);
-        const double speed = static_cast<double>(
-            std::max<long>(1, std::min(a->speed, std::max(a->baseSpeed, a->speed))));
-        worst =
-            std::max(worst, range / speed +
-                                speed / std::max<double>(1, static_cast<double>(a->acceleration)));
+        const double speed = static_cast<double>(std::max<long>(1, a->speed));
+        const double acceleration = static_cast<double>(std::max<long>(1, a->acceleration));
+        worst = std::max(worst, range / speed + 2.0 * speed / acceleration);
     }
-    return Ms(static_cast<long long>(worst * 1500.0)) + 3s;
+    const double ms = std::min(worst * 1500.0 + 3000.0, static_cast<double>(kMaxAwait.count()));
+    return Ms(static_cast<long long>(ms));
 }
 
 void Driver::awaitMotion(std::optional<Ms> timeout) {
     std::lock_guard lock(mutex_);
     ensureConnected();
     try {
-        transactOk(formatCommand(CommandId::Await, std::nullopt),
-                   timeout.value_or(defaultAwaitTimeout()));
+        transactOk(formatCommand(CommandId::Await, std::nullopt), awaitBound(timeout));
     } catch (const PtuError&) {
         rethrowWithNote("; the end of the motion was not confirmed: the PTU may be moving");
     }
@@ -508,8 +597,10 @@ Angles Driver::awaitArrival(std::optional<Ms> timeout) {
         for (int i = 0; i < 2; ++i) {
             const Axis axis = axes[i].axis;
             const std::string name = axis == Axis::Pan ? "pan" : "tilt";
-            at[i] = agreedNumber(formatCommand(CommandId::Position, axis));
-            const long target = agreedNumber(formatCommand(CommandId::Offset, axis));
+            const std::string positionCommand = formatCommand(CommandId::Position, axis);
+            const std::string targetCommand = formatCommand(CommandId::Offset, axis);
+            at[i] = reportedPosition(axis, agreedReal(positionCommand), positionCommand);
+            const long target = reportedPosition(axis, agreedReal(targetCommand), targetCommand);
             if (axes[i].commanded && target != *axes[i].commanded) {
                 throw PtuError("the PTU's " + name + " target is " +
                                degText(toDegrees(axis, target)) + "° (position " +
@@ -548,7 +639,11 @@ void Driver::setSpeed(std::optional<double> panDegPerSec, std::optional<double> 
             continue;
         const Axis axis = i == 0 ? Axis::Pan : Axis::Tilt;
         AxisInfo& a = i == 0 ? info_.pan : info_.tilt;
-        const long v = std::lround(std::fabs(*wanted[i]) / a.degreesPerPosition());
+        const double exact = std::fabs(*wanted[i]) / a.degreesPerPosition();
+        // Checked before lround(): NaN or 1e300 has no long.
+        const long v = std::isfinite(exact) && exact <= static_cast<double>(a.upperSpeed) + 1
+                           ? std::lround(exact)
+                           : a.upperSpeed + 1;
         if (v < a.lowerSpeed || v > a.upperSpeed) {
             throw LimitError(std::string(axisName(axis)) + " speed " + degText(*wanted[i]) +
                              "°/s (" + std::to_string(v) +
@@ -581,7 +676,17 @@ void Driver::setAcceleration(std::optional<double> panDegPerSec2,
             continue;
         const Axis axis = i == 0 ? Axis::Pan : Axis::Tilt;
         AxisInfo& a = i == 0 ? info_.pan : info_.tilt;
-        const long v = std::max<long>(1, std::lround(*wanted[i] / a.degreesPerPosition()));
+        const double exact = *wanted[i] / a.degreesPerPosition();
+        const ReportedBounds& b = kReportedBounds;
+        if (exact < static_cast<double>(b.minAcceleration) - 0.5 ||
+            exact > static_cast<double>(b.maxAcceleration)) {
+            throw LimitError(std::string(axisName(axis)) + " acceleration " + degText(*wanted[i]) +
+                             "°/s² is outside " + std::to_string(b.minAcceleration) + "…" +
+                             std::to_string(b.maxAcceleration) +
+                             " positions/s² (what the driver accepts from the unit); nothing was "
+                             "sent");
+        }
+        const long v = std::max(b.minAcceleration, std::lround(exact));
         transactOk(formatCommand(CommandId::Acceleration, axis, v), options_.replyTimeout);
         a.acceleration = v;
     }
@@ -596,7 +701,19 @@ void Driver::reset() {
     transactOk(formatCommand(CommandId::Reset, std::nullopt), options_.resetTimeout);
     commandedPan_.reset();  // the reset ends at home
     commandedTilt_.reset();
-    readInfo();  // the limits were measured again
+    rereadInfo();  // the limits were measured again
+}
+
+void Driver::rereadInfo() {
+    try {
+        readInfo();
+    } catch (const PtuError&) {
+        // Values that fail their checks are not kept, and neither is the link: the next call
+        // connects again and checks them again.
+        stream_.reset();
+        pending_.clear();
+        throw;
+    }
 }
 
 void Driver::setSoftLimits(bool enabled) {
@@ -633,11 +750,30 @@ std::string Driver::raw(const std::string& command, std::optional<Ms> timeout) {
                          "' (pure velocity mode) is refused: an axis running at a speed stops "
                          "only at the controller's limits, not the suite's; nothing was sent");
     }
+    if (parsed.spec != nullptr && parsed.value) {
+        // A speed or acceleration the driver would refuse to read back at the next start-up
+        // (kReportedBounds) is not set either: it would lock the unit out of the suite.
+        const ReportedBounds& b = kReportedBounds;
+        const auto id = parsed.spec->id;
+        const bool speed = id == CommandId::Speed || id == CommandId::BaseSpeed ||
+                           id == CommandId::UpperSpeed || id == CommandId::LowerSpeed;
+        const bool acceleration = id == CommandId::Acceleration;
+        const long v = *parsed.value;
+        if ((speed && (v < b.minSpeed || v > b.maxSpeed)) ||
+            (acceleration && (v < b.minAcceleration || v > b.maxAcceleration))) {
+            throw LimitError("'" + text + "' is outside " +
+                             (speed ? std::to_string(b.minSpeed) + "…" +
+                                          std::to_string(b.maxSpeed) + " positions/s"
+                                    : std::to_string(b.minAcceleration) + "…" +
+                                          std::to_string(b.maxAcceleration) + " positions/s²") +
+                             " (what the driver accepts from the unit); nothing was sent");
+        }
+    }
     if (parsed.spec != nullptr && parsed.spec->id == CommandId::Reset)
         wait = options_.resetTimeout;
     if (parsed.spec != nullptr && parsed.spec->id == CommandId::Await)
         wait = defaultAwaitTimeout();
-    const Reply reply = transact(text, timeout.value_or(wait));
+    const Reply reply = transact(text, std::min(timeout.value_or(wait), std::max(wait, kMaxAwait)));
     // Keep what the driver knows in step with what the operator changed.
     if (reply.ok && parsed.spec != nullptr && !parsed.illegalArgument) {
         switch (parsed.spec->id) {
@@ -650,7 +786,7 @@ std::string Driver::raw(const std::string& command, std::optional<Ms> timeout) {
             case CommandId::Reset:
                 commandedPan_.reset();
                 commandedTilt_.reset();
-                readInfo();
+                rereadInfo();
                 break;
             case CommandId::Position:
                 // An operator's own target replaces the driver's.

@@ -524,9 +524,22 @@ struct Simulator::Impl {
     }
 };
 
+namespace {
+
+const SimulatorConfig& checked(const SimulatorConfig& config) {
+    for (double zero : {config.panZeroDeg, config.tiltZeroDeg}) {
+        if (!(std::isfinite(zero) && std::fabs(zero) <= 5))
+            throw std::invalid_argument(
+                "PTU simulator: an encoder zero offset must be within +-5 deg");
+    }
+    return config;
+}
+
+}  // namespace
+
 Simulator::Simulator(SimulatorConfig config, Clock& clock,
                      std::optional<std::filesystem::path> link)
-    : impl_(std::make_unique<Impl>(std::move(config), clock, std::move(link))) {
+    : impl_(std::make_unique<Impl>(checked(config), clock, std::move(link))) {
     impl_->thread = std::thread([this] { impl_->run(); });
 }
 
@@ -549,6 +562,9 @@ SimulatorState Simulator::state() const {
     SimulatorState s;
     s.panPosition = impl_->pan.rounded();
     s.tiltPosition = impl_->tilt.rounded();
+    const double degPerPosition = impl_->geometry.arcsecPerPosition / 3600.0;
+    s.panDeg = s.panPosition * degPerPosition + impl_->config.panZeroDeg;
+    s.tiltDeg = s.tiltPosition * degPerPosition + impl_->config.tiltZeroDeg;
     s.panTarget = impl_->pan.target;
     s.tiltTarget = impl_->tilt.target;
     s.panMin = impl_->pan.minLimit;

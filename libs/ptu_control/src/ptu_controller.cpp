@@ -324,6 +324,26 @@ void PtuController::moveTo(std::optional<double> panDeg, std::optional<double> t
         emit errorOccurred(QStringLiteral("Not connected: connect to the PTU before moving it."));
         return;
     }
+    // A position outside the unit's range (or not a number) is refused here, with the
+    // range, and never sent: the PTU does not move. The driver checks again (fail closed).
+    auto outside = [](std::optional<double> deg, AngleRange range) {
+        return deg && !(*deg >= range.min && *deg <= range.max);
+    };
+    const bool rangesKnown = info_.pan.arcsecPerPosition > 0 && info_.tilt.arcsecPerPosition > 0;
+    if (rangesKnown && (outside(panDeg, panRange_) || outside(tiltDeg, tiltRange_))) {
+        const bool pan = outside(panDeg, panRange_);
+        const AngleRange range = pan ? panRange_ : tiltRange_;
+        const QString message =
+            QStringLiteral("%1 %2° is outside the PTU's range %3° … %4°: nothing was sent")
+                .arg(pan ? QStringLiteral("Pan") : QStringLiteral("Tilt"))
+                .arg(pan ? *panDeg : *tiltDeg, 0, 'f', 2)
+                .arg(range.min, 0, 'f', 2)
+                .arg(range.max, 0, 'f', 2);
+        lastError_ = message;
+        emit logLine(QStringLiteral("!! ") + message);
+        emit errorOccurred(message);
+        return;
+    }
     QStringList what;
     if (panDeg)
         what << QStringLiteral("pan %1°").arg(*panDeg, 0, 'f', 2);
@@ -383,6 +403,7 @@ void PtuController::halt() {
         return;
     }
     emit logLine(QStringLiteral("> H  (halt)"));
+    emit haltSent();
     // Ahead of every queued move: a halt must not wait behind what it is meant to stop.
     post(
         [this] {

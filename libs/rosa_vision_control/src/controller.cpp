@@ -173,6 +173,7 @@ bool VisionController::startReceiving() {
     receiving_ = true;
     recent_.clear();
     lastFrameAt_ = clock_.now();  // stale counts from Start until the first frame
+    lastAskedAt_ = lastFrameAt_;
     emit receivingChanged(true);
     setLamp(Lamp::Waiting);
     return true;
@@ -191,19 +192,55 @@ Duration VisionController::staleAfter() const {
     return std::max<Duration>(std::chrono::milliseconds(1500), fromSeconds(3.0 / rateHz_));
 }
 
+Duration VisionController::restartEvery() const {
+    return std::max<Duration>(std::chrono::seconds(1), staleAfter());
+}
+
+std::optional<Duration> VisionController::frameStaleAge() const {
+    if (!lastFrame_ || !lastFrameCameAt_ || lamp_ == Lamp::Live)
+        return std::nullopt;
+    return clock_.now() - *lastFrameCameAt_;
+}
+
 double VisionController::framesPerSecond() const {
-    // A stale stream shows 0, not the rate it had before it stopped.
-    if (recent_.size() < 2 || clock_.now() - recent_.back() > staleAfter())
+    // Only a live stream has a rate: a stale one, a lost hub or a stopped camera shows 0,
+    // not the rate it had before.
+    if (lamp_ != Lamp::Live || recent_.size() < 2 || clock_.now() - recent_.back() > staleAfter())
         return 0;
     const double span = toSeconds(recent_.back() - recent_.front());
     return span > 0 ? (recent_.size() - 1) / span : 0;
 }
 
 void VisionController::setLamp(Lamp lamp) {
-    if (lamp == lamp_)
+    if (lamp == lamp_) {
+        // The figures and the old frame's age shown change with time while not Live.
+        if (lamp != Lamp::Live && lastFrame_)
+            emit statsChanged();
         return;
+    }
+    const bool live = lamp == Lamp::Live;
     lamp_ = lamp;
+    if (live && !lastError_.isEmpty()) {
+        // Frames arrive again: what went wrong before is no longer true.
+        lastError_.clear();
+        emit errorCleared();
+    }
     emit statsChanged();
+    emit frameChanged();  // the picture is greyed, or in colour again
+}
+
+void VisionController::askAgain(TimePoint now) {
+    if (!camera_ || !receiving_ || !linkUp_)
+        return;
+    if (lastAskedAt_ && now - *lastAskedAt_ < restartEvery())
+        return;
+    lastAskedAt_ = now;
+    ++restarts_;
+    try {
+        camera_->start(rateHz_);
+    } catch (const std::exception&) {
+        // rosad is not on the hub (yet): the lamp says Stale, the next tick asks again.
+    }
 }
 
 void VisionController::checkLink() {
@@ -255,7 +292,18 @@ void VisionController::onMessage(const hub::Message& message) {
         return;
     }
     if (auto* status = std::get_if<CameraStatus>(&event)) {
+        // Receiving, yet the camera says it is off, and it counts its frames from 0
+        // again (fewer sent than it said before, or an older sequence than the last frame
+        // shown), or it never sent this viewer one: rosad restarted with its camera off.
+        // Ask again, no faster than restartEvery(), so the stream resumes on its own. A
+        // camera another viewer stopped keeps its counts and stays off.
+        const bool restarted = status->state == "off" &&
+                               ((cameraStatus_ && status->framesSent < cameraStatus_->framesSent) ||
+                                (lastFrame_ && status->sequence < lastFrame_->header.sequence) ||
+                                stats().framesReceived == 0);
         cameraStatus_ = std::move(*status);
+        if (receiving_ && restarted)
+            askAgain(clock_.now());
         emit statsChanged();
     } else if (auto* frame = std::get_if<CameraFrame>(&event)) {
         onFrame(std::move(*frame));
@@ -265,6 +313,7 @@ void VisionController::onMessage(const hub::Message& message) {
 void VisionController::onFrame(CameraFrame frame) {
     const TimePoint now = clock_.now();
     lastFrameAt_ = now;
+    lastFrameCameAt_ = now;
     recent_.push_back(now);
     while (recent_.size() > 2 && now - recent_.front() > std::chrono::seconds(2))
         recent_.pop_front();

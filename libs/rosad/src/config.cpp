@@ -3,7 +3,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "rosa/core/atomic_file.h"
+#include "rosa/core/bounded_file.h"
 
 namespace rosa::rosad {
 
@@ -70,10 +70,21 @@ DaemonConfig configFromJson(const json& doc) {
     }
     if (doc.contains("tick_ms")) {
         const json& tick = doc["tick_ms"];
-        if (!tick.is_number_integer() || tick.get<int>() < 1 || tick.get<int>() > 20) {
-            throw std::invalid_argument("\"tick_ms\" must be a whole number 1..20");
+        // Checked as the number it is (get<int>() would wrap 4294967301 to 5).
+        bool ok = false;
+        long long ms = 0;
+        if (tick.is_number_unsigned()) {
+            ok = tick.get<std::uint64_t>() >= 1u && tick.get<std::uint64_t>() <= 20u;
+            ms = ok ? tick.get<long long>() : 0;
+        } else if (tick.is_number_integer()) {
+            ms = tick.get<long long>();
+            ok = ms >= 1 && ms <= 20;
         }
-        config.tickPeriod = std::chrono::milliseconds(tick.get<int>());
+        if (!ok) {
+            throw std::invalid_argument("\"tick_ms\" must be a whole number 1..20, not " +
+                                        tick.dump(-1, ' ', false, json::error_handler_t::replace));
+        }
+        config.tickPeriod = std::chrono::milliseconds(ms);
     }
     if (doc.contains("modules")) {
         const json& modules = doc["modules"];
@@ -95,7 +106,18 @@ DaemonConfig configFromJson(const json& doc) {
 }
 
 DaemonConfig loadConfig(const std::filesystem::path& path) {
-    const std::string text = readFile(path);
+    // Only a regular file, only so large (a symlink to /dev/zero or a FIFO is refused
+    // before a byte is read), only so deep.
+    std::string text;
+    try {
+        text = readBoundedFile(path, kMaxConfigBytes);
+    } catch (const BoundedFileError& error) {
+        throw std::runtime_error(error.what());
+    }
+    if (bracketNesting(text, true) > kMaxConfigNesting) {
+        throw std::runtime_error(path.string() + ": nested more than " +
+                                 std::to_string(kMaxConfigNesting) + " levels deep");
+    }
     const json doc = json::parse(text, nullptr, false);
     if (doc.is_discarded()) {
         throw std::runtime_error(path.string() + ": not valid JSON");

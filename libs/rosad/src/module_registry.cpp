@@ -4,21 +4,21 @@
 
 namespace rosa::rosad {
 
-void ModuleRegistry::add(std::string name, Factory factory) {
+void ModuleRegistry::add(std::string name, Factory factory, Check check) {
     if (!factory) {
         throw std::invalid_argument("module \"" + name + "\" registered without a factory");
     }
     if (name.empty() || find(name)) {
         throw std::invalid_argument("module name \"" + name + "\" is empty or registered twice");
     }
-    entries_.push_back({std::move(name), std::move(factory)});
+    entries_.push_back({std::move(name), std::move(factory), std::move(check)});
 }
 
 void ModuleRegistry::addNotBuilt(std::string name) {
     if (name.empty() || find(name)) {
         throw std::invalid_argument("module name \"" + name + "\" is empty or registered twice");
     }
-    entries_.push_back({std::move(name), {}});
+    entries_.push_back({std::move(name), {}, {}});
 }
 
 const ModuleRegistry::Entry* ModuleRegistry::find(const std::string& name) const {
@@ -85,6 +85,20 @@ ModuleRegistry::Selection ModuleRegistry::select(const DaemonConfig& config) con
         }
     }
     return selection;
+}
+
+void ModuleRegistry::check(const DaemonConfig& config, const Selection& selection) const {
+    for (const std::string& name : selection.enabled) {
+        const Entry* entry = find(name);
+        if (!entry || !entry->check) {
+            continue;
+        }
+        try {
+            entry->check(config.moduleSection(name));
+        } catch (const std::exception& error) {
+            throw ModuleConfigError("modules." + name + ": " + error.what());
+        }
+    }
 }
 
 ModuleRegistry::Selection ModuleRegistry::addTo(Daemon& daemon) const {

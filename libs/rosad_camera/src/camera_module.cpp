@@ -16,6 +16,7 @@
 
 #include "rosa/camera_protocol/protocol.h"
 #include "rosa/core/message_types.h"
+#include "rosa/rosad/wire_text.h"
 
 namespace rosa::rosad_camera {
 
@@ -45,6 +46,43 @@ int intSetting(const json& section, const char* key, int fallback, int low, int 
         throw std::invalid_argument(std::string("camera: \"") + key + "\" must be a whole number " +
                                     std::to_string(low) + ".." + std::to_string(high));
     return it->get<int>();
+}
+
+struct Settings {
+    StreamSettings defaults;
+    int device = 0;
+    std::chrono::milliseconds retry{1000};
+    std::chrono::milliseconds statusPeriod{1000};
+    bool autostart = false;
+};
+
+Settings parseSettings(const json& section) {
+    static const std::set<std::string> known = {"enabled",   "device",   "width",
+                                                "height",    "quality",  "rate_hz",
+                                                "autostart", "retry_ms", "status_period_ms"};
+    if (!section.is_object())
+        throw std::invalid_argument("camera: the section must be a JSON object");
+    for (const auto& item : section.items()) {
+        if (!known.count(item.key()))
+            throw std::invalid_argument("camera: unknown key \"" + item.key() + "\"");
+    }
+    json streamPart = json::object();
+    for (const char* key : {"rate_hz", "width", "height", "quality"}) {
+        if (section.contains(key))
+            streamPart[key] = section.at(key);
+    }
+    Settings s;
+    s.defaults = settingsFromJson(streamPart, StreamSettings{});
+    s.device = intSetting(section, "device", 0, 0, 255);
+    s.retry = std::chrono::milliseconds(intSetting(section, "retry_ms", 1000, 50, 60000));
+    s.statusPeriod =
+        std::chrono::milliseconds(intSetting(section, "status_period_ms", 1000, 100, 60000));
+    if (section.contains("autostart")) {
+        if (!section.at("autostart").is_boolean())
+            throw std::invalid_argument("camera: \"autostart\" must be true or false");
+        s.autostart = section.at("autostart").get<bool>();
+    }
+    return s;
 }
 
 // The latest odometry pose, from rosad's own MobilityStatus, on a connection of its own.
@@ -334,31 +372,12 @@ class CameraModule final : public rosad::Module {
     }
 
     void start(rosad::ModuleContext& context) override {
-        const json& section = context.config;
-        static const std::set<std::string> known = {"enabled",   "device",   "width",
-                                                    "height",    "quality",  "rate_hz",
-                                                    "autostart", "retry_ms", "status_period_ms"};
-        for (const auto& item : section.items()) {
-            if (!known.count(item.key()))
-                throw std::invalid_argument("camera: unknown key \"" + item.key() + "\"");
-        }
-        json streamPart = json::object();
-        for (const char* key : {"rate_hz", "width", "height", "quality"}) {
-            if (section.contains(key))
-                streamPart[key] = section.at(key);
-        }
-        defaults_ = settingsFromJson(streamPart, StreamSettings{});
-        const int device = intSetting(section, "device", 0, 0, 255);
-        const auto retry =
-            std::chrono::milliseconds(intSetting(section, "retry_ms", 1000, 50, 60000));
-        statusPeriod_ =
-            std::chrono::milliseconds(intSetting(section, "status_period_ms", 1000, 100, 60000));
-        bool autostart = false;
-        if (section.contains("autostart")) {
-            if (!section.at("autostart").is_boolean())
-                throw std::invalid_argument("camera: \"autostart\" must be true or false");
-            autostart = section.at("autostart").get<bool>();
-        }
+        const Settings settings = parseSettings(context.config);
+        defaults_ = settings.defaults;
+        const int device = settings.device;
+        const auto retry = settings.retry;
+        statusPeriod_ = settings.statusPeriod;
+        const bool autostart = settings.autostart;
         SourceFactory factory = options_.source;
         if (!factory) {
             if (context.simulate) {
@@ -397,8 +416,11 @@ class CameraModule final : public rosad::Module {
                     settings = settingsFromJson(text.empty() ? json::object() : json::parse(text),
                                                 defaults_);
                 } catch (const std::exception& e) {
-                    spdlog::warn("camera: Start from {} refused: {}", message.senderName, e.what());
-                    lastRefusal_ = e.what();
+                    // The message may quote the command's bytes: valid UTF-8 from here on,
+                    // so the Status that carries it is always encoded (rosad/wire_text.h).
+                    lastRefusal_ = rosad::validUtf8(e.what());
+                    spdlog::warn("camera: Start from {} refused: {}",
+                                 rosad::dumpSafe(message.senderName), lastRefusal_);
                     publishStatus();
                     return;
                 }
@@ -447,7 +469,8 @@ class CameraModule final : public rosad::Module {
         CameraStatus status = worker_->status();
         if (!lastRefusal_.empty() && status.state != "failed")
             status.reason = "last Start refused: " + lastRefusal_;
-        hub_->publish(msg::CameraImage, Status, hub::Message::bytes(statusToJson(status).dump()),
+        hub_->publish(msg::CameraImage, Status,
+                      hub::Message::bytes(rosad::dumpSafe(statusToJson(status))),
                       hub::Delivery::LatestOnly);
     }
 
@@ -463,6 +486,10 @@ class CameraModule final : public rosad::Module {
 };
 
 }  // namespace
+
+void checkCameraConfig(const nlohmann::json& section) {
+    parseSettings(section);
+}
 
 std::unique_ptr<rosad::Module> makeCameraModule(CameraModuleOptions options) {
     return std::make_unique<CameraModule>(std::move(options));

@@ -8,6 +8,7 @@
 #include "rosa/marker/messages.h"
 #include "rosa/marker/simulator.h"
 #include "rosa/marker/worker.h"
+#include "rosa/rosad/wire_text.h"
 #include "rosa/serial/faults.h"
 
 namespace rosa::rosad_marker {
@@ -43,6 +44,38 @@ std::string stringSetting(const json& section, const char* key, const std::strin
     return it->get<std::string>();
 }
 
+struct Settings {
+    marker::WorkerOptions options;
+    std::chrono::milliseconds publishPeriod{1000};
+    std::string simFaults;
+};
+
+Settings parseSettings(const json& section) {
+    static const std::set<std::string> known = {
+        "enabled",          "port",      "baud", "status_period_ms", "publish_period_ms",
+        "reply_timeout_ms", "sim_faults"};
+    if (!section.is_object()) {
+        throw std::invalid_argument("marker: the section must be a JSON object");
+    }
+    for (const auto& item : section.items()) {
+        if (!known.count(item.key())) {
+            throw std::invalid_argument("marker: unknown key \"" + item.key() + "\"");
+        }
+    }
+    Settings s;
+    s.options.port = stringSetting(section, "port", "/dev/rosa-marker");
+    s.options.baud = intSetting(section, "baud", marker::kBaud, 50, 115200);
+    s.options.statusPeriod =
+        std::chrono::milliseconds(intSetting(section, "status_period_ms", 1000, 100, 60000));
+    s.options.driver.replyTimeout =
+        std::chrono::milliseconds(intSetting(section, "reply_timeout_ms", 400, 50, 10000));
+    s.publishPeriod =
+        std::chrono::milliseconds(intSetting(section, "publish_period_ms", 1000, 100, 60000));
+    s.simFaults = stringSetting(section, "sim_faults", "");
+    serial::parseFaults(s.simFaults);  // refused here, not first at a --sim start
+    return s;
+}
+
 class MarkerModule final : public Module {
   public:
     std::string name() const override { return "marker"; }
@@ -59,29 +92,14 @@ class MarkerModule final : public Module {
     }
 
     void start(ModuleContext& context) override {
-        const json& section = context.config;
-        static const std::set<std::string> known = {
-            "enabled",          "port",      "baud", "status_period_ms", "publish_period_ms",
-            "reply_timeout_ms", "sim_faults"};
-        for (const auto& item : section.items()) {
-            if (!known.count(item.key())) {
-                throw std::invalid_argument("marker: unknown key \"" + item.key() + "\"");
-            }
-        }
+        const Settings settings = parseSettings(context.config);
         hub_ = &context.hub;
         clock_ = &context.clock;
-        marker::WorkerOptions options;
-        options.port = stringSetting(section, "port", "/dev/rosa-marker");
-        options.baud = intSetting(section, "baud", marker::kBaud, 50, 115200);
-        options.statusPeriod =
-            std::chrono::milliseconds(intSetting(section, "status_period_ms", 1000, 100, 60000));
-        options.driver.replyTimeout =
-            std::chrono::milliseconds(intSetting(section, "reply_timeout_ms", 400, 50, 10000));
-        publishPeriod_ =
-            std::chrono::milliseconds(intSetting(section, "publish_period_ms", 1000, 100, 60000));
+        marker::WorkerOptions options = settings.options;
+        publishPeriod_ = settings.publishPeriod;
         if (context.simulate) {
             marker::SimulatorOptions simulation;
-            simulation.faults = serial::parseFaults(stringSetting(section, "sim_faults", ""));
+            simulation.faults = serial::parseFaults(settings.simFaults);
             simulator_ = std::make_unique<marker::PtyBoardSimulator>(std::nullopt, simulation,
                                                                      &context.clock);
             options.port = simulator_->devicePath();
@@ -108,12 +126,15 @@ class MarkerModule final : public Module {
         try {
             request = marker::parseBoardRequest(message.minor, message.payloadText());
         } catch (const std::exception& error) {
-            spdlog::warn("marker: refused a command from \"{}\": {}", message.senderName,
-                         error.what());
+            // The parser's message may quote the command's bytes: made valid UTF-8, so the
+            // refusal is always encoded and sent (rosa/rosad/wire_text.h).
+            const std::string why = rosad::validUtf8(error.what());
+            spdlog::warn("marker: refused a command from {}: {}",
+                         rosad::dumpSafe(message.senderName), why);
             marker::BoardEvent refusal;
             refusal.kind = marker::BoardEvent::Kind::Result;
             refusal.ok = false;
-            refusal.error = error.what();
+            refusal.error = why;
             refusal.requester = message.senderName;
             const marker::BoardEvent state = worker_->lastState();
             refusal.boardOk = state.boardOk;
@@ -187,6 +208,10 @@ class MarkerModule final : public Module {
 };
 
 }  // namespace
+
+void checkMarkerConfig(const nlohmann::json& section) {
+    parseSettings(section);
+}
 
 std::unique_ptr<rosad::Module> makeMarkerModule() {
     return std::make_unique<MarkerModule>();

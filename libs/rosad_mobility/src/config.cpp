@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -44,8 +46,44 @@ double bounded(const json& j, const std::string& key, double fallback, double lo
     return v;
 }
 
-Duration millis(double ms) {
-    return std::chrono::microseconds(std::llround(ms * 1000.0));
+// A duration in milliseconds, range-checked as it will be used: converted (to whole
+// microseconds) first, so 1e-300 ms is 0 ms, and 0 ms is out of any range that starts above.
+Duration millis(const json& j, const std::string& key, double fallback, double low_ms,
+                double high_ms, const char* where) {
+    const double ms = number(j, key, fallback, where);
+    std::optional<std::chrono::microseconds> used;
+    if (std::abs(ms) <= 1e12)
+        used = std::chrono::microseconds(std::llround(ms * 1000.0));
+    const auto low = std::chrono::microseconds(std::llround(low_ms * 1000.0));
+    const auto high = std::chrono::microseconds(std::llround(high_ms * 1000.0));
+    if (!used || *used < low || *used > high) {
+        std::ostringstream s;
+        s << "mobility config: " << where << key << " is " << ms << " ms";
+        if (used)
+            s << " (used as " << std::chrono::duration<double, std::milli>(*used).count() << " ms)";
+        s << ": it must be in [" << low_ms << ", " << high_ms << "] ms";
+        throw std::invalid_argument(s.str());
+    }
+    return *used;
+}
+
+// A set of hub module names: a non-empty array of distinct non-empty strings.
+std::vector<std::string> names(const json& j, const char* key) {
+    if (!j.is_array() || j.empty() || j.size() > 64)
+        throw std::invalid_argument(std::string("mobility config: ") + key +
+                                    " must be a list of 1 to 64 hub module names");
+    std::vector<std::string> out;
+    for (const auto& v : j) {
+        if (!v.is_string() || v.get<std::string>().empty() || v.get<std::string>().size() > 255)
+            throw std::invalid_argument(std::string("mobility config: ") + key +
+                                        " must hold hub module names (text, 1..255 bytes)");
+        if (std::find(out.begin(), out.end(), v.get<std::string>()) != out.end())
+            throw std::invalid_argument(std::string("mobility config: ") + key + " names " +
+                                        v.dump(-1, ' ', false, json::error_handler_t::replace) +
+                                        " twice");
+        out.push_back(v.get<std::string>());
+    }
+    return out;
 }
 
 }  // namespace
@@ -65,7 +103,7 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
     onlyKeys(section,
              {"enabled", "parameters", "accelerations", "status_period_ms", "watchdog_timeout_ms",
               "tether_reach_mm", "start_pose", "max_track_speed_mm_s", "arrival_tolerance_mm",
-              "localization_max_age_ms", "simulation", "can"},
+              "localization_max_age_ms", "fix_sources", "fix_gate", "simulation", "can"},
              "");
     auto& e = c.engine;
     try {
@@ -76,15 +114,22 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
     } catch (const std::exception& ex) {
         throw std::invalid_argument(std::string("mobility config: ") + ex.what());
     }
-    const double status = number(section, "status_period_ms", 100, "");
-    if (status < 10 || status > 5000)
-        throw std::invalid_argument("mobility config: status_period_ms must be in [10, 5000]");
-    c.status_period = millis(status);
-    const double watchdog = number(section, "watchdog_timeout_ms", 1000, "");
-    if (watchdog < 0 || watchdog > 60000)
-        throw std::invalid_argument(
-            "mobility config: watchdog_timeout_ms must be in [0, 60000] (0 turns it off)");
-    e.watchdog_timeout = millis(watchdog);
+    c.status_period = millis(section, "status_period_ms", 100, 10, 5000, "");
+    // The watchdog is off only by the word "off": no number (0, 1e-300) turns it off.
+    if (section.contains("watchdog_timeout_ms") && section["watchdog_timeout_ms"].is_string()) {
+        if (section["watchdog_timeout_ms"] != "off")
+            throw std::invalid_argument(
+                "mobility config: watchdog_timeout_ms must be a number of ms in [100, 60000] or "
+                "\"off\"");
+        e.watchdog_timeout.reset();
+    } else {
+        try {
+            e.watchdog_timeout = millis(section, "watchdog_timeout_ms", 1000, 100, 60000, "");
+        } catch (const std::invalid_argument& ex) {
+            throw std::invalid_argument(std::string(ex.what()) +
+                                        " (\"off\" turns the watchdog off; 0 no longer does)");
+        }
+    }
     e.geofence.reach_mm = number(section, "tether_reach_mm", 15000, "");
     if (!(e.geofence.reach_mm > 0 && e.geofence.reach_mm <= mobility::limits::kMaxCoordinate_mm))
         throw std::invalid_argument("mobility config: tether_reach_mm must be in (0, 100000]");
@@ -96,7 +141,25 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
           e.limits.max_track_speed_mm_s <= mobility::limits::kMaxTrackSpeedLimit_mm_s))
         throw std::invalid_argument("mobility config: max_track_speed_mm_s must be in (0, 10000]");
     e.limits.arrival_tolerance_mm = bounded(section, "arrival_tolerance_mm", 20, 1, 1000, "", "mm");
-    e.fix_max_age = millis(bounded(section, "localization_max_age_ms", 2000, 0, 60000, "", "ms"));
+    e.fix_max_age = millis(section, "localization_max_age_ms", 2000, 1, 60000, "");
+    if (section.contains("fix_sources"))
+        c.fix_sources = names(section["fix_sources"], "fix_sources");
+    if (section.contains("fix_gate")) {
+        const auto& g = section["fix_gate"];
+        onlyKeys(g,
+                 {"sigmas", "sigma_mm", "sigma_fraction", "drift_fraction", "heading_sigma_deg",
+                  "heading_drift_deg_per_m"},
+                 "fix_gate.");
+        auto& f = e.fix_gate;
+        f.sigmas = bounded(g, "sigmas", f.sigmas, 1, 10, "fix_gate.", "");
+        f.sigma_mm = bounded(g, "sigma_mm", f.sigma_mm, 1, 1000, "fix_gate.", "mm");
+        f.sigma_fraction = bounded(g, "sigma_fraction", f.sigma_fraction, 0, 0.1, "fix_gate.", "");
+        f.drift_fraction = bounded(g, "drift_fraction", f.drift_fraction, 0, 1, "fix_gate.", "");
+        f.heading_sigma_deg =
+            bounded(g, "heading_sigma_deg", f.heading_sigma_deg, 0.1, 60, "fix_gate.", "deg");
+        f.heading_drift_deg_per_m = bounded(g, "heading_drift_deg_per_m", f.heading_drift_deg_per_m,
+                                            0, 180, "fix_gate.", "deg/m");
+    }
     if (section.contains("start_pose")) {
         // Where the rover starts, in the site frame: odometry starts here, so every pose
         // rosad reports (and every fix it takes) is in the site frame.
@@ -133,18 +196,15 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
         if (seed != std::floor(seed))
             throw std::invalid_argument("mobility config: simulation.seed must be a whole number");
         c.simulation.seed = static_cast<unsigned>(seed);
-        c.simulation.counts_per_mm = number(s, "counts_per_mm", 20, "simulation.");
-        if (!(c.simulation.counts_per_mm <= 10000))
-            throw std::invalid_argument(
-                "mobility config: simulation.counts_per_mm must be at most 10000");
+        // Counts per mm: at least one count per 10 mm, so a count is a distance the
+        // odometry and the encoder-jump check can work with (1e-300 is no encoder).
+        c.simulation.counts_per_mm =
+            bounded(s, "counts_per_mm", 20, 0.1, 10000, "simulation.", "counts/mm");
         try {
             c.simulation.truth.validate();
         } catch (const std::exception& ex) {
             throw std::invalid_argument(std::string("mobility config: simulation: ") + ex.what());
         }
-        if (!(c.simulation.counts_per_mm > 0))
-            throw std::invalid_argument(
-                "mobility config: simulation.counts_per_mm must be positive");
     }
     if (section.contains("can")) {
         const auto& s = section["can"];
@@ -154,9 +214,7 @@ MobilityModuleConfig parseMobilityConfig(const json& section) {
                 throw std::invalid_argument("mobility config: can.interface must be text");
             c.can.interface = s["interface"].get<std::string>();
         }
-        c.can.counts_per_mm = number(s, "counts_per_mm", 20, "can.");
-        if (!(c.can.counts_per_mm > 0 && c.can.counts_per_mm <= 10000))
-            throw std::invalid_argument("mobility config: can.counts_per_mm must be in (0, 10000]");
+        c.can.counts_per_mm = bounded(s, "counts_per_mm", 20, 0.1, 10000, "can.", "counts/mm");
         // The speed field of a CAN speed command holds at most 3276.7 mm/s.
         c.can.max_belt_speed_mm_s = number(s, "max_belt_speed_mm_s", 300, "can.");
         if (!(c.can.max_belt_speed_mm_s > 0 &&

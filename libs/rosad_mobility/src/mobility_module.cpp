@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -10,6 +11,7 @@
 #include "rosa/hub/client.h"
 #include "rosa/hub/message.h"
 #include "rosa/mobility/protocol.h"
+#include "rosa/rosad/wire_text.h"
 #include "rosa/rosad_mobility/module_config.h"
 
 namespace rosa::rosad_mobility {
@@ -22,6 +24,24 @@ using rosad::SitePose;
 
 using nlohmann::json;
 namespace proto = mobility::protocol;
+
+// Text from the wire is echoed in replies and the log: invalid UTF-8 becomes U+FFFD rather
+// than an exception (nlohmann's type_error 316) that would swallow the reply.
+using rosad::dumpSafe;
+
+std::string watchdogText(const std::optional<Duration>& timeout) {
+    if (!timeout)
+        return "off";
+    return std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(*timeout).count()) +
+           " ms";
+}
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& n : names)
+        out += (out.empty() ? "" : ", ") + n;
+    return out;
+}
 
 class MobilityModule final : public Module {
   public:
@@ -68,11 +88,14 @@ class MobilityModule final : public Module {
         nextStatus_ = context.clock.now();
         spdlog::info(
             "mobility: {} ready; start pose ({}, {}) mm heading {} deg in the site frame; tether "
-            "reach {} mm around the lander; watchdog {} ms",
+            "reach {} mm around the lander; watchdog {}; fixes taken from {}",
             drive_->info().description, config_.engine.start.x_mm, config_.engine.start.y_mm,
             mobility::radToDeg(config_.engine.start.heading_rad), config_.engine.geofence.reach_mm,
-            std::chrono::duration_cast<std::chrono::milliseconds>(config_.engine.watchdog_timeout)
-                .count());
+            watchdogText(config_.engine.watchdog_timeout), joined(config_.fix_sources));
+        if (!config_.engine.watchdog_timeout)
+            spdlog::warn(
+                "mobility: the watchdog is off (watchdog_timeout_ms \"off\"): a lost ground "
+                "link does not stop a drive until the hub connection itself drops");
     }
 
     void handle(const hub::Message& message) override {
@@ -159,6 +182,14 @@ class MobilityModule final : public Module {
     }
 
     void handleLocalization(const hub::Message& message) {
+        // Only the configured localizers' fixes (fix_sources): anyone else on the hub is
+        // refused without a reply (a stranger's flood must not make rosad talk).
+        if (std::find(config_.fix_sources.begin(), config_.fix_sources.end(), message.senderName) ==
+            config_.fix_sources.end()) {
+            warnFixRefused(message.senderName, "the module is not one of fix_sources (" +
+                                                   joined(config_.fix_sources) + ")");
+            return;
+        }
         std::string refusal;
         try {
             const auto fix = proto::localizationFromJson(json::parse(message.payloadText()));
@@ -172,8 +203,11 @@ class MobilityModule final : public Module {
         } catch (const std::exception& e) {
             refusal = e.what();
         }
-        if (!refusal.empty())
+        if (!refusal.empty()) {
             warnFixRefused(message.senderName, refusal);
+            // The localizer hears why (its rate is its own frame rate, bounded).
+            publishReply(message.senderName, proto::Refused, 0, "localization", refusal);
+        }
     }
 
     // At most one line per kFixWarnPeriod, counting the ones it held back: a tracker gone
@@ -187,7 +221,7 @@ class MobilityModule final : public Module {
         spdlog::warn(
             "mobility: refused a localization fix from {}: {} ({} more refused since "
             "the last such line)",
-            from, reason, fixWarnsHeldBack_);
+            dumpSafe(from), dumpSafe(reason), fixWarnsHeldBack_);
         fixWarnsHeldBack_ = 0;
         lastFixWarn_ = now;
     }
@@ -240,23 +274,26 @@ class MobilityModule final : public Module {
                 break;
             case proto::GetConfig: {
                 const auto& c = engine_->config();
-                json config{
-                    {"to", message.senderName},
-                    {"command_id", id},
-                    {"command", "get_config"},
-                    {"parameters", mobility::toJson(c.parameters)},
-                    {"accelerations", mobility::toJson(c.accelerations)},
-                    {"geofence",
-                     {{"centre_x_mm", c.geofence.centre_x_mm},
-                      {"centre_y_mm", c.geofence.centre_y_mm},
-                      {"reach_mm", c.geofence.reach_mm}}},
-                    {"watchdog_timeout_ms",
-                     std::chrono::duration_cast<std::chrono::milliseconds>(c.watchdog_timeout)
-                         .count()},
-                    {"max_track_speed_mm_s", c.limits.max_track_speed_mm_s},
-                    {"arrival_tolerance_mm", c.limits.arrival_tolerance_mm}};
-                hub_->publish(msg::MobilityReply, proto::Config, hub::Message::bytes(config.dump()),
-                              hub::Delivery::Reliable);
+                json config{{"to", message.senderName},
+                            {"command_id", id},
+                            {"command", "get_config"},
+                            {"parameters", mobility::toJson(c.parameters)},
+                            {"accelerations", mobility::toJson(c.accelerations)},
+                            {"geofence",
+                             {{"centre_x_mm", c.geofence.centre_x_mm},
+                              {"centre_y_mm", c.geofence.centre_y_mm},
+                              {"reach_mm", c.geofence.reach_mm}}},
+                            {"watchdog_timeout_ms",
+                             c.watchdog_timeout
+                                 ? json(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                            *c.watchdog_timeout)
+                                            .count())
+                                 : json("off")},
+                            {"fix_sources", config_.fix_sources},
+                            {"max_track_speed_mm_s", c.limits.max_track_speed_mm_s},
+                            {"arrival_tolerance_mm", c.limits.arrival_tolerance_mm}};
+                hub_->publish(msg::MobilityReply, proto::Config,
+                              hub::Message::bytes(dumpSafe(config)), hub::Delivery::Reliable);
                 return;
             }
             case proto::SetPose:
@@ -273,6 +310,11 @@ class MobilityModule final : public Module {
                     result = {false, e.what()};
                 }
                 break;
+            case proto::Relocalize:
+                engine_->relocalize();
+                spdlog::info("mobility: relocalize from {}: the next fix is taken as it is",
+                             dumpSafe(message.senderName));
+                break;
             default:
                 result = {false,
                           "unknown mobility command minor type " + std::to_string(message.minor)};
@@ -280,7 +322,7 @@ class MobilityModule final : public Module {
         reply(message, result.ok ? proto::Accepted : proto::Refused, id, result.reason);
         if (!result.ok)
             spdlog::info("mobility: refused {} from {}: {}", proto::commandName(message.minor),
-                         message.senderName, result.reason);
+                         dumpSafe(message.senderName), dumpSafe(result.reason));
         if (message.minor == proto::Stop)
             publishStatus();
     }
@@ -294,14 +336,14 @@ class MobilityModule final : public Module {
                       const std::string& command, const std::string& reason) {
         const json body{{"to", to}, {"command_id", id}, {"command", command}, {"reason", reason}};
         // Published, not sent: a slow or gone receiver must never block the rover's loop.
-        hub_->publish(msg::MobilityReply, minor, hub::Message::bytes(body.dump()),
+        hub_->publish(msg::MobilityReply, minor, hub::Message::bytes(dumpSafe(body)),
                       hub::Delivery::Reliable);
     }
 
     void publishStatus() {
         const json status = proto::statusToJson(engine_->status(), config_.engine.geofence);
-        hub_->publish(msg::MobilityStatus, proto::StatusReport, hub::Message::bytes(status.dump()),
-                      hub::Delivery::LatestOnly);
+        hub_->publish(msg::MobilityStatus, proto::StatusReport,
+                      hub::Message::bytes(dumpSafe(status)), hub::Delivery::LatestOnly);
     }
 
     MobilityModuleConfig config_;

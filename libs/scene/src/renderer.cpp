@@ -48,8 +48,43 @@ Renderer::Renderer(const calib::Calibration& calibration, Realism realism)
     }
 }
 
+Renderer::Renderer(const calib::Calibration& calibration, Realism realism, AsBuilt asBuilt)
+    : Renderer(calibration, realism) {
+    for (double g : asBuilt.gain) {
+        if (!(g > 0 && g < 10))
+            throw std::invalid_argument("renderer: a camera gain must be in (0, 10)");
+    }
+    asBuilt_ = asBuilt;
+}
+
+Eigen::Vector3d Renderer::ledBase(const RoverPose& pose, Led led) const {
+    const Eigen::Vector3d nominal = ledPositionBase(pose, led);
+    if (!asBuilt_) {
+        return nominal;
+    }
+    // The offset is in the rover frame (forward, left, up): heading about Z, then the
+    // inclination about the rover's left axis.
+    const double heading = frames::degToRad(pose.headingDeg);
+    const double incline = frames::degToRad(pose.inclinationDeg);
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(-incline, Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
+    return nominal + r * asBuilt_->ledOffsetMm[static_cast<std::size_t>(led)];
+}
+
 Eigen::Isometry3d Renderer::cameraToBase(Camera camera, const frames::PtuAngles& angles) const {
-    const Eigen::Isometry3d leftToBase = frames_.leftCameraToBase(angles);
+    Eigen::Isometry3d leftToBase = frames_.leftCameraToBase(angles);
+    if (asBuilt_ && !asBuilt_->tiltAxisOffsetMm.isZero()) {
+        // The tilt axis passes through d (panned frame) rather than through the pan axis's
+        // centre: P_init = Rz(pan) (Ry(tilt) (P_moved - d) + d).
+        const Eigen::Vector3d& d = asBuilt_->tiltAxisOffsetMm;
+        Eigen::Isometry3d tilt = Eigen::Isometry3d::Identity();
+        tilt.linear() = frames::ptuRotation(0, angles.tiltDeg);
+        tilt.translation() = d - tilt.linear() * d;
+        Eigen::Isometry3d pan = Eigen::Isometry3d::Identity();
+        pan.linear() = frames::ptuRotation(calibration_.lander.panSign * angles.panDeg, 0);
+        leftToBase = frames_.ptuToBase() * pan * tilt * frames_.ptuToLeftCamera().inverse();
+    }
     if (camera == Camera::Left) {
         return leftToBase;
     }
@@ -63,7 +98,7 @@ LedTruth Renderer::truth(Camera camera, const frames::PtuAngles& angles, const R
                          Led led) const {
     LedTruth t;
     const auto& m = model(calibration_, camera);
-    t.cameraMm = cameraToBase(camera, angles).inverse() * ledPositionBase(pose, led);
+    t.cameraMm = cameraToBase(camera, angles).inverse() * ledBase(pose, led);
     if (!(t.cameraMm.z() > 10)) {
         return t;
     }
@@ -198,6 +233,24 @@ cv::Mat Renderer::renderOver(const cv::Mat& ground, Camera camera, const frames:
         }
     }
     cv::Mat image(radiance.size(), CV_8U);
+    if (asBuilt_) {
+        // A field camera: its own gain on the signal (the shot noise's variance grows with
+        // it) and its own read noise.
+        const double g = asBuilt_->gain[camera == Camera::Left ? 0 : 1];
+        const double read =
+            asBuilt_->readNoiseDn >= 0 ? asBuilt_->readNoiseDn : realism_.readNoiseDn;
+        for (int v = 0; v < radiance.rows; ++v) {
+            const auto* in = radiance.ptr<float>(v);
+            auto* out = image.ptr<uint8_t>(v);
+            for (int u = 0; u < radiance.cols; ++u) {
+                const double level = g * in[u];
+                const double sigma =
+                    std::sqrt(read * read + std::max(0.0, level) * g / realism_.electronsPerDn);
+                out[u] = cv::saturate_cast<uint8_t>(std::lround(level + sigma * normal(rng)));
+            }
+        }
+        return image;
+    }
     for (int v = 0; v < radiance.rows; ++v) {
         const auto* in = radiance.ptr<float>(v);
         auto* out = image.ptr<uint8_t>(v);
@@ -299,7 +352,7 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
     }
     nlohmann::json ledTruth = nlohmann::json::object();
     for (Led led : leds) {
-        nlohmann::json entry = {{"base_mm", vec(ledPositionBase(pose, led))}};
+        nlohmann::json entry = {{"base_mm", vec(ledBase(pose, led))}};
         for (Camera camera : {Camera::Left, Camera::Right}) {
             const LedTruth t = truth(camera, angles, pose, led);
             entry[capture::toString(camera)] = {{"camera_mm", vec(t.cameraMm)},

@@ -75,6 +75,20 @@ struct Calibration {
 // Table 4's R1 (printed to four decimals) deviates by 0.4 %; beyond 1 % it is not a rotation.
 inline constexpr double kRotationTolerance = 0.01;
 
+// Range of the lengths of the file (mm). ROSA works within 15 m of its lander, so every
+// offset of the chain (lander.T1: the world board from the camera; T2: the board from the
+// PTU rotation centre; T3: the rotation centre from the mast's foot) and the left camera's
+// distance from the base frame through the whole chain (the total, bounded as well as each
+// part) are at most kMaxChainOffsetMm: a part beyond the working radius is a typo or an
+// attack (issue 22: [0, 0, 1e9] gave 896 km fixes), not a lander. The stereo baseline
+// (stereo.T) is a bar on the lander's PTU: 1 mm to kMaxBaselineMm (the thesis's is 400).
+inline constexpr double kMaxChainOffsetMm = 15000;
+inline constexpr double kMaxBaselineMm = 2000;
+// Image sides (the capture format's limit, docs/capture-format.md) and focal lengths: a
+// focal length beyond 100 image widths (a field of view under 0.6 deg) is no camera here.
+inline constexpr int kMaxImageSide = 8192;
+inline constexpr double kMaxFocalInWidths = 100;
+
 // Nearest rotation matrix in the Frobenius norm (SVD: U * diag(1, 1, det) * V^T).
 Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& m);
 // max |sigma_i - 1| of m's singular values; +inf if det(m) <= 0.
@@ -85,6 +99,12 @@ double rotationDeviation(const Eigen::Matrix3d& m);
 // dashes and flow brackets counted together), so the recursive parser cannot run out of
 // stack.
 inline constexpr std::size_t kMaxCalibrationNesting = 16;
+
+// The file's integers: OpenCV's parser narrows an integer to 32 bits (2^32 + 640 reads as
+// 640) and reads a leading 0 as octal (0640 as 416), silently. Every integer literal of the
+// text is checked before it is parsed: decimal, no leading zero, within 32 bits; else
+// CalibrationError naming the line and the literal.
+void checkIntegerLiterals(const std::string& yamlText, const std::string& origin);
 
 // Reads and validates a calibration file. Rotations within kRotationTolerance are replaced
 // by their nearest rotation (logged when the change exceeds 1e-6). Throws CalibrationError.

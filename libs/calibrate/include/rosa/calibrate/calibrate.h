@@ -25,13 +25,44 @@ using Corners = std::vector<cv::Point2f>;
 // One image's detection: `corners` empty when no board was found there.
 struct Detected {
     std::string source;
-    std::optional<Corners> corners;
+    std::optional<Corners> corners;  // canonicalOrder()
+    Detector detector = Detector::SectorBased;
+    bool orientedByColour = false;
 };
+Detected detected(std::string source, const std::optional<BoardDetection>& detection);
 
 // Reads and detects every image (8-bit grey or colour, converted); `imageSize` receives the
-// size all must share. Throws CalibrateError on an unreadable image or a size mismatch.
+// size all must share (when it is already set, that of an earlier set, `sizeOrigin` names
+// where it came from). Throws CalibrateError on an unreadable image or a size mismatch,
+// naming both files.
 std::vector<Detected> detectImages(const std::vector<std::string>& files, const BoardSpec& board,
-                                   cv::Size& imageSize, const Progress& progress = {});
+                                   cv::Size& imageSize, const Progress& progress = {},
+                                   std::string* sizeOrigin = nullptr);
+
+// Makes every pair's numbering agree where the colours could not decide it (a symmetric
+// board, or a dim image): a detection oriented by the image rule takes the orientation of
+// its partner when the partner's came from the colours, else the right one turns to agree
+// with the left one (their diagonals pointing the same way). Returns how many it turned.
+size_t orientPairs(std::vector<Detected>& left, std::vector<Detected>& right);
+
+// Pairs --left and --right lists by position; when their lengths differ, throws
+// CalibrateError naming the files without a partner (matched on the part of the name that
+// differs within each list, e.g. "07" of left07.jpg and right07.jpg).
+void requireSamePairs(const std::vector<std::string>& left, const std::vector<std::string>& right);
+
+// A view whose residual is far off the rest: above kOutlierFactor x the median of the
+// views' residuals and above kOutlierFloorPx. Such views are left out and named (a
+// misdetected board, a pair from two different moments, motion blur), unless kept.
+inline constexpr double kOutlierFactor = 4.0;
+inline constexpr double kOutlierFloorPx = 0.5;
+struct FarOffView {
+    std::string source;   // the image (for a pair: "LEFT + RIGHT")
+    double rmsPx = 0;     // its residual in the fit with every view
+    double medianPx = 0;  // the median it was compared with
+    bool kept = false;    // keepOutliers: named but used
+};
+// Indices of the values far off the rest by the rule above.
+std::vector<size_t> farOff(const std::vector<double>& rmsPx);
 
 // Intrinsic parameter order of covariances: fx fy ox oy k1 k2 p1 p2 k3.
 inline constexpr int kIntrinsicCount = 9;
@@ -40,6 +71,7 @@ struct MonoOptions {
     bool fixK3 = true;  // webcam lenses: k3 is noise (the thesis's kc(5) = 0)
     bool requireCoverage = true;
     size_t minViews = 10;
+    bool keepOutliers = false;  // true: far-off views are named but kept
 };
 
 struct MonoResult {
@@ -48,6 +80,7 @@ struct MonoResult {
     std::vector<std::string> used;      // views used, in order
     std::vector<double> perViewRmsPx;   // same order
     std::vector<std::string> notFound;  // images with no board
+    std::vector<FarOffView> farOff;     // far off the rest: left out unless kept
     // 1-sigma of fx fy ox oy k1 k2 p1 p2 k3 (OpenCV's stdDeviationsIntrinsics).
     std::array<double, kIntrinsicCount> sigma{};
     // Full covariance of the same nine (zero rows for fixed ones), from the Jacobian.
@@ -65,6 +98,23 @@ struct StereoOptions {
     bool joint = false;
     MonoOptions mono;
     size_t minPairs = 8;
+    bool keepOutliers = false;  // pairs far off the rest: named but kept
+    // The quality gate (stereoQualityProblems()). It refuses by default: calibrateStereo
+    // throws CalibrateError saying what is wrong and what to do.
+    bool refuseImplausible = true;
+    double maxStereoRmsPx = 1.0;
+    double maxEpipolarPx = 1.0;
+    // Largest relative disagreement between the fitted baseline and the median of the
+    // baselines each pair's own board poses give.
+    double maxBaselineDisagreement = 0.10;
+    // > 0: the baseline measured on the head (unit of --square); refused beyond 5 % off.
+    double expectedBaselineMm = 0;
+};
+
+// One pair of the stereo step: its reprojection RMS in each image after the fit.
+struct PairResidual {
+    std::string left, right;
+    double leftRmsPx = 0, rightRmsPx = 0;
 };
 
 // Parameter order of the stereo covariance: left's nine intrinsics, right's nine, then the
@@ -79,8 +129,21 @@ struct StereoResult {
     double epipolarRightPx = 0;  // same in the right image
     double baselineMm = 0;
     size_t pairs = 0;
+    std::vector<PairResidual> perPair;  // the pairs used, in order
+    std::vector<FarOffView> farOff;     // pairs far off the rest: left out unless kept
+    size_t reoriented = 0;              // orientPairs()'s count
+    // The median of the baselines of each pair's own board poses (left and right mono).
+    double perPairBaselineMedianMm = 0;
+    // What the quality gate found wrong (empty: plausible); with refuseImplausible the
+    // result is never returned with any.
+    std::vector<std::string> problems;
     Eigen::MatrixXd covariance;  // kStereoParamCount square
 };
+
+// What is implausible about a stereo result under `options`' limits (each line says what
+// is wrong); empty when nothing is.
+std::vector<std::string> stereoQualityProblems(const StereoResult& result,
+                                               const StereoOptions& options);
 
 // `left[i]` and `right[i]` are the same moment's images.
 StereoResult calibrateStereo(const std::vector<Detected>& left, const std::vector<Detected>& right,

@@ -8,6 +8,8 @@
 #include <atomic>
 #include <memory>
 
+#include <Eigen/Core>
+
 #include "rosa/camera/frame_source.h"
 #include "rosa/camera/world_sampler.h"
 #include "rosa/capture/capture_set.h"
@@ -23,7 +25,17 @@ struct SimulatedCameraOptions {
     double exposureFraction = 0.9;
     int buffers = 4;
     std::uint64_t seed = 1;
+    // A field world's webcam (scene/field.h): JPEG round trip, blur while the PTU moves,
+    // late and dropped frames, jittered timestamps. Default: none (the nominal camera).
+    scene::WebcamEffects webcam;
 };
+
+// The webcam effects on one image, for the simulated camera and its tests.
+// JPEG round trip at `quality` (1..100).
+cv::Mat jpegRoundTrip(const cv::Mat& image, int quality);
+// Linear motion blur: the image averaged along the segment from -shift/2 to +shift/2 (px);
+// a shift under 0.5 px returns the image unchanged.
+cv::Mat motionBlur(const cv::Mat& image, const Eigen::Vector2d& shiftPx);
 
 class SimulatedCamera final : public FrameSource {
   public:
@@ -45,6 +57,10 @@ class SimulatedCamera final : public FrameSource {
 
   private:
     TimePoint exposureEndOf(std::uint64_t k) const;
+    // When frame k arrives (field: late frames hold up the ones behind them).
+    TimePoint arrivalOf(std::uint64_t k) const;
+    // The exposure end frame k is stamped with (field: jittered).
+    TimePoint stampOf(std::uint64_t k) const;
     // The frame to read next, waiting for it to arrive; adjusts for a full queue.
     std::uint64_t awaitNext(Duration timeout);
     Frame render(std::uint64_t k);

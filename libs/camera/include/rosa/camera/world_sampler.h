@@ -25,6 +25,9 @@ struct WorldState {
     bool roverPresent = false;
     scene::LedStates leds;  // what the board really lights
     frames::PtuAngles ptu;  // the angles the PTU has really reached
+    // From over(): the PTU's angles at the start and the end of the interval (a moving
+    // head smears a field camera's exposure). Elsewhere equal to `ptu`.
+    frames::PtuAngles ptuStart, ptuEnd;
 };
 
 // Reads the world now (from the simulators: rosad's SimulatedRover, the PTU simulator).

@@ -4,6 +4,12 @@
 // the highest number already in the folder. Each file is written whole or not at all
 // (rosa::writeFileAtomically); a file that appears under the next name meanwhile (another
 // program storing there too) moves the count on instead of being replaced. No Qt.
+//
+// A writer killed mid-write (kill -9) leaves its temporary behind. Temporaries are named
+// .rosa-vision-<writer's pid>-<base><n>.jpg.XXXXXX; the first use of a store in a folder
+// removes those of ours that are orphans: a regular file of this user with exactly that
+// name whose writer pid is gone, or that is older than this process's start (and older
+// than a minute, when its pid is another live process's). Nothing else is touched.
 
 #include <cstdint>
 #include <filesystem>
@@ -29,8 +35,15 @@ class ImageStore {
     // the number is not used up by a failure.
     std::filesystem::path store(const std::vector<std::uint8_t>& jpeg);
 
-    // The number the next store() takes (scans the folder on first use).
+    // The number the next store() takes (scans the folder on first use, and removes the
+    // orphaned temporaries then).
     std::uint64_t nextNumber();
+    // Orphaned temporaries removed by the first scan.
+    std::size_t leftoversRemoved() const { return leftoversRemoved_; }
+    // The prefix of this program's temporaries, ".rosa-vision-<pid>-".
+    static std::string tempPrefix();
+    // Removes the orphaned temporaries in `folder` (see above); returns how many.
+    static std::size_t removeLeftovers(const std::filesystem::path& folder);
     const std::filesystem::path& folder() const { return folder_; }
     const std::string& base() const { return base_; }
 
@@ -42,6 +55,7 @@ class ImageStore {
     std::filesystem::path folder_;
     std::string base_;
     bool scanned_ = false;
+    std::size_t leftoversRemoved_ = 0;
     std::uint64_t next_ = 0;
 };
 

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -34,6 +35,14 @@ inline constexpr const char* kFormat = "rosa-capture/1";
 // (PNG IHDR or PGM) is checked against the manifest's size before anything is decoded.
 inline constexpr std::size_t kMaxManifestNesting = 32;
 inline constexpr int kMaxImageSide = 8192;  // pixels, each of width and height
+// A set as a whole (readCaptureSet), checked before a byte of pixels is decoded: at most
+// kMaxFrames frames (8 LED states x 2 cameras x 64 exposures), their files at most
+// kMaxSetFileBytes together, and what decoding them takes (from each header: width x height
+// x channels x bytes per sample) at most kMaxSetDecodedBytes together. The largest set the
+// suite writes (640x480, 4 states, 2 cameras, 64 exposures) decodes to 150 MiB.
+inline constexpr std::size_t kMaxFrames = 1024;
+inline constexpr std::uint64_t kMaxSetFileBytes = std::uint64_t{256} << 20;
+inline constexpr std::uint64_t kMaxSetDecodedBytes = std::uint64_t{256} << 20;
 // The PTU angles a manifest may hold: a pan-tilt head's geometry (finite, a half turn of
 // pan either way, tilt no further than straight up or down).
 inline constexpr double kMaxPanDeg = 180.0;
@@ -74,7 +83,8 @@ Manifest manifestFromJson(const nlohmann::json& doc, const std::string& origin);
 // Reads dir/capture.json and checks every listed image exists. Throws CaptureError.
 Manifest readManifest(const std::filesystem::path& dir);
 // Loads one frame as 8-bit grey, checking its size against the manifest (its roi's size
-// when it has one) from the file's header first. A 16-bit or colour frame is converted
+// when it has one) from the file's header first, and what it decodes to against
+// kMaxSetDecodedBytes. A 16-bit or colour frame is converted
 // (16-bit: scaled to 0..255; colour: OpenCV's grey weights) and a note saying so is appended
 // to `notes` when given.
 cv::Mat loadFrame(const std::filesystem::path& dir, const Manifest& manifest, const Frame& frame,
@@ -97,6 +107,8 @@ struct CaptureSet {
     Exposures exposures(Camera camera, const std::vector<Led>& lit) const;
 };
 
+// Reads the manifest, then checks the set's totals (kMaxSetFileBytes, every header against
+// the manifest, kMaxSetDecodedBytes) before decoding any frame. Throws CaptureError.
 CaptureSet readCaptureSet(const std::filesystem::path& dir);
 
 // Writes the set into `dir`, which must not exist yet or be empty (never overwrites a set).

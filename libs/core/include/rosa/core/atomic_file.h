@@ -20,6 +20,10 @@ class FileExistsError : public std::runtime_error {
 // naming the path and the system's reason.
 void writeFileAtomically(const std::filesystem::path& target, std::string_view bytes,
                          Overwrite policy = Overwrite::Refuse);
+// The same, the temporary named <tempPrefix><target's name>.XXXXXX instead of
+// .<target's name>.XXXXXX, so that its writer can recognise (and clean up) its own.
+void writeFileAtomically(const std::filesystem::path& target, std::string_view bytes,
+                         Overwrite policy, std::string_view tempPrefix);
 
 // Reads a whole file; std::runtime_error naming the path if it cannot.
 std::string readFile(const std::filesystem::path& path);

@@ -124,6 +124,14 @@ class Controller : public QObject {
     QString lastError() const { return lastError_; }
     // The last refusal or end-of-motion reason the rover gave.
     QString lastReason() const { return lastReason_; }
+    // "Last message" of the window: the rover's last refusal, a new stop reason in its
+    // status, or what happened to the link (rosad back with its position jumped). It is
+    // current until something newer is true: a command accepted, the rover moving again;
+    // then messageAge() says how old it is and a view greys it. (A silent rover is said by
+    // the link line, not here: the rover's last words stay its last words.)
+    QString message() const { return message_; }
+    // The message's age once it is old; empty while it is current (or there is none).
+    std::optional<Duration> messageAge() const;
 
     // What an operator reads for a drive mode's JSON name: "straight_distance" ->
     // "drive straight a distance".
@@ -159,6 +167,8 @@ class Controller : public QObject {
     void onRoverEvents();
     void onFix(const hub::Message& message, const nlohmann::json& body);
     void updateLinkState();
+    void setMessage(const QString& text);
+    void markMessageOld();
 
     const Clock* clock_;
     QSettings* store_ = nullptr;
@@ -181,6 +191,13 @@ class Controller : public QObject {
     QVector<QVector<QPointF>> track_;
     QString lastError_;
     QString lastReason_;
+    QString message_;
+    TimePoint messageAt_{};
+    bool messageOld_ = false;
+    std::string lastStopReason_;  // the status's, to tell a new one from the same
+    // The last pose seen before the status stopped coming, and since when it was silent.
+    std::optional<QPointF> poseBeforeGap_;
+    std::optional<TimePoint> silentSince_;
 };
 
 }  // namespace rosa::ground_station

@@ -26,6 +26,14 @@ constexpr std::size_t kNonceBytes = 32;
 constexpr std::size_t kMacBytes = 32;
 constexpr std::size_t kTokenBytes = 16;
 constexpr std::size_t kMaxNameBytes = 64;
+// What one module may declare (DeclareServices): at most kMaxServices services, each
+// description at most kMaxServiceDescriptionBytes. The hub answers a larger declaration
+// with Error BadRequest and keeps the one it had, so a module list entry is at most
+// kMaxModuleListEntryBytes and the whole ModuleList is bounded by the connection cap.
+constexpr std::size_t kMaxServices = 32;
+constexpr std::size_t kMaxServiceDescriptionBytes = 255;
+constexpr std::size_t kMaxModuleListEntryBytes =
+    4 + 1 + kMaxNameBytes + 2 + kMaxServices * (2 + 2 + 1 + 2 + kMaxServiceDescriptionBytes);
 
 using Nonce = std::array<std::uint8_t, kNonceBytes>;
 using Mac = std::array<std::uint8_t, kMacBytes>;
@@ -83,6 +91,14 @@ class FrameDecoder {
     std::optional<Frame> next();
     // Bytes of an incomplete frame held.
     std::size_t buffered() const { return buffer_.size() - consumed_; }
+    // The memory the decoder holds (its buffer's capacity): what the hub's memory budget
+    // counts for a connection's input.
+    std::size_t heldBytes() const { return buffer_.capacity(); }
+    // True while the frame at the head has begun to arrive but is not complete (the
+    // unfinished-frame deadline runs); false when empty or when whole frames wait.
+    bool midFrame() const;
+    // Forgets every byte held and gives the memory back (the connection is being closed).
+    void clear();
 
   private:
     static constexpr std::size_t kKeptCapacity = 256 * 1024;

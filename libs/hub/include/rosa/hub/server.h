@@ -33,6 +33,16 @@ struct ServerOptions {
     // refused (QueueFull to the sender).
     std::size_t receiverByteLimit = 64u << 20;
     std::size_t maxConnections = 256;  // beyond it a new connection is closed at once
+    // The whole hub's memory for frames (every queued frame, counted once however many
+    // receivers share it, plus kFrameOverhead each) and for connections' unfinished input
+    // (each decoder's buffer). Over it the hub sheds the largest consumer first: first its
+    // queued latest-only frames, then the connection itself (its queues are emptied, it is
+    // sent Error TooManyRequests and closed). Counted in `rosa hubctl stats` ("memory").
+    std::size_t memoryBudget = 128u << 20;
+    // A frame whose first byte has arrived must be whole within this, or the hub sends
+    // Error BadRequest and closes the connection (a trickled 8 MiB frame holds no memory
+    // for ever).
+    Duration frameTimeout = std::chrono::seconds(10);
     // Pings one module may have forwarded to one target and not yet answered; beyond it
     // the hub answers the pinger itself with PingStatus::Busy.
     std::size_t pingsInFlightPerOrigin = 16;
@@ -53,6 +63,18 @@ struct ServerOptions {
 };
 
 constexpr std::size_t kMinSecretBytes = 16;
+// The bounds validateOptions() holds every option to.
+constexpr Duration kMaxOptionDuration = std::chrono::hours(24);
+constexpr std::size_t kMaxConnectionsLimit = 1024;
+constexpr std::uint32_t kMaxPayloadLimit = 64u << 20;
+constexpr std::size_t kMaxReliableQueueLimit = 1u << 20;
+
+// Throws std::invalid_argument naming the first option that would defeat its rule: a
+// duration not in (0, kMaxOptionDuration] (or a heartbeat under 1 ms, or a peer time-out
+// not longer than the heartbeat), a count of 0 or over its bound, a receiver limit that
+// cannot hold one largest message or the largest module list, a memory budget under the
+// receiver limit. Server and RoutingCore call it; `rosa-hub` checks its flags first.
+void validateOptions(const ServerOptions& options);
 
 class Server {
   public:

@@ -56,6 +56,8 @@ class Client;
 
 namespace rosa::led_tracker_control {
 
+class RecordedBoard;  // src/recorded_run.h
+
 enum class Side { Left = 0, Right = 1 };
 
 struct CameraChoice {
@@ -82,6 +84,10 @@ struct ViewState {
     // through the depths 0.3-30 m, lens distortion applied).
     std::vector<cv::Point2d> epipolar;
     bool saturated = false;  // a detected LED clipped, or the frame has many 255 pixels
+    int overlayStop = 0;     // the stop `seen` and `epipolar` were found at (0: none)
+    // Why the last fix's overlays were taken down ("the PTU turned after stop 3"), until
+    // the next fix.
+    QString overlayNote;
 };
 
 struct FixRow {
@@ -100,6 +106,28 @@ struct Pose2d {
     double xMm = 0, yMm = 0, headingDeg = 0;
 };
 
+// What a lamp and its tooltip say about a camera or the PTU now (the window maps the level
+// to its ConnectionLamp): Off not connected, Waiting connected but nothing fresh yet,
+// Live, Alarm failed or lost (the text says why and what happens next).
+struct SourceStatus {
+    enum class Level { Off, Waiting, Live, Alarm };
+    Level level = Level::Off;
+    QString text;
+    // A camera: its view's frame is not live and must be shown as such (greyed, with the
+    // STALE or LOST banner), with its age.
+    bool stale = false;
+    std::optional<Duration> frameAge;
+};
+
+// The calibration files the LED Tracker looks for when none is given, in order: the
+// install prefix's data dir (<bin>/../share/rosa/calib, as `cmake --install` lays it out),
+// data/calib next to the executable, then the source tree's data/calib (a build tree).
+std::vector<std::filesystem::path> defaultCalibrationCandidates(
+    const std::filesystem::path& executableDir);
+// The first of `candidates` that exists; empty when none does.
+std::optional<std::filesystem::path> findCalibration(
+    const std::vector<std::filesystem::path>& candidates);
+
 class LedTrackerController : public QObject {
     Q_OBJECT
   public:
@@ -114,7 +142,12 @@ class LedTrackerController : public QObject {
     marker_control::MarkerController* marker() const { return marker_.get(); }
 
     // The lander's calibration (the epipolar line, the tracker, the simulated world).
-    void setCalibration(const calib::Calibration& calibration);
+    // Tracking is refused until one is set.
+    void setCalibration(const calib::Calibration& calibration, const QString& file = {});
+    // Loads `file`; false with lastError() naming the file and what is wrong with it.
+    bool loadCalibrationFile(const QString& file);
+    bool hasCalibration() const { return hasCalibration_; }
+    QString calibrationFile() const { return calibrationFile_; }
     const calib::Calibration& calibration() const { return calibration_; }
     void setTrackerSettings(const tracking::TrackerSettings& settings);
     const tracking::TrackerSettings& trackerSettings() const { return settings_; }
@@ -141,6 +174,12 @@ class LedTrackerController : public QObject {
     QString cameraProblem(Side side) const { return cams_[index(side)].problem; }
     CameraChoice cameraChoice(Side side) const { return cams_[index(side)].choice; }
     const Freshness& cameraFreshness(Side side) const { return *cams_[index(side)].fresh; }
+    // The camera's lamp and whether its view is live. While the tracker holds the cameras
+    // it reads them only at its steps: a camera is live then while its last read worked.
+    SourceStatus cameraStatus(Side side) const;
+    // The PTU's lamp: held by the tracker, the panel's state, or lost (red) while the panel
+    // retries every second to get back a PTU that went away.
+    SourceStatus ptuStatus() const;
     ViewState view(Side side) const;
     // The safe zone in the left image (centred), and the image size.
     cv::Rect safeZone() const;
@@ -177,16 +216,25 @@ class LedTrackerController : public QObject {
     // The rover's odometry (its status reports, site frame, a point every 50 mm), oldest
     // first.
     const QVector<Pose2d>& odometry() const { return odometry_; }
-    // The PTU's pan as last known (tracker or PtuController).
+    // The PTU's pan as last known (tracker or PtuController); ptuMoved() when it changes.
     double panDeg() const;
     int fixesPublished() const { return published_; }
 
     // Writes fixes.csv, fixes.json and stops/stop-NN/ (each capture set) into a new folder
     // `parent`/led-tracker-YYYYMMDD-HHMMSS[-N]; never into an existing non-empty one.
-    // Returns the folder; empty with lastError() on failure.
+    // Returns the folder; empty with lastError() on failure. Blocks: the window uses
+    // startExport.
     QString exportTo(const QString& parent);
     // Same, into exactly `folder` (must not exist or be empty).
     bool exportInto(const QString& folder);
+    // The same export as a background job (its own thread, never the GUI's or the
+    // tracker's): returns the folder it writes at once, exportProgress() after each file,
+    // exportFinished() at the end. Empty with lastError() when refused (one at a time).
+    QString startExport(const QString& parent);
+    bool exporting() const { return exporting_; }
+
+    // Consecutive stops that fail (not the LED lost from view once) before tracking stops.
+    static constexpr int kMaxFailedStops = 3;
 
   signals:
     void phaseChanged(rosa::led_tracker_control::LedTrackerController::Phase phase);
@@ -197,6 +245,9 @@ class LedTrackerController : public QObject {
     void odometryChanged();
     void problem(const QString& message);  // a refusal or failure the operator should read
     void hubChanged(bool connected);
+    void ptuMoved();  // panDeg() changed
+    void exportProgress(int done, int total);
+    void exportFinished(const QString& folder, const QString& error);  // error empty: done
 
   private:
     struct Cam;
@@ -222,9 +273,16 @@ class LedTrackerController : public QObject {
     void showRecord(const tracking::StopRecord& record);
     std::vector<cv::Point2d> epipolarLine(cv::Point2d left) const;
     void pollOdometry();  // the rover's newest status report, on this thread
+    // The overlays of the last fix are true of the PTU's pose then: cleared once it turned.
+    void checkOverlays(double panDeg, double tiltDeg);
+    void retryPtu();  // the panel's PTU gone after the hand-back: connect again
+    // A new folder name under `parent` for an export; empty with lastError_.
+    QString newExportFolder(const QString& parent);
 
     Clock* clock_;
     calib::Calibration calibration_;
+    bool hasCalibration_ = false;
+    QString calibrationFile_;
     tracking::TrackerSettings settings_;
     std::unique_ptr<mission::SimWorld> world_;
     std::unique_ptr<ptu::PtuController> ptu_;
@@ -250,7 +308,9 @@ class LedTrackerController : public QObject {
     std::atomic<bool> cancel_{false};
     std::atomic<bool> haltWanted_{false};
     std::atomic<bool> loopRunning_{false};
-    QString ptuPort_;  // the port the tracker holds while tracking
+    QString ptuPort_;    // the port the tracker holds while tracking
+    QString ptuWanted_;  // the port the panel must get back (retried while it fails)
+    QTimer ptuRetryTimer_;
     std::atomic<double> trackerPan_{0};
     QStringList steps_;
     int followSteps_ = 0;
@@ -259,12 +319,17 @@ class LedTrackerController : public QObject {
     QString lastProblem_, lastError_;
     QVector<FixRow> fixes_;
     QVector<Pose2d> odometry_;
-    std::vector<capture::CaptureSet> captureSets_;  // one per stop, for the export
+    std::vector<std::shared_ptr<const capture::CaptureSet>> captureSets_;  // per stop
+    int failedInARow_ = 0;
+    // The overlays' PTU pose (the fix's), guarded by viewMutex_.
+    std::optional<std::pair<double, double>> overlayPose_;
+    std::atomic<bool> exporting_{false};
+    std::atomic<bool> exportCancel_{false};  // the controller is going away
+    std::thread exportThread_;
     QTimer previewTimer_;
     QTimer odometryTimer_;
     std::atomic<bool> previewPending_{false};
-    struct ReplayBoard;
-    std::shared_ptr<ReplayBoard> replayBoard_;  // the LEDs a replayed board lights
+    std::shared_ptr<RecordedBoard> replayBoard_;  // the board a recorded run saw
 
     std::mutex mutex_;
     std::condition_variable wake_;

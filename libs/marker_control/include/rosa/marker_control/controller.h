@@ -92,7 +92,14 @@ class MarkerController : public QObject {
     // The board's LEDs as it last reported them.
     BoardState state() const { return state_; }
     LedState led(Led led) const { return state_[led]; }
+    // The last failure while it still holds: it is cleared (errorCleared()) when the board
+    // responds again after not responding or being unreachable, so a green lamp never
+    // stands beside an old red error.
     QString lastError() const { return lastError_; }
+    // A hint for what the board does now that an operator may not expect: an LED that is
+    // on at brightness 0 gives no light ("Front is on at brightness 0: it gives no light;
+    // raise its brightness"). Empty when there is none or the state is not live.
+    QString hint() const;
     // Requests sent whose results have not come back.
     int pendingRequests() const { return static_cast<int>(pending_.size()); }
     // A request for this LED is on its way: a state shown now may be older than it, so a
@@ -116,6 +123,8 @@ class MarkerController : public QObject {
     void connectionChanged(bool connected);
     void stateChanged();  // LEDs, reachability or location
     void errorOccurred(const QString& message);
+    // lastError() no longer holds (the board responds again): a view clears it.
+    void errorCleared();
 
   private:
     std::unique_ptr<marker_client::MarkerLink> makeLink() const;
@@ -123,11 +132,14 @@ class MarkerController : public QObject {
     void handleEvent(const marker::BoardEvent& event);
     void drain();
     void fail(const QString& message);
+    // After a change of responding(): a recovery clears the error that no longer holds.
+    void noteResponding();
 
     const Clock* clock_;
     Freshness fresh_;
     QTimer freshnessTimer_;
     bool wasStale_ = false;
+    bool wasResponding_ = false;
     QSettings* store_ = nullptr;
     QString boardProblem_;
 

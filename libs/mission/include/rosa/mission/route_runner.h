@@ -5,7 +5,9 @@
 // does before tracking starts), track and localize it (when the middle LED is not in view,
 // point at the planned stop and track once more), and publish the fix through the hub
 // (rosad's modes 6 and 7 close their loop on it). A drive the rover refuses or fails is
-// recorded and the stop is still tracked where the rover stands; the route goes on.
+// recorded and the stop is still tracked where the rover stands; the route goes on, unless
+// the rover was stopped by someone else (another hub client's stop): then the route ends
+// and foreignStop() says who.
 //
 // What differs between its users are hooks: progress in words, cancellation (the LED
 // Tracker's Stop key and PTU take-over), and what to do with each finished stop (the
@@ -97,7 +99,14 @@ class RouteRunner {
     // `plannedBaseMm` is given), its fix published, stopDone told. Empty when cancelled.
     std::optional<StopOutcome> trackHere(const std::optional<Eigen::Vector3d>& plannedBaseMm);
 
-    bool cancelled() const { return hooks_.cancelled && hooks_.cancelled(); }
+    // True when asked to end (hooks.cancelled) or when someone else stopped the rover.
+    bool cancelled() const {
+        return foreignStop_.has_value() || (hooks_.cancelled && hooks_.cancelled());
+    }
+    // Set when the rover was stopped by anyone but this runner (a stop command of another
+    // hub client, seen in the drive's end or the rover's status): the route ends there, and
+    // what stopped it is said ("the rover was stopped by intruder, not by the route").
+    const std::optional<std::string>& foreignStop() const { return foreignStop_; }
 
   private:
     void say(const RouteProgress& progress) const;
@@ -106,6 +115,8 @@ class RouteRunner {
                const RouteProgress* progress);
     void aimAt(const Eigen::Vector3d& baseMm);
     void publish(StopOutcome& outcome);
+    // Looks for a stop this runner did not send, in `text` and the rover's newest status.
+    void checkForeignStop(const std::string& text);
 
     calib::Calibration calibration_;
     tracking::Tracker& tracker_;
@@ -115,6 +126,7 @@ class RouteRunner {
     Clock& clock_;
     RouteRunnerSettings settings_;
     RouteHooks hooks_;
+    std::optional<std::string> foreignStop_;
 };
 
 }  // namespace rosa::mission

@@ -20,6 +20,7 @@
 #include "rosa/ptu/simulator.h"
 #include "rosa/rosad/daemon.h"
 #include "rosa/rosad/simulated_rover.h"
+#include "rosa/scene/field.h"
 #include "rosa/scene/renderer.h"
 
 namespace rosa::mission {
@@ -36,6 +37,9 @@ struct SimWorldOptions {
     scene::Realism realism;
     double ledHeightMm = 250;
     unsigned seed = 1;
+    // A field world (docs/simulation.md): the hardware differs from `calibration` by these
+    // effects, drawn once from their seed. Empty: the nominal world, exactly the model.
+    std::optional<scene::FieldEffects> field;
 };
 
 class SimWorld {
@@ -52,10 +56,12 @@ class SimWorld {
     camera::SimulatedCamera& leftCamera() { return *left_; }
     camera::SimulatedCamera& rightCamera() { return *right_; }
     const calib::Calibration& calibration() const { return options_.calibration; }
+    // The field world drawn (empty in the nominal world). Truth: evaluation and tests only.
+    const std::optional<scene::FieldWorld>& fieldWorld() const { return field_; }
 
     // Ground truth, for evaluation and tests only.
     std::optional<rosad::SitePose> trueRoverPose() const;
-    // Where the LED really is, base frame (mm).
+    // Where the LED really is, base frame (mm): in a field world off the board's layout.
     Eigen::Vector3d trueLedBase(rosa::Led led) const;
     ptu::SimulatorState ptuState() const { return ptu_->state(); }
     // Stops rosad (as if it were killed): the link to the rover is gone.
@@ -66,6 +72,7 @@ class SimWorld {
 
     SimWorldOptions options_;
     Clock& clock_;
+    std::optional<scene::FieldWorld> field_;
     std::unique_ptr<hub::Server> hub_;
     std::unique_ptr<ptu::Simulator> ptu_;
     std::unique_ptr<rosad::Daemon> rosad_;

@@ -20,16 +20,38 @@
 
 namespace rosa::mobility {
 
+// How far a localization fix may move the estimate (docs/mobility.md, "Which fixes are
+// taken"). A fix's own uncertainty is sigma_mm + sigma_fraction x its range from the lander
+// (the stereo's error grows with range: half a percent at 13 m, thesis Table 5). A fix is
+// taken when it lies within
+//   sigmas x (its sigma + the sigma of the last accepted fix) + drift_fraction x driven
+// of the estimate, `driven` being the track travel since the last accepted fix (the
+// odometry's drift bound), and its heading within
+//   sigmas x heading_sigma_deg + heading_drift_deg_per_m x driven.
+// Otherwise it is refused with the numbers, unless the operator armed relocalize(). The
+// geofence keeps the same bound as a margin: the estimate's uncertainty is
+//   sigmas x (sigma of the last accepted fix) + drift_fraction x driven.
+struct FixGate {
+    double sigmas = 3.0;
+    double sigma_mm = 20.0;
+    double sigma_fraction = 0.005;
+    double drift_fraction = 0.1;
+    double heading_sigma_deg = 5.0;
+    double heading_drift_deg_per_m = 10.0;
+};
+
 struct EngineConfig {
     MobilityParameters parameters;
     AccelerationSettings accelerations;
     MotionLimits limits;  // max_track_speed_mm_s is capped by the drive's belt limit
     Pose start;           // the rover's pose when the daemon starts, in the site frame
     Geofence geofence;
-    // The ground link's keep-alive must arrive this often while moving; 0 disables.
-    Duration watchdog_timeout = std::chrono::milliseconds(1000);
+    // The ground link's keep-alive must arrive this often while moving; nullopt is "off"
+    // (the configuration's word "off": no number turns it off).
+    std::optional<Duration> watchdog_timeout = std::chrono::milliseconds(1000);
     // A localization fix older than this when it arrives is ignored.
     Duration fix_max_age = std::chrono::milliseconds(2000);
+    FixGate fix_gate;
 };
 
 enum class StopCause { Operator, Watchdog, LinkLost, Geofence, Fault, Shutdown };
@@ -71,6 +93,9 @@ class Engine {
     Result positionFix(double x_mm, double y_mm, std::optional<double> heading_rad,
                        TimePoint measured);
     Result positionFix(const Pose& pose, TimePoint measured);
+    // The operator says the rover is lost (or was moved by hand): the next fix in range is
+    // taken however far it jumps from the estimate (FixGate). Stays armed until one is.
+    void relocalize();
     // The ground is alive: a keep-alive from the module that commands the drive (the
     // caller decides who that is; see the rosad mobility module).
     void keepAlive();
@@ -91,6 +116,10 @@ class Engine {
     bool readEncoders();  // false (and a fault) when the counts jumped beyond the possible
     double distanceFromLander(const Pose& p) const;
     void endCommand(bool succeeded, const std::string& reason);
+    // Track travel since the last accepted fix (or set pose), and the estimate's
+    // uncertainty radius (FixGate).
+    double drivenSinceFix() const { return travel_mm_ - anchorTravel_mm_; }
+    double uncertainty_mm() const;
 
     TrackDrive& drive_;
     Clock& clock_;
@@ -115,7 +144,18 @@ class Engine {
     // The estimate at each tick of the last few seconds, so a fix measured in the past
     // (the tracker's frames are older than the message) is carried forward by the
     // odometry's motion since then.
-    std::deque<std::pair<TimePoint, Pose>> history_;
+    struct Past {
+        TimePoint time;
+        Pose estimate;
+        double travel_mm;
+    };
+    std::deque<Past> history_;
+    // Belt travel of the tracks ((|left| + |right|) / 2, no slip removed: an upper bound of
+    // the ground travel) since the engine started, and at the last accepted fix.
+    double travel_mm_ = 0.0;
+    double anchorTravel_mm_ = 0.0;
+    double anchorSigma_mm_ = 0.0;  // the last accepted fix's sigma (0: a set or start pose)
+    bool relocalize_ = false;
 };
 
 struct EngineStatus {
@@ -128,6 +168,9 @@ struct EngineStatus {
     std::optional<std::uint64_t> command_id;
     std::optional<std::pair<double, double>> target;  // modes 6, 7
     std::string position_source;                      // "odometry" or "localization"
+    double position_uncertainty_mm = 0.0;             // FixGate: the geofence's margin
+    double driven_since_fix_mm = 0.0;
+    bool relocalize_armed = false;
     double distance_from_lander_mm = 0.0;
     std::string last_stop_reason;
     std::string fault;

@@ -96,6 +96,9 @@ class MobilityClient {
     std::uint64_t setAccelerations(const mobility::AccelerationSettings& accelerations);
     std::uint64_t getConfig();
     std::uint64_t setPose(const mobility::Pose& pose);
+    // The operator accepts a re-localization: the next fix from one of rosad's fix_sources
+    // is taken however far it jumps from odometry (docs/mobility.md, "Fix gate").
+    std::uint64_t relocalize();
     std::uint64_t send(std::uint16_t minor, nlohmann::json body);
 
     // One message from the rover (anything else is ignored). False when it was not a
@@ -166,6 +169,8 @@ class MobilityLink {
     void stop();
     // As stop(), then waits for the rover to accept it.
     void stopAccepted();
+    // Arms rosad's re-localization (MobilityClient::relocalize) and waits for Accepted.
+    void relocalize();
     // Sends a drive command and waits for its end, keep-alives going out meanwhile.
     // Returns the daemon's reason; LinkError when refused, stopped early, when the link or
     // the rover falls silent, or (after telling the rover to stop) when `limit` passes.

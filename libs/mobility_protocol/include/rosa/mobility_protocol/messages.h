@@ -34,6 +34,7 @@ enum CommandMinor : std::uint16_t {
     SetAccelerations = 5,  // {"command_id", "accelerations": {...}}: idle only
     GetConfig = 6,         // {"command_id"}: answered with a Config reply
     SetPose = 7,           // {"command_id", "x_mm", "y_mm", "heading_deg"}: idle only
+    Relocalize = 8,        // {"command_id"}: the next fix is taken however far it jumps
 };
 
 enum StatusMinor : std::uint16_t { StatusReport = 1 };
@@ -43,7 +44,8 @@ enum ReplyMinor : std::uint16_t {
     Refused = 2,   // not taken: "reason"
     Done = 3,      // a motion ended as asked: "reason" says how ("reached the target ...")
     Stopped = 4,   // a motion ended early: "reason" (operator, watchdog, geofence, fault ...)
-    Config = 5,    // {"parameters", "accelerations", "geofence", "watchdog_timeout_ms"}
+    Config = 5,    // {"parameters", "accelerations", "geofence", "watchdog_timeout_ms" (a
+                   //  number, or "off"), "fix_sources"}
 };
 
 enum KeepAliveMinor : std::uint16_t { Alive = 1 };
@@ -85,7 +87,8 @@ struct RoverConfig {
     MobilityParameters parameters;
     AccelerationSettings accelerations;
     Geofence geofence;
-    std::optional<std::uint64_t> watchdog_timeout_ms;
+    std::optional<std::uint64_t> watchdog_timeout_ms;  // absent when off (or not sent)
+    bool watchdog_off = false;                         // "watchdog_timeout_ms": "off"
 };
 // Throws std::invalid_argument (InvalidParameter) naming the wrong field.
 RoverConfig configFromJson(const nlohmann::json& j);

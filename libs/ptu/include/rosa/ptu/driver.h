@@ -54,6 +54,22 @@ class LinkLostError : public PtuError {
     using PtuError::PtuError;
 };
 
+// --- what the driver accepts from the unit -------------------------------------------------
+// Every number the PTU reports at start-up (and after a reset) is range-checked before it is
+// used; one outside these bounds is a ProtocolError naming the command and the value, and
+// the driver stays unconnected (docs/ptu-protocol.md, "Values the driver accepts"). The
+// bounds hold both models (46.2857 and 185.1428 arc-seconds per position, factory speeds
+// 31..2902 positions/s, 2000 positions/s^2) with room for other units.
+struct ReportedBounds {
+    double minArcsecPerPosition = 10, maxArcsecPerPosition = 400;  // PR TR
+    double maxPanDeg = 180, maxTiltDeg = 90;              // PN PX TN TX and every position read
+    long minSpeed = 1, maxSpeed = 20000;                  // PS PB PU PL (and T), positions/s
+    long minAcceleration = 50, maxAcceleration = 200000;  // PA TA, positions/s^2
+};
+inline constexpr ReportedBounds kReportedBounds{};
+// The longest any wait for the end of a motion (`A`) may take, whatever was asked.
+inline constexpr std::chrono::milliseconds kMaxAwait{300000};
+
 // --- settings ------------------------------------------------------------------------------
 struct AngleRange {
     double min = 0, max = 0;
@@ -70,7 +86,7 @@ struct DriverOptions {
     SuiteLimits limits;
     std::chrono::milliseconds replyTimeout{1500};   // an ordinary command
     std::chrono::milliseconds resetTimeout{60000};  // `R` takes tens of seconds
-    std::chrono::milliseconds awaitTimeout{0};      // 0: from the range and speeds
+    std::chrono::milliseconds awaitTimeout{0};      // 0: from the range and speeds; <= kMaxAwait
     double panSign = 1.0;                           // -1 if the unit is wired the other way
 };
 
@@ -140,7 +156,13 @@ class Driver {
     // Relative to the current position; checked and sent as absolute targets.
     void moveBy(std::optional<double> panDeg, std::optional<double> tiltDeg);
     // Waits (A) until both axes have stopped; in slaved mode this starts the stored moves.
+    // The wait is awaitBound(timeout).
     void awaitMotion(std::optional<std::chrono::milliseconds> timeout = std::nullopt);
+    // How long awaitMotion(timeout) waits: `timeout`, or options' awaitTimeout, or (neither
+    // given) the worst move from the checked limits, speeds and acceleration (the whole range
+    // at the target speed plus both ramps) times 1.5 plus 3 s; never more than kMaxAwait.
+    std::chrono::milliseconds awaitBound(
+        std::optional<std::chrono::milliseconds> timeout = std::nullopt) const;
     // awaitMotion(), then proves the arrival: the verified position must equal the verified
     // target (PO/TO) and the target this driver last commanded. Returns the position; throws
     // PtuError ("did not arrive", or unreliable reads) saying that the PTU may be moving.
@@ -175,10 +197,13 @@ class Driver {
     long agreedNumber(const std::string& command);
     double agreedReal(const std::string& command);
     double queryReal(const std::string& command);
+    // A position the PTU reported, as positions, refused (ProtocolError) beyond kReportedBounds.
+    long reportedPosition(Axis axis, double value, const std::string& command) const;
     std::string readLine(std::chrono::milliseconds timeout, const std::string& command);
     void drain(std::chrono::milliseconds quiet, std::chrono::milliseconds atMost);
     void startUp();
     void readInfo();
+    void rereadInfo();  // readInfo(); on failure the link is dropped too
     void ensureConnected();
     void checkTarget(Axis axis, double degrees) const;
     std::chrono::milliseconds defaultAwaitTimeout() const;

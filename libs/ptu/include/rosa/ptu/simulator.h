@@ -33,11 +33,18 @@ struct SimulatorConfig {
     double resetSeconds = 20.0;  // the whole `R` sequence, in the clock's time
     serial::FaultPlan faults;
     unsigned seed = 46;  // the small unit-to-unit spread of the limits measured at reset
+    // Where each axis physically points at encoder position 0, deg: 0 in the nominal world,
+    // a field world's encoder zero offsets (docs/simulation.md). Only the physical angles
+    // of SimulatorState show it; the wire reports positions, as the real unit does.
+    double panZeroDeg = 0, tiltZeroDeg = 0;
 };
 
 // What the simulated controller is doing, for tests and `rosa ptu-sim`.
 struct SimulatorState {
     long panPosition = 0, tiltPosition = 0;
+    // The angles the axes physically point at: position times the resolution plus the
+    // encoder zero (what a camera on the head sees; the simulated world's truth).
+    double panDeg = 0, tiltDeg = 0;
     long panTarget = 0, tiltTarget = 0;
     long panMin = 0, panMax = 0, tiltMin = 0, tiltMax = 0;
     long panSpeed = 0, tiltSpeed = 0;

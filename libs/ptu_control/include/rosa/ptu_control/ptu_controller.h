@@ -79,6 +79,8 @@ class PtuController : public QObject {
     void connectTo(const QString& path);
     void disconnectPtu();
     void sendCommand(const QString& command);  // a raw command from the command window
+    // A position outside panRange()/tiltRange() (once known) or NaN is refused with an
+    // errorOccurred() naming it and the range; nothing is sent.
     void moveTo(std::optional<double> panDeg, std::optional<double> tiltDeg);
     void movePan(double deg) { moveTo(deg, std::nullopt); }
     void moveTilt(double deg) { moveTo(std::nullopt, deg); }
@@ -101,6 +103,8 @@ class PtuController : public QObject {
     // A failure the operator should read (refused move, time-out, link lost).
     void errorOccurred(const QString& message);
     void busyChanged(bool busy);
+    // A halt was sent: the old targets are void; the next read-back says where it stops.
+    void haltSent();
 
   private:
     using Job = std::function<void()>;

@@ -110,8 +110,19 @@ class VisionController : public QObject {
     std::uint64_t framesReceived() const { return stats().framesReceived; }
     // Frames the camera sent that never came (gaps in the sequence), since Start.
     std::uint64_t droppedFrames() const { return stats().dropped; }
-    // Over the last two seconds of frames; 0 once the stream is stale.
+    // Over the last two seconds of frames; 0 unless the lamp is Live (a stale stream, a
+    // lost hub or a stopped camera has no rate now, whatever it had before).
     double framesPerSecond() const;
+    // The last frame's age (on the clock) whenever the lamp is not Live: the picture shown
+    // is then an old one, and the window greys it with this age. Empty while Live or
+    // before the first frame.
+    std::optional<Duration> frameStaleAge() const;
+    // While receiving, a camera that reports itself "off" with its counts back at 0 (a
+    // rosad that restarted) is asked for frames again, at most this often: the stream
+    // resumes without Stop and Start.
+    Duration restartEvery() const;
+    // Starts asked again without the operator (since Connect).
+    std::uint64_t restartsAsked() const { return restarts_; }
     // The last frame's age when it came: the rover's capture time to now (wall clocks).
     std::optional<double> latencyMs() const { return stats().latencyMs; }
     std::uint64_t framesStored() const { return stored_; }
@@ -133,11 +144,15 @@ class VisionController : public QObject {
     void frameChanged();  // a new frame, or Show toggled
     void statsChanged();  // figures, lamp, camera status, store result
     void errorOccurred(const QString& message);
+    // The last error no longer holds (frames arrive again): a view clears it.
+    void errorCleared();
 
   private:
     void onMessage(const hub::Message& message);
     void onLinkState(hub::LinkState state);
     void onFrame(CameraFrame frame);
+    // Asks for frames again (no operator action), at most once per restartEvery().
+    void askAgain(TimePoint now);
     void storeFrame(const CameraFrame& frame);
     void setLamp(Lamp lamp);
     // Runs one camera command; false, with the reason shown, when it fails.
@@ -171,7 +186,10 @@ class VisionController : public QObject {
     Lamp lamp_ = Lamp::Off;
     QTimer lampTimer_;
     std::optional<CameraFrame> lastFrame_;
-    std::optional<TimePoint> lastFrameAt_;
+    std::optional<TimePoint> lastFrameAt_;      // stale counts from here (or from Start)
+    std::optional<TimePoint> lastFrameCameAt_;  // the frame shown came then
+    std::optional<TimePoint> lastAskedAt_;      // Start was last sent then
+    std::uint64_t restarts_ = 0;
     std::deque<TimePoint> recent_;
     std::unique_ptr<ImageStore> store_;
     std::uint64_t stored_ = 0;

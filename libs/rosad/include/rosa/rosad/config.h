@@ -2,6 +2,7 @@
 // rosad's configuration (docs/rosad.md): a JSON file, normally /etc/rosa/rosad.json,
 // overridden by command-line flags. Each module reads its own section under "modules".
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -31,7 +32,11 @@ struct DaemonConfig {
 // Parses a configuration document; std::invalid_argument naming the key and what is wrong
 // (unknown keys are refused too, so a typo never goes unnoticed).
 DaemonConfig configFromJson(const nlohmann::json& doc);
-// Reads and parses a file; std::runtime_error naming the path.
+// The largest configuration file taken, and its deepest nesting of brackets.
+inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
+inline constexpr std::size_t kMaxConfigNesting = 32;
+// Reads (libs/core bounded_file: a regular file of at most kMaxConfigBytes, never a FIFO or
+// a device) and parses a file; std::runtime_error naming the path.
 DaemonConfig loadConfig(const std::filesystem::path& path);
 nlohmann::json configToJson(const DaemonConfig& config);
 

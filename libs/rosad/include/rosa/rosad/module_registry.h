@@ -30,6 +30,9 @@ class ModuleRegistry {
   public:
     // Creates the module for the effective configuration (it reads its own section).
     using Factory = std::function<std::unique_ptr<Module>(const DaemonConfig&)>;
+    // Checks a module's section as its start() will (throws std::invalid_argument naming
+    // the key), without opening any device: --print-config and the start agree.
+    using Check = std::function<void(const nlohmann::json& section)>;
 
     struct Selection {
         std::vector<std::string> enabled;   // to create, in registration order
@@ -38,7 +41,7 @@ class ModuleRegistry {
     };
 
     // A built-in module. std::invalid_argument for an empty or repeated name.
-    void add(std::string name, Factory factory);
+    void add(std::string name, Factory factory, Check check = {});
     // A module this rosad knows of but was built without (apps/rosad's ROSAD_MODULES).
     void addNotBuilt(std::string name);
 
@@ -48,6 +51,9 @@ class ModuleRegistry {
     // Which modules the configuration turns on. ModuleSelectionError naming the key for an
     // unknown module ("modules.camra") or an explicitly enabled module not built in.
     Selection select(const DaemonConfig& config) const;
+    // Runs the Check of every module `selection` enables; ModuleConfigError
+    // ("modules.mobility: ...") for the first section that its module would refuse.
+    void check(const DaemonConfig& config, const Selection& selection) const;
     // select(), then creates every enabled module and adds it to the daemon.
     Selection addTo(Daemon& daemon) const;
 
@@ -55,10 +61,17 @@ class ModuleRegistry {
     struct Entry {
         std::string name;
         Factory factory;  // empty: not built in
+        Check check;      // empty: nothing to check before start
     };
     const Entry* find(const std::string& name) const;
     std::string knownList() const;
     std::vector<Entry> entries_;
+};
+
+// A module's section its module would refuse.
+class ModuleConfigError : public std::invalid_argument {
+  public:
+    using std::invalid_argument::invalid_argument;
 };
 
 // The command line's --enable / --disable: sets modules.<name>.enabled.

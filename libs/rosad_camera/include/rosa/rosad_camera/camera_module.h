@@ -13,6 +13,8 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "rosa/core/endpoint.h"
 #include "rosa/rosad/module.h"
 #include "rosa/rosad_camera/frame_source.h"
@@ -32,5 +34,7 @@ struct CameraModuleOptions {
 };
 
 std::unique_ptr<rosad::Module> makeCameraModule(CameraModuleOptions options = {});
+// The section's checks of start(), without a camera: std::invalid_argument naming the key.
+void checkCameraConfig(const nlohmann::json& section);
 
 }  // namespace rosa::rosad_camera

@@ -8,10 +8,14 @@
 
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "rosa/rosad/module.h"
 
 namespace rosa::rosad_marker {
 
 std::unique_ptr<rosad::Module> makeMarkerModule();
+// The section's checks of start(), without a board: std::invalid_argument naming the key.
+void checkMarkerConfig(const nlohmann::json& section);
 
 }  // namespace rosa::rosad_marker

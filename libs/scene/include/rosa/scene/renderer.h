@@ -10,6 +10,7 @@
 #include "rosa/calib/calibration.h"
 #include "rosa/capture/capture_set.h"
 #include "rosa/frames/frames.h"
+#include "rosa/scene/field.h"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 namespace rosa::scene {
@@ -79,6 +81,10 @@ struct CaptureOptions {
 class Renderer {
   public:
     Renderer(const calib::Calibration& calibration, Realism realism = {});
+    // A field world's renderer (field.h): `calibration` is the cameras as built
+    // (FieldWorld::cameras), `asBuilt` the head's and the rover's geometry and the sensors'
+    // gain. Without it (the constructor above) the renderer is the nominal model, exactly.
+    Renderer(const calib::Calibration& calibration, Realism realism, AsBuilt asBuilt);
 
     // One 8-bit grey frame. `noiseSeed` draws the sensor noise and the frame's ambient
     // light; the same seed gives the same frame.
@@ -99,7 +105,11 @@ class Renderer {
                                          const std::vector<rosa::Led>& leds, double brightness,
                                          uint64_t seed, const CaptureOptions& options = {}) const;
 
+    // Where the LED really is, base frame (as built: off the nominal layout in a field world).
+    Eigen::Vector3d ledBase(const RoverPose& pose, rosa::Led led) const;
+
     const Realism& realism() const { return realism_; }
+    const std::optional<AsBuilt>& asBuilt() const { return asBuilt_; }
     const calib::Calibration& calibration() const { return calibration_; }
     // Camera (left or right) to base transform at the given PTU angles.
     Eigen::Isometry3d cameraToBase(capture::Camera camera, const frames::PtuAngles& angles) const;
@@ -114,6 +124,7 @@ class Renderer {
 
     calib::Calibration calibration_;
     Realism realism_;
+    std::optional<AsBuilt> asBuilt_;
     frames::LanderFrames frames_;
     // Undistorted normalized ray (x, y) of every pixel, per camera (CV_64FC2).
     cv::Mat rays_[2];
