@@ -14,6 +14,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libzmq3-dev libssl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # bench_hub starts a real NATS broker (2.9) as a child to compare the hub with
+  nats-server
   # real stereo chessboard photographs we did not make (OpenCV's stereo_calib sample set)
   opencv-doc
   # seeing windows as an operator does (screenshots under Xvfb)

@@ -93,6 +93,15 @@ void CameraView::paintEvent(QPaintEvent*) {
     // LEDs lie a few pixels apart at range: labels beside them would overlap).
     const double line = p.fontMetrics().height() + 2;
     double legendY = target.top() + p.fontMetrics().height() + 12;
+    if (view.overlayStop > 0 && !view.seen.empty()) {  // which fix the rings are of
+        const QString title = tr("LEDs of stop %1").arg(view.overlayStop);
+        const QRectF box(target.left() + 6, legendY, p.fontMetrics().horizontalAdvance(title) + 12,
+                         line);
+        p.fillRect(box, QColor(0, 0, 0, 170));
+        p.setPen(QColor(235, 235, 235));
+        p.drawText(box.adjusted(6, 0, 0, 0), Qt::AlignVCenter | Qt::AlignLeft, title);
+        legendY += line;
+    }
     for (const auto& s : view.seen) {
         const QPointF c = toView(s.centroid);
         const QColor colour = s.saturated ? QColor(255, 60, 60) : ledColour(s.led);
@@ -126,8 +135,6 @@ void CameraView::paintEvent(QPaintEvent*) {
         head += tr("  ·  STALE (%1 old)").arg(age);
     else if (status.frameAge && *status.frameAge > fresh.limit())
         head += tr("  ·  frame %1 old (the tracker reads at its steps)").arg(age);
-    if (view.overlayStop > 0)
-        head += tr("  ·  LEDs of stop %1").arg(view.overlayStop);
     p.setFont(font());
     const QRectF headBox(target.left(), target.top(), target.width(), p.fontMetrics().height() + 6);
     p.fillRect(headBox, QColor(0, 0, 0, 150));

@@ -1,4 +1,4 @@
-# bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (docs/hub-benchmark.md).
+# bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy and nats-server (docs/hub-benchmark.md).
 if(NOT ROSA_BUILD_BENCH)
   return()
 endif()

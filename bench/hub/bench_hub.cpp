@@ -1,12 +1,20 @@
-// bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (libzmq), in one run on loopback.
+// bench_hub: the hub against a ZeroMQ XPUB/XSUB proxy (libzmq) and a NATS server (nats-server,
+// driven by a raw-protocol client of our own), in one run on loopback.
 // Each broker runs in its own child process (so its memory can be read alone): the hub
-// is the deployed rosa-hub program; the clients run here. Figures: round-trip latency of small
+// is the deployed rosa-hub program, NATS the nats-server program (skipped, saying so, where it is
+// not installed); the clients run here. Figures: round-trip latency of small
 // messages (p50/p99), messages per second, 640x480 JPEG frames per second to four subscribers while
 // a fifth is stalled, command latency during that image stream, and broker memory with 20 clients.
 //
 //   bench_hub [--seconds S] [--rtt-samples N] [--throughput-messages N] [--fps F]
-//             [--hub-program PATH]
+//             [--hub-program PATH] [--nats-server PATH]
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,13 +28,17 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -60,7 +72,23 @@ struct Figures {
     bool stalledDropsKnown = false;
     double rss20MiB = 0, peakMiB = 0, anon20MiB = 0, idleMiB = 0;
     std::size_t cmdCount = 0;
+    int delivered = 0, sent = 0;  // throughput test: messages received / published
+    bool imagesMeasured = true;   // the JPEG and command rows (not run against NATS)
+    // ZeroMQ only: the throughput test at libzmq's default high-water marks (the earlier row).
+    double defaultHwmThroughput = 0, defaultHwmLossPercent = 0;
+    int defaultHwmDelivered = 0, defaultHwmSent = 0;
 };
+
+// The machine is shared: every run says how busy it was.
+std::string loadAverage() {
+    std::ifstream in("/proc/loadavg");
+    double one = 0, five = 0, fifteen = 0;
+    if (!(in >> one >> five >> fifteen))
+        return "unknown";
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(2) << one << " / " << five << " / " << fifteen;
+    return s.str();
+}
 
 double percentile(std::vector<double> v, double p) {
     if (v.empty())
@@ -164,6 +192,7 @@ Child startHub(const std::string& program, const std::string& secretFile) {
         throw std::runtime_error("pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the benchmark
         dup2(fds[1], 1);
         ::close(fds[0]);
         ::close(fds[1]);
@@ -203,16 +232,26 @@ int endpointPort(void* socket) {
     return std::stoi(text.substr(text.rfind(':') + 1));
 }
 
-Child forkZmqProxy() {
+// unlimitedHwm: high-water marks of 0 on both proxy sockets, so the proxy can never drop
+// (the loss-free configuration of the throughput row); otherwise libzmq's defaults (1000).
+Child forkZmqProxy(bool unlimitedHwm) {
     int fds[2];
     if (pipe(fds) != 0)
         throw std::runtime_error("pipe failed");
     const pid_t pid = fork();
     if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
         ::close(fds[0]);
         void* context = zmq_ctx_new();
         void* xsub = zmq_socket(context, ZMQ_XSUB);
         void* xpub = zmq_socket(context, ZMQ_XPUB);
+        if (unlimitedHwm) {
+            const int zero = 0;
+            for (void* socket : {xsub, xpub}) {
+                zmq_setsockopt(socket, ZMQ_SNDHWM, &zero, sizeof zero);
+                zmq_setsockopt(socket, ZMQ_RCVHWM, &zero, sizeof zero);
+            }
+        }
         zmq_bind(xsub, "tcp://127.0.0.1:*");
         zmq_bind(xpub, "tcp://127.0.0.1:*");
         const int ports[2] = {endpointPort(xsub), endpointPort(xpub)};
@@ -227,6 +266,353 @@ Child forkZmqProxy() {
     }
     ::close(fds[0]);
     return Child{pid, {ports[0], ports[1]}};
+}
+
+// ---- NATS: nats-server as a child, and a raw-protocol client of our own ----
+
+// The nats-server program: the one given, else the first on PATH or in the sbin folders
+// (Debian installs it as /usr/sbin/nats-server). Empty if there is none.
+std::string findNatsServer(const std::string& given) {
+    if (!given.empty())
+        return ::access(given.c_str(), X_OK) == 0 ? given : "";
+    std::vector<std::string> dirs;
+    if (const char* path = std::getenv("PATH")) {
+        std::istringstream s(path);
+        std::string dir;
+        while (std::getline(s, dir, ':'))
+            if (!dir.empty())
+                dirs.push_back(dir);
+    }
+    for (const char* dir : {"/usr/sbin", "/usr/local/sbin", "/sbin", "/usr/bin"})
+        dirs.emplace_back(dir);
+    for (const auto& dir : dirs) {
+        const std::string candidate = dir + "/nats-server";
+        if (::access(candidate.c_str(), X_OK) == 0)
+            return candidate;
+    }
+    return "";
+}
+
+// A port the kernel just handed out on 127.0.0.1 (nats-server needs a number, not 0).
+int freeLoopbackPort() {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t size = sizeof address;
+    if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &size) != 0) {
+        if (fd >= 0)
+            ::close(fd);
+        throw std::runtime_error("no free loopback port");
+    }
+    ::close(fd);
+    return ntohs(address.sin_port);
+}
+
+// A TCP connection to 127.0.0.1:port with Nagle off, or -1.
+int connectLoopback(int port) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0)
+        return -1;
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    address.sin_port = htons(static_cast<std::uint16_t>(port));
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    const int one = 1;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    return fd;
+}
+
+// One client connection speaking the NATS text protocol: INFO, CONNECT, SUB, PUB, MSG,
+// PING/PONG, +OK/-ERR. Not thread-safe: each connection is used by one thread.
+class NatsConnection {
+  public:
+    explicit NatsConnection(int port) : fd_(connectLoopback(port)) {
+        if (fd_ < 0)
+            throw std::runtime_error("cannot connect to nats-server on 127.0.0.1:" +
+                                     std::to_string(port));
+        const auto info = line(5000);
+        if (!info || info->rfind("INFO ", 0) != 0) {
+            ::close(fd_);
+            throw std::runtime_error("nats-server sent no INFO line");
+        }
+        info_ = *info;
+        write(
+            "CONNECT {\"verbose\":false,\"pedantic\":false,\"echo\":false,"
+            "\"name\":\"bench_hub\",\"lang\":\"c++\",\"version\":\"1\",\"protocol\":0}\r\n");
+        flush();
+    }
+    ~NatsConnection() { ::close(fd_); }
+    NatsConnection(const NatsConnection&) = delete;
+    NatsConnection& operator=(const NatsConnection&) = delete;
+
+    const std::string& info() const { return info_; }
+    void subscribe(const std::string& subject, int sid) {
+        write("SUB " + subject + " " + std::to_string(sid) + "\r\n");
+    }
+    void publish(const std::string& subject, const Bytes& payload) {
+        std::string frame = "PUB " + subject + " " + std::to_string(payload.size()) + "\r\n";
+        frame.append(payload.begin(), payload.end());
+        frame += "\r\n";
+        write(frame);
+    }
+    // PING, then waits for the PONG: the server has processed everything sent before it
+    // (a SUB is in place once flush returns). Messages arriving meanwhile are kept.
+    void flush() {
+        write("PING\r\n");
+        const auto deadline = Clock::now() + 5s;
+        const long pongs = pongs_;
+        while (pongs_ == pongs) {
+            if (Clock::now() > deadline)
+                throw std::runtime_error("nats-server did not answer PING within 5 s");
+            if (auto m = next(50))
+                pending_.push_back(std::move(*m));
+        }
+    }
+    // The next MSG's payload, waiting up to timeoutMs.
+    std::optional<Bytes> receive(int timeoutMs) {
+        if (!pending_.empty()) {
+            Bytes m = std::move(pending_.front());
+            pending_.pop_front();
+            return m;
+        }
+        return next(timeoutMs);
+    }
+
+  private:
+    void write(const std::string& data) {
+        std::size_t done = 0;
+        while (done < data.size()) {
+            const ssize_t n = ::send(fd_, data.data() + done, data.size() - done, MSG_NOSIGNAL);
+            if (n < 0 && errno == EINTR)
+                continue;
+            if (n <= 0)
+                throw std::runtime_error("nats-server connection closed while writing");
+            done += static_cast<std::size_t>(n);
+        }
+    }
+    // Reads what the socket has, waiting up to timeoutMs; false on timeout.
+    bool fill(int timeoutMs) {
+        pollfd p{fd_, POLLIN, 0};
+        const int ready = ::poll(&p, 1, std::max(0, timeoutMs));
+        if (ready <= 0)
+            return false;
+        char chunk[65536];
+        const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+        if (n <= 0)
+            throw std::runtime_error("nats-server closed the connection");
+        if (start_ > 0 && start_ == buffer_.size()) {
+            buffer_.clear();
+            start_ = 0;
+        } else if (start_ > (1u << 20)) {
+            buffer_.erase(0, start_);
+            start_ = 0;
+        }
+        buffer_.append(chunk, static_cast<std::size_t>(n));
+        return true;
+    }
+    static int remainingMs(Clock::time_point deadline) {
+        return static_cast<int>(
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count());
+    }
+    std::optional<std::string> line(int timeoutMs) {
+        const auto deadline = Clock::now() + std::chrono::milliseconds(timeoutMs);
+        for (;;) {
+            const auto end = buffer_.find("\r\n", start_);
+            if (end != std::string::npos) {
+                std::string text = buffer_.substr(start_, end - start_);
+                start_ = end + 2;
+                return text;
+            }
+            if (!fill(remainingMs(deadline)))
+                return std::nullopt;
+        }
+    }
+    // Handles control lines until a MSG's payload is complete or timeoutMs passes.
+    std::optional<Bytes> next(int timeoutMs) {
+        const auto deadline = Clock::now() + std::chrono::milliseconds(timeoutMs);
+        for (;;) {
+            const auto end = buffer_.find("\r\n", start_);
+            if (end == std::string::npos) {
+                if (!fill(remainingMs(deadline)))
+                    return std::nullopt;
+                continue;
+            }
+            const std::string head = buffer_.substr(start_, end - start_);
+            if (head.rfind("MSG ", 0) == 0) {
+                // MSG <subject> <sid> [reply-to] <#bytes>
+                const auto space = head.rfind(' ');
+                const std::size_t size = std::stoul(head.substr(space + 1));
+                if (buffer_.size() < end + 2 + size + 2) {
+                    if (!fill(remainingMs(deadline)))
+                        return std::nullopt;
+                    continue;
+                }
+                const auto* data = reinterpret_cast<const std::uint8_t*>(buffer_.data()) + end + 2;
+                Bytes payload(data, data + size);
+                start_ = end + 2 + size + 2;
+                return payload;
+            }
+            start_ = end + 2;
+            if (head == "PING")
+                write("PONG\r\n");
+            else if (head == "PONG")
+                ++pongs_;
+            else if (head.rfind("-ERR", 0) == 0)
+                throw std::runtime_error("nats-server: " + head);
+            // +OK and INFO updates need nothing.
+        }
+    }
+
+    int fd_;
+    std::string buffer_;
+    std::size_t start_ = 0;
+    long pongs_ = 0;
+    std::deque<Bytes> pending_;
+    std::string info_;
+};
+
+// nats-server on a free loopback port (127.0.0.1 only), its output in logPath. Waits,
+// bounded, until it accepts a client; tries three ports (another program may take the
+// one we picked before the server binds it).
+Child startNats(const std::string& program, const std::string& logPath, std::string& version) {
+    std::string why;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+        const int port = freeLoopbackPort();
+        const std::string portText = std::to_string(port);
+        const pid_t pid = fork();
+        if (pid < 0)
+            throw std::runtime_error("fork failed");
+        if (pid == 0) {
+            prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the benchmark
+            const int log = ::open(logPath.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0600);
+            if (log >= 0) {
+                dup2(log, 1);
+                dup2(log, 2);
+            }
+            execl(program.c_str(), program.c_str(), "-a", "127.0.0.1", "-p", portText.c_str(),
+                  nullptr);
+            _exit(127);
+        }
+        Child child{pid, {port}};
+        const auto deadline = Clock::now() + 10s;
+        while (Clock::now() < deadline) {
+            int status = 0;
+            if (waitpid(pid, &status, WNOHANG) == pid) {
+                child.pid = -1;
+                std::ifstream log(logPath);
+                std::string said, l;
+                while (std::getline(log, l) && said.size() < 400)
+                    said += (said.empty() ? "" : " | ") + l;
+                why = program + " exited at start" + (said.empty() ? "" : ": " + said);
+                break;
+            }
+            try {
+                NatsConnection probe(port);
+                const auto at = probe.info().find("\"version\":\"");
+                if (at != std::string::npos) {
+                    const auto from = at + 11;
+                    version = probe.info().substr(from, probe.info().find('"', from) - from);
+                }
+                return child;
+            } catch (const std::exception& e) {
+                why = e.what();
+                std::this_thread::sleep_for(20ms);  // start-up poll, bounded by the deadline
+            }
+        }
+        child.stop();
+        if (why.empty())
+            why = program + " did not accept within 10 s";
+    }
+    throw std::runtime_error(why);
+}
+
+// Waits until `received` reaches `sent`, at most 3 s.
+void drain(int sent, const std::atomic<int>& received) {
+    const auto deadline = Clock::now() + 3s;
+    while (received < sent && Clock::now() < deadline)
+        std::this_thread::yield();
+}
+
+Figures benchNats(const Settings& settings, pid_t natsPid, int port) {
+    Figures f;
+    f.imagesMeasured = false;
+    f.idleMiB = rssMiB(natsPid, "VmRSS:");
+    {
+        std::vector<std::unique_ptr<NatsConnection>> clients;
+        for (int i = 0; i < 20; ++i) {
+            clients.push_back(std::make_unique<NatsConnection>(port));
+            clients.back()->subscribe("idle.101", 1);
+            clients.back()->flush();
+        }
+        f.rss20MiB = rssMiB(natsPid, "VmRSS:");
+        f.anon20MiB = rssMiB(natsPid, "RssAnon:");
+    }
+    {
+        NatsConnection a(port), b(port);
+        a.subscribe("rtt.b2a", 1);
+        b.subscribe("rtt.a2b", 1);
+        a.flush();
+        b.flush();
+        std::atomic<bool> done{false};
+        std::thread echo([&] {
+            while (!done) {
+                if (auto m = b.receive(50))
+                    b.publish("rtt.b2a", *m);
+            }
+        });
+        std::vector<double> rtts;
+        for (int i = 0; i < settings.rttSamples + 200; ++i) {
+            const auto start = Clock::now();
+            a.publish("rtt.a2b", Bytes(32, 1));
+            if (!a.receive(1000))
+                continue;
+            if (i >= 200)
+                rtts.push_back(
+                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+        }
+        done = true;
+        echo.join();
+        f.rttP50us = percentile(rtts, 0.5);
+        f.rttP99us = percentile(rtts, 0.99);
+    }
+    {
+        NatsConnection pub(port), sub(port);
+        sub.subscribe("tp", 1);
+        sub.flush();
+        std::atomic<int> received{0};
+        std::atomic<bool> done{false};
+        std::thread reader([&] {
+            while (!done) {
+                if (auto m = sub.receive(20); m && m->size() == 64)
+                    ++received;
+            }
+        });
+        const auto start = Clock::now();
+        int sent = 0;
+        const Bytes payload(64, 2);
+        while (sent < settings.throughputMessages) {
+            if (!windowOpens(sent, received))
+                break;
+            pub.publish("tp", payload);
+            ++sent;
+        }
+        drain(sent, received);
+        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+        done = true;
+        reader.join();
+        f.delivered = received;
+        f.sent = sent;
+        f.throughput = received / elapsed;
+        f.lossPercent = 100.0 * (sent - received) / sent;
+    }
+    f.peakMiB = rssMiB(natsPid, "VmHWM:");
+    return f;
 }
 
 // ---- the hub's side ----
@@ -315,6 +701,8 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
         done = true;
         reader.join();
+        f.delivered = received;
+        f.sent = sent;
         f.throughput = received / elapsed;
         f.lossPercent = 100.0 * (sent - received) / sent;
     }
@@ -396,14 +784,125 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
     return f;
 }
 
+// ---- the hub through a raw-protocol client ----
+// NATS is driven by a minimal client of our own (one blocking socket, no I/O thread); the
+// hub's rows use rosa::hub::Client (an I/O thread and an inbox per client). These rows use
+// RawPeer instead, the same kind of client as NATS gets, so the broker can be told apart
+// from the client library.
+
+std::unique_ptr<rosa::hub::RawPeer> rawHubPeer(int port, const std::string& name) {
+    auto peer = std::make_unique<rosa::hub::RawPeer>(
+        rosa::Endpoint{"127.0.0.1", static_cast<std::uint16_t>(port)});
+    if (!peer->authenticate(kSecret) || peer->registerAs(name) == 0)
+        throw std::runtime_error("a raw peer could not join the hub as " + name);
+    return peer;
+}
+
+void rawPublish(rosa::hub::RawPeer& peer, std::uint16_t major, const Bytes& payload) {
+    rosa::hub::wire::MessageBody body;
+    body.message.major = major;
+    body.message.routing = rosa::hub::Routing::Publish;
+    body.message.delivery = rosa::hub::Delivery::Reliable;
+    body.message.payload = payload;
+    peer.sendFrame(rosa::hub::wire::FrameType::Message, rosa::hub::wire::encode(body));
+}
+
+// The next Message frame's payload within timeout (other frames, e.g. heartbeats, skipped).
+std::optional<Bytes> rawReceive(rosa::hub::RawPeer& peer, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+        auto frame = peer.readFrame(deadline - Clock::now());
+        if (!frame)
+            return std::nullopt;
+        if (frame->type == rosa::hub::wire::FrameType::Message)
+            return rosa::hub::wire::decodeMessage(frame->body).message.payload;
+    }
+    return std::nullopt;
+}
+
+struct RawHubFigures {
+    double rttP50us = 0, rttP99us = 0, throughput = 0, lossPercent = 0;
+    int delivered = 0, sent = 0;
+};
+
+RawHubFigures benchHubRaw(const Settings& settings, int port) {
+    RawHubFigures f;
+    {
+        auto a = rawHubPeer(port, "raw-rtt-a");
+        auto b = rawHubPeer(port, "raw-rtt-b");
+        if (!a->subscribe({21, std::nullopt, ""}) || !b->subscribe({20, std::nullopt, ""}))
+            throw std::runtime_error("a raw peer's subscription was refused");
+        std::atomic<bool> done{false};
+        std::thread echo([&] {
+            while (!done) {
+                if (auto m = rawReceive(*b, 50ms))
+                    rawPublish(*b, 21, *m);
+            }
+        });
+        std::vector<double> rtts;
+        const Bytes payload(32, 1);
+        for (int i = 0; i < settings.rttSamples + 200; ++i) {
+            const auto start = Clock::now();
+            rawPublish(*a, 20, payload);
+            if (!rawReceive(*a, 1000ms))
+                continue;
+            if (i >= 200)
+                rtts.push_back(
+                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+        }
+        done = true;
+        echo.join();
+        f.rttP50us = percentile(rtts, 0.5);
+        f.rttP99us = percentile(rtts, 0.99);
+    }
+    {
+        auto pub = rawHubPeer(port, "raw-tp-pub");
+        auto sub = rawHubPeer(port, "raw-tp-sub");
+        if (!sub->subscribe({22, std::nullopt, ""}))
+            throw std::runtime_error("a raw peer's subscription was refused");
+        std::atomic<int> received{0};
+        std::atomic<bool> done{false};
+        std::thread reader([&] {
+            while (!done) {
+                if (auto m = rawReceive(*sub, 20ms); m && m->size() == 64)
+                    ++received;
+            }
+        });
+        const auto start = Clock::now();
+        int sent = 0;
+        const Bytes payload(64, 2);
+        while (sent < settings.throughputMessages) {
+            if (!windowOpens(sent, received))
+                break;
+            rawPublish(*pub, 22, payload);
+            ++sent;
+        }
+        drain(sent, received);
+        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+        done = true;
+        reader.join();
+        f.delivered = received;
+        f.sent = sent;
+        f.throughput = received / elapsed;
+        f.lossPercent = 100.0 * (sent - received) / sent;
+    }
+    return f;
+}
+
 // ---- the ZeroMQ side ----
 
 struct ZmqSocket {
     void* socket = nullptr;
-    ZmqSocket(void* context, int type, const std::string& endpoint) {
+    // unlimitedHwm: high-water marks of 0, so this socket never drops (see forkZmqProxy).
+    ZmqSocket(void* context, int type, const std::string& endpoint, bool unlimitedHwm = false) {
         socket = zmq_socket(context, type);
         int linger = 0;
         zmq_setsockopt(socket, ZMQ_LINGER, &linger, sizeof linger);
+        if (unlimitedHwm) {
+            const int zero = 0;
+            zmq_setsockopt(socket, ZMQ_SNDHWM, &zero, sizeof zero);
+            zmq_setsockopt(socket, ZMQ_RCVHWM, &zero, sizeof zero);
+        }
         zmq_connect(socket, endpoint.c_str());
     }
     ~ZmqSocket() { zmq_close(socket); }
@@ -445,7 +944,45 @@ void joinZmq(ZmqSocket& pub, ZmqSocket& sub, char topic) {
     }
 }
 
-Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy) {
+struct Throughput {
+    double perSecond = 0, lossPercent = 0;
+    int delivered = 0, sent = 0;
+};
+
+// One publisher, one subscriber through the proxy at in/out, 64-byte messages, at most
+// kWindow in flight; only the 64-byte messages are counted (the join probes are 8 bytes).
+Throughput zmqThroughput(void* context, const std::string& in, const std::string& out,
+                         const Settings& settings, bool unlimitedHwm) {
+    ZmqSocket pub(context, ZMQ_PUB, in, unlimitedHwm), sub(context, ZMQ_SUB, out, unlimitedHwm);
+    sub.subscribe('T');
+    joinZmq(pub, sub, 'T');
+    std::atomic<int> received{0};
+    std::atomic<bool> done{false};
+    std::thread reader([&] {
+        while (!done) {
+            if (auto m = sub.receive(20); m && m->size() == 64)
+                ++received;
+        }
+    });
+    const auto start = Clock::now();
+    int sent = 0;
+    while (sent < settings.throughputMessages) {
+        if (!windowOpens(sent, received))
+            break;  // a message was lost: the rest would wait for ever
+        pub.send('T', Bytes(64, 2));
+        ++sent;
+    }
+    drain(sent, received);
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    done = true;
+    reader.join();
+    return {received / elapsed, 100.0 * (sent - received) / sent, received.load(), sent};
+}
+
+// proxy: libzmq's default high-water marks (every row but throughput); lossFree: high-water
+// marks of 0 on the proxy and on the throughput test's sockets (the throughput row).
+Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy,
+                 const Child& lossFree) {
     Figures f;
     const std::string in = "tcp://127.0.0.1:" + std::to_string(proxy.ports[0]);
     const std::string out = "tcp://127.0.0.1:" + std::to_string(proxy.ports[1]);
@@ -492,33 +1029,18 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         f.rttP99us = percentile(rtts, 0.99);
     }
     {
-        ZmqSocket pub(context, ZMQ_PUB, in), sub(context, ZMQ_SUB, out);
-        sub.subscribe('T');
-        joinZmq(pub, sub, 'T');
-        std::atomic<int> received{0};
-        std::atomic<bool> done{false};
-        std::thread reader([&] {
-            while (!done) {
-                if (sub.receive(20))
-                    ++received;
-            }
-        });
-        const auto start = Clock::now();
-        int sent = 0;
-        while (sent < settings.throughputMessages) {
-            if (!windowOpens(sent, received))
-                break;  // a message was lost: the rest would wait for ever
-            pub.send('T', Bytes(64, 2));
-            ++sent;
-        }
-        const auto deadline = Clock::now() + 3s;
-        while (received < sent && Clock::now() < deadline)
-            std::this_thread::yield();
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        done = true;
-        reader.join();
-        f.throughput = received / elapsed;
-        f.lossPercent = 100.0 * (sent - received) / sent;
+        const auto endpoint = [](int port) { return "tcp://127.0.0.1:" + std::to_string(port); };
+        const Throughput t = zmqThroughput(context, endpoint(lossFree.ports[0]),
+                                           endpoint(lossFree.ports[1]), settings, true);
+        f.throughput = t.perSecond;
+        f.lossPercent = t.lossPercent;
+        f.delivered = t.delivered;
+        f.sent = t.sent;
+        const Throughput d = zmqThroughput(context, in, out, settings, false);
+        f.defaultHwmThroughput = d.perSecond;
+        f.defaultHwmLossPercent = d.lossPercent;
+        f.defaultHwmDelivered = d.delivered;
+        f.defaultHwmSent = d.sent;
     }
     {
         ZmqSocket camera(context, ZMQ_PUB, in), ground(context, ZMQ_PUB, in);
@@ -608,80 +1130,179 @@ std::string fixed(double v, int precision) {
 
 int main(int argc, char** argv) {
     Settings settings;
-    CLI::App app{"bench_hub: the rosa hub against a ZeroMQ XPUB/XSUB proxy on loopback"};
+    CLI::App app{
+        "bench_hub: the rosa hub against a ZeroMQ XPUB/XSUB proxy and a NATS server on "
+        "loopback"};
     app.add_option("--seconds", settings.seconds, "Length of the image stream")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(CLI::Range(0.01, 3600.0));
     app.add_option("--rtt-samples", settings.rttSamples, "Round trips measured")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(CLI::Range(1, 10000000));
     app.add_option("--throughput-messages", settings.throughputMessages,
                    "Messages published in the throughput test")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000000));
     app.add_option("--fps", settings.fps, "Frames per second the camera offers")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(CLI::Range(0.1, 1000.0));
     std::string hubProgram = ROSA_HUB_PROGRAM;
     app.add_option("--hub-program", hubProgram, "The hub program to measure")
         ->capture_default_str();
+    std::string natsGiven;
+    app.add_option("--nats-server", natsGiven,
+                   "The nats-server program (default: from PATH or /usr/sbin; skipped if none)");
     CLI11_PARSE(app, argc, argv);
     spdlog::set_level(spdlog::level::warn);
+    const std::string natsProgram = findNatsServer(natsGiven);
+    if (!natsGiven.empty() && natsProgram.empty()) {
+        std::cerr << "bench_hub: --nats-server " << natsGiven << ": not an executable program\n";
+        return 2;
+    }
+    const std::string loadAtStart = loadAverage();
 
-    // Brokers first, before this process starts any thread.
-    const std::string secretFile = writeSecretFile();
-    Child hub = startHub(hubProgram, secretFile);
-    ::unlink(secretFile.c_str());  // read at start-up
-    Child proxy = forkZmqProxy();
+    // Brokers first, before this process starts any thread. Every child is stopped when
+    // main returns, however it returns, and dies with this process (PR_SET_PDEATHSIG).
+    Child hub, proxy, lossFreeProxy, nats;
+    char natsLog[] = "/tmp/bench_hub_nats_XXXXXX";  // nats-server's own output
+    const int natsLogFd = mkstemp(natsLog);
+    if (natsLogFd >= 0)
+        ::close(natsLogFd);
+    struct StopAll {
+        std::vector<Child*> children;
+        std::string log;
+        ~StopAll() {
+            for (Child* c : children)
+                c->stop();
+            ::unlink(log.c_str());
+        }
+    } stopAll{{&hub, &proxy, &lossFreeProxy, &nats}, natsLog};
+    std::string natsSkipped, natsVersion;
+    try {
+        const std::string secretFile = writeSecretFile();
+        hub = startHub(hubProgram, secretFile);
+        ::unlink(secretFile.c_str());  // read at start-up
+        proxy = forkZmqProxy(false);
+        lossFreeProxy = forkZmqProxy(true);
+        if (natsProgram.empty()) {
+            natsSkipped = "nats-server is not installed (apt-get install nats-server)";
+        } else {
+            try {
+                nats = startNats(natsProgram, natsLog, natsVersion);
+                ::unlink(natsLog);  // only needed to say why a start failed
+            } catch (const std::exception& e) {
+                natsSkipped = e.what();
+            }
+        }
+    } catch (const std::exception& e) {
+        std::cerr << "bench_hub: " << e.what() << "\n";
+        return 1;
+    }
     const Bytes jpeg = makeJpeg();
     std::cout << "bench_hub: loopback, " << std::thread::hardware_concurrency() << " cores; JPEG "
               << jpeg.size() / 1024 << " KiB (640x480), offered at " << settings.fps
               << " frames/s for " << settings.seconds << " s; " << settings.rttSamples
               << " round trips; " << settings.throughputMessages << " x 64 B messages\n"
-              << std::flush;
-    Figures h, z;
+              << "load average (1 / 5 / 15 min) at start: " << loadAtStart << "\n";
+    if (natsSkipped.empty())
+        std::cout << "NATS: " << natsProgram << " " << natsVersion
+                  << " on 127.0.0.1:" << nats.ports[0] << "\n";
+    else
+        std::cout << "NATS: skipped: " << natsSkipped << "\n";
+    std::cout << std::flush;
+    Figures h, z, n;
+    RawHubFigures hr;
     try {
         h = benchHub(settings, jpeg, hub.pid, hub.ports[0]);
-        z = benchZmq(settings, jpeg, proxy);
+        hr = benchHubRaw(settings, hub.ports[0]);
+        z = benchZmq(settings, jpeg, proxy, lossFreeProxy);
+        if (natsSkipped.empty())
+            n = benchNats(settings, nats.pid, nats.ports[0]);
     } catch (const std::exception& e) {
         std::cerr << "bench_hub: " << e.what() << "\n";
-        hub.stop();
-        proxy.stop();
         return 1;
     }
-    hub.stop();
-    proxy.stop();
+    const std::string loadAtEnd = loadAverage();
+    for (Child* c : stopAll.children)
+        c->stop();
 
+    const bool haveNats = natsSkipped.empty();
     struct Row {
-        std::string name, hub, zmq, target;
+        std::string name, hub, zmq, nats, target;
     };
     const auto pass = [](bool ok) { return ok ? "ok" : "MISSED"; };
+    // The target column compares the hub with ZeroMQ (the issue's baseline) and with NATS.
+    const auto versus = [&](const char* op, bool okZmq, bool okNats) {
+        std::string t = std::string(op) + " ZeroMQ: " + pass(okZmq);
+        if (haveNats)
+            t += std::string(", ") + op + " NATS: " + pass(okNats);
+        return t;
+    };
+    const auto natsCell = [&](const std::string& v) { return haveNats ? v : "skipped"; };
+    const std::string notRun = haveNats ? "not run" : "skipped";
     const std::vector<Row> rows = {
         {"round trip, 32 B, p50 (us)", fixed(h.rttP50us, 0), fixed(z.rttP50us, 0),
-         std::string("<= ZeroMQ: ") + pass(h.rttP50us <= z.rttP50us)},
+         natsCell(fixed(n.rttP50us, 0)),
+         versus("<=", h.rttP50us <= z.rttP50us, h.rttP50us <= n.rttP50us)},
         {"round trip, 32 B, p99 (us)", fixed(h.rttP99us, 0), fixed(z.rttP99us, 0),
-         std::string("<= ZeroMQ: ") + pass(h.rttP99us <= z.rttP99us)},
-        {"throughput, 64 B, 200 in flight (msgs/s)", fixed(h.throughput, 0), fixed(z.throughput, 0),
-         std::string(">= ZeroMQ: ") + pass(h.throughput >= z.throughput)},
-        {"  messages lost (%)", fixed(h.lossPercent, 1), fixed(z.lossPercent, 1), ""},
-        {"JPEG frames/s per healthy viewer, min", fixed(h.fpsMin, 1), fixed(z.fpsMin, 1),
+         natsCell(fixed(n.rttP99us, 0)),
+         versus("<=", h.rttP99us <= z.rttP99us, h.rttP99us <= n.rttP99us)},
+        {"throughput, 64 B, 200 in flight, loss-free (msgs/s)", fixed(h.throughput, 0),
+         fixed(z.throughput, 0), natsCell(fixed(n.throughput, 0)),
+         versus(">=", h.throughput >= z.throughput, h.throughput >= n.throughput)},
+        {"  delivered / published", std::to_string(h.delivered) + " / " + std::to_string(h.sent),
+         std::to_string(z.delivered) + " / " + std::to_string(z.sent),
+         natsCell(std::to_string(n.delivered) + " / " + std::to_string(n.sent)), ""},
+        {"  messages lost (%)", fixed(h.lossPercent, 1), fixed(z.lossPercent, 1),
+         natsCell(fixed(n.lossPercent, 1)),
+         std::string("0: ") +
+             pass(h.lossPercent == 0 && z.lossPercent == 0 && (!haveNats || n.lossPercent == 0))},
+        {"round trip, 32 B, p50 / p99, hub via a raw client (us)",
+         fixed(hr.rttP50us, 0) + " / " + fixed(hr.rttP99us, 0), "", "", ""},
+        {"throughput, hub via a raw client (msgs/s)", fixed(hr.throughput, 0), "", "",
+         haveNats ? std::string(">= NATS: ") + pass(hr.throughput >= n.throughput) : ""},
+        {"  its delivered / published, lost (%)",
+         std::to_string(hr.delivered) + " / " + std::to_string(hr.sent) + ", " +
+             fixed(hr.lossPercent, 1),
+         "", "", ""},
+        {"  ZeroMQ at default HWM 1000 (earlier row, msgs/s)", "", fixed(z.defaultHwmThroughput, 0),
+         "", ""},
+        {"    its delivered / published, lost (%)", "",
+         std::to_string(z.defaultHwmDelivered) + " / " + std::to_string(z.defaultHwmSent) + ", " +
+             fixed(z.defaultHwmLossPercent, 1),
+         "", ""},
+        {"JPEG frames/s per healthy viewer, min", fixed(h.fpsMin, 1), fixed(z.fpsMin, 1), notRun,
          std::string(">= 30: ") + pass(h.fpsMin >= 30)},
-        {"JPEG frames/s per healthy viewer, mean", fixed(h.fpsMean, 1), fixed(z.fpsMean, 1), ""},
-        {"  frames/s offered by the camera", fixed(h.offeredFps, 1), fixed(z.offeredFps, 1), ""},
-        {"command latency during images, p50 (ms)", fixed(h.cmdP50ms, 2), fixed(z.cmdP50ms, 2), ""},
-        {"command latency during images, p99 (ms)", fixed(h.cmdP99ms, 2), fixed(z.cmdP99ms, 2),
-         std::string("< 5 ms: ") + pass(h.cmdP99ms < 5)},
-        {"command latency during images, max (ms)", fixed(h.cmdMaxMs, 2), fixed(z.cmdMaxMs, 2), ""},
-        {"  commands measured", std::to_string(h.cmdCount), std::to_string(z.cmdCount), ""},
-        {"stalled viewer's frames dropped (counted)",
-         h.stalledDropsKnown ? std::to_string(h.stalledDrops) : "?", "not counted", ""},
-        {"broker RSS before any client (MiB)", fixed(h.idleMiB, 1), fixed(z.idleMiB, 1), ""},
-        {"broker RSS with 20 clients (MiB)", fixed(h.rss20MiB, 1), fixed(z.rss20MiB, 1),
-         std::string("< 20 MiB: ") + pass(h.rss20MiB < 20)},
-        {"  of which private heap (RssAnon, MiB)", fixed(h.anon20MiB, 1), fixed(z.anon20MiB, 1),
+        {"JPEG frames/s per healthy viewer, mean", fixed(h.fpsMean, 1), fixed(z.fpsMean, 1), notRun,
          ""},
-        {"broker peak RSS over the run (MiB)", fixed(h.peakMiB, 1), fixed(z.peakMiB, 1), ""},
+        {"  frames/s offered by the camera", fixed(h.offeredFps, 1), fixed(z.offeredFps, 1), notRun,
+         ""},
+        {"command latency during images, p50 (ms)", fixed(h.cmdP50ms, 2), fixed(z.cmdP50ms, 2),
+         notRun, ""},
+        {"command latency during images, p99 (ms)", fixed(h.cmdP99ms, 2), fixed(z.cmdP99ms, 2),
+         notRun, std::string("< 5 ms: ") + pass(h.cmdP99ms < 5)},
+        {"command latency during images, max (ms)", fixed(h.cmdMaxMs, 2), fixed(z.cmdMaxMs, 2),
+         notRun, ""},
+        {"  commands measured", std::to_string(h.cmdCount), std::to_string(z.cmdCount), notRun, ""},
+        {"stalled viewer's frames dropped (counted)",
+         h.stalledDropsKnown ? std::to_string(h.stalledDrops) : "?", "not counted", notRun, ""},
+        {"broker RSS before any client (MiB)", fixed(h.idleMiB, 1), fixed(z.idleMiB, 1),
+         natsCell(fixed(n.idleMiB, 1)), ""},
+        {"broker RSS with 20 clients (MiB)", fixed(h.rss20MiB, 1), fixed(z.rss20MiB, 1),
+         natsCell(fixed(n.rss20MiB, 1)), std::string("< 20 MiB: ") + pass(h.rss20MiB < 20)},
+        {"  of which private heap (RssAnon, MiB)", fixed(h.anon20MiB, 1), fixed(z.anon20MiB, 1),
+         natsCell(fixed(n.anon20MiB, 1)), ""},
+        {"broker peak RSS over the run (MiB)", fixed(h.peakMiB, 1), fixed(z.peakMiB, 1),
+         natsCell(fixed(n.peakMiB, 1)), ""},
     };
-    std::cout << "\n| figure | rosa hub | ZeroMQ XPUB/XSUB | target |\n|---|---:|---:|---|\n";
+    std::cout << "\n| figure | rosa hub | ZeroMQ XPUB/XSUB | NATS "
+              << (haveNats ? natsVersion : "(skipped)")
+              << " | target |\n|---|---:|---:|---:|---|\n";
     for (const Row& r : rows) {
-        std::cout << "| " << r.name << " | " << r.hub << " | " << r.zmq << " | " << r.target
-                  << " |\n";
+        std::cout << "| " << r.name << " | " << r.hub << " | " << r.zmq << " | " << r.nats << " | "
+                  << r.target << " |\n";
     }
+    std::cout << "\nload average (1 / 5 / 15 min) at start: " << loadAtStart
+              << ", at end: " << loadAtEnd << " (2 shared cores: timing rows vary with it)\n";
     return 0;
 }

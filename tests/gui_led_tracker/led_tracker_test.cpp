@@ -396,6 +396,8 @@ TEST(LedTracker, APtuKilledTurnsItsLampRedAndThePanelRetriesUntilItIsBack) {
     EXPECT_TRUE(QTest::qWaitFor(
         [&] { return c.ptu()->state() == ptu::PtuController::State::Connected; }, 10000));
     EXPECT_EQ(c.ptuStatus().level, SourceStatus::Level::Live) << c.ptuStatus().text.toStdString();
+    // Its failure is not shown as news once it is back.
+    EXPECT_FALSE(c.lastProblem().startsWith("PTU: ")) << c.lastProblem().toStdString();
 }
 
 TEST(LedTracker, CameraLampsStayGreenWhileTheTrackerHoldsTheCameras) {

@@ -136,6 +136,11 @@ LedTrackerController::LedTrackerController(QObject* parent, Clock* clock)
                 if (st == ptu::PtuController::State::Connected) {
                     ptuWanted_.clear();
                     ptuRetryTimer_.stop();
+                    // The PTU's failure is no longer true once it answers again.
+                    if (lastProblem_.startsWith(QStringLiteral("PTU: "))) {
+                        lastProblem_.clear();
+                        emit problem(QString());
+                    }
                 } else if (st == ptu::PtuController::State::Disconnected && !ptuWanted_.isEmpty() &&
                            !loopRunning_) {
                     ptuRetryTimer_.start();
@@ -877,6 +882,8 @@ void LedTrackerController::showStop(const mission::StopOutcome& outcome) {
                 if (!cam.view.seen.empty() || !cam.view.epipolar.empty())
                     cam.view.overlayStop = stopsTracked_;
         }
+        emit frameChanged(Side::Left);  // the views name the new stop now
+        emit frameChanged(Side::Right);
         if (!limit.isEmpty())
             report(QStringLiteral("PTU limit: ") + limit);
         for (const auto& [led, r] : loc.leds) {
