@@ -539,6 +539,149 @@ void drain(int sent, const std::atomic<int>& received) {
         std::this_thread::yield();
 }
 
+// ---- the two measurements every broker gets, one loop each ----
+
+struct RoundTrip {
+    double p50us = 0, p99us = 0;
+};
+
+// The 32-byte round trip: an echo thread calls echoOnce() (wait up to 50 ms for one message
+// on B's side and send it back) until done; the main thread calls send() (A publishes 32
+// bytes) and awaitReply() (wait up to 1 s for the echo at A) rttSamples + 200 times, the
+// first 200 a warm-up. A lost reply is skipped, not timed.
+template <class EchoOnce, class Send, class AwaitReply>
+RoundTrip roundTrip(const Settings& settings, EchoOnce echoOnce, Send send, AwaitReply awaitReply) {
+    std::atomic<bool> done{false};
+    std::thread echo([&] {
+        while (!done)
+            echoOnce();
+    });
+    std::vector<double> rtts;
+    for (int i = 0; i < settings.rttSamples + 200; ++i) {
+        const auto start = Clock::now();
+        send();
+        if (!awaitReply())
+            continue;
+        if (i >= 200)
+            rtts.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    }
+    done = true;
+    echo.join();
+    return {percentile(rtts, 0.5), percentile(rtts, 0.99)};
+}
+
+struct Throughput {
+    double perSecond = 0, lossPercent = 0;
+    int delivered = 0, sent = 0;
+};
+
+// Throughput: one publisher, one subscriber, 64-byte messages as fast as the pair takes
+// them without loss: at most kWindow messages in flight (the brokers drop beyond their
+// queue bounds, so an unpaced publisher measures drops, not throughput). A reader thread
+// calls receiveOne() (wait up to 20 ms; true when a counted 64-byte message came) until
+// done; publishOne() sends one and says whether it was accepted (a refused one is retried).
+template <class ReceiveOne, class PublishOne>
+Throughput throughput(const Settings& settings, ReceiveOne receiveOne, PublishOne publishOne) {
+    std::atomic<int> received{0};
+    std::atomic<bool> done{false};
+    std::thread reader([&] {
+        while (!done) {
+            if (receiveOne())
+                ++received;
+        }
+    });
+    const auto start = Clock::now();
+    int sent = 0;
+    while (sent < settings.throughputMessages) {
+        if (!windowOpens(sent, received))
+            break;  // a message was lost: the rest would wait for ever
+        if (publishOne())
+            ++sent;
+    }
+    drain(sent, received);
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    done = true;
+    reader.join();
+    return {received / elapsed, 100.0 * (sent - received) / sent, received.load(), sent};
+}
+
+// The image stream: the camera offers the JPEG at settings.fps for settings.seconds while
+// four viewers read it and a commander sends a stamped 32-byte command every 10 ms.
+// publishFrame() offers one frame; viewerReceives(i) waits up to 20 ms for a frame at
+// viewer i (true when one came); commandLatency() waits up to 20 ms for a command at the
+// rover (its latency in ms, or nothing); sendCommand() sends one. Fills the frame and
+// command rows of f.
+template <class PublishFrame, class ViewerReceives, class CommandLatency, class SendCommand>
+void imageStream(const Settings& settings, Figures& f, PublishFrame publishFrame,
+                 ViewerReceives viewerReceives, CommandLatency commandLatency,
+                 SendCommand sendCommand) {
+    std::atomic<bool> done{false};
+    std::vector<int> frames(4, 0);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 4; ++i) {
+        threads.emplace_back([&, i] {
+            while (!done) {
+                if (viewerReceives(i))
+                    ++frames[i];
+            }
+        });
+    }
+    std::vector<double> latencies;
+    threads.emplace_back([&] {
+        while (!done) {
+            if (const std::optional<double> ms = commandLatency())
+                latencies.push_back(*ms);
+        }
+    });
+    std::thread commander([&] {
+        while (!done) {
+            sendCommand();
+            std::this_thread::sleep_for(10ms);
+        }
+    });
+    const auto start = Clock::now();
+    const auto period = std::chrono::duration<double>(1.0 / settings.fps);
+    int offered = 0;
+    while (Clock::now() - start < std::chrono::duration<double>(settings.seconds)) {
+        publishFrame();
+        ++offered;
+        std::this_thread::sleep_until(
+            start + std::chrono::duration_cast<Clock::duration>(period * offered));
+    }
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    std::this_thread::sleep_for(100ms);
+    done = true;
+    commander.join();
+    for (auto& t : threads)
+        t.join();
+    f.offeredFps = offered / elapsed;
+    double sum = 0, minimum = 1e9;
+    for (int n : frames) {
+        sum += n / elapsed;
+        minimum = std::min(minimum, n / elapsed);
+    }
+    f.fpsMean = sum / 4;
+    f.fpsMin = minimum;
+    f.cmdP50ms = percentile(latencies, 0.5);
+    f.cmdP99ms = percentile(latencies, 0.99);
+    f.cmdMaxMs = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
+    f.cmdCount = latencies.size();
+}
+
+template <class F>
+void setRoundTrip(F& f, const RoundTrip& r) {
+    f.rttP50us = r.p50us;
+    f.rttP99us = r.p99us;
+}
+
+template <class F>
+void setThroughput(F& f, const Throughput& t) {
+    f.throughput = t.perSecond;
+    f.lossPercent = t.lossPercent;
+    f.delivered = t.delivered;
+    f.sent = t.sent;
+}
+
 Figures benchNats(const Settings& settings, pid_t natsPid, int port) {
     Figures f;
     f.imagesMeasured = false;
@@ -559,57 +702,30 @@ Figures benchNats(const Settings& settings, pid_t natsPid, int port) {
         b.subscribe("rtt.a2b", 1);
         a.flush();
         b.flush();
-        std::atomic<bool> done{false};
-        std::thread echo([&] {
-            while (!done) {
-                if (auto m = b.receive(50))
-                    b.publish("rtt.b2a", *m);
-            }
-        });
-        std::vector<double> rtts;
-        for (int i = 0; i < settings.rttSamples + 200; ++i) {
-            const auto start = Clock::now();
-            a.publish("rtt.a2b", Bytes(32, 1));
-            if (!a.receive(1000))
-                continue;
-            if (i >= 200)
-                rtts.push_back(
-                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
-        }
-        done = true;
-        echo.join();
-        f.rttP50us = percentile(rtts, 0.5);
-        f.rttP99us = percentile(rtts, 0.99);
+        setRoundTrip(f, roundTrip(
+                            settings,
+                            [&] {
+                                if (auto m = b.receive(50))
+                                    b.publish("rtt.b2a", *m);
+                            },
+                            [&] { a.publish("rtt.a2b", Bytes(32, 1)); },
+                            [&] { return a.receive(1000).has_value(); }));
     }
     {
         NatsConnection pub(port), sub(port);
         sub.subscribe("tp", 1);
         sub.flush();
-        std::atomic<int> received{0};
-        std::atomic<bool> done{false};
-        std::thread reader([&] {
-            while (!done) {
-                if (auto m = sub.receive(20); m && m->size() == 64)
-                    ++received;
-            }
-        });
-        const auto start = Clock::now();
-        int sent = 0;
         const Bytes payload(64, 2);
-        while (sent < settings.throughputMessages) {
-            if (!windowOpens(sent, received))
-                break;
-            pub.publish("tp", payload);
-            ++sent;
-        }
-        drain(sent, received);
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        done = true;
-        reader.join();
-        f.delivered = received;
-        f.sent = sent;
-        f.throughput = received / elapsed;
-        f.lossPercent = 100.0 * (sent - received) / sent;
+        setThroughput(f, throughput(
+                             settings,
+                             [&] {
+                                 const auto m = sub.receive(20);
+                                 return m && m->size() == 64;
+                             },
+                             [&] {
+                                 pub.publish("tp", payload);
+                                 return true;
+                             }));
     }
     f.peakMiB = rssMiB(natsPid, "VmHWM:");
     return f;
@@ -649,62 +765,24 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
         auto b = hubClient(port, "rtt-b");
         a->subscribe({11, std::nullopt, ""});
         b->subscribe({10, std::nullopt, ""});
-        std::atomic<bool> done{false};
-        std::thread echo([&] {
-            while (!done) {
-                if (auto m = b->receive({}, 50ms)) {
-                    b->publish(11, 0, std::move(m->payload), Delivery::Reliable);
-                }
-            }
-        });
-        std::vector<double> rtts;
-        for (int i = 0; i < settings.rttSamples + 200; ++i) {
-            const auto start = Clock::now();
-            a->publish(10, 0, Bytes(32, 1), Delivery::Reliable);
-            if (!a->receive({}, 1s))
-                continue;
-            if (i >= 200)
-                rtts.push_back(
-                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
-        }
-        done = true;
-        echo.join();
-        f.rttP50us = percentile(rtts, 0.5);
-        f.rttP99us = percentile(rtts, 0.99);
+        setRoundTrip(f, roundTrip(
+                            settings,
+                            [&] {
+                                if (auto m = b->receive({}, 50ms))
+                                    b->publish(11, 0, std::move(m->payload), Delivery::Reliable);
+                            },
+                            [&] { a->publish(10, 0, Bytes(32, 1), Delivery::Reliable); },
+                            [&] { return a->receive({}, 1s).has_value(); }));
     }
-    // Throughput: one publisher, one subscriber, 64-byte messages as fast as the pair takes
-    // them without loss: at most kWindow messages in flight (both brokers drop beyond
-    // their queue bounds, so an unpaced publisher measures drops, not throughput).
+    // Throughput (see throughput()).
     {
         auto pub = hubClient(port, "tp-pub");
         auto sub = hubClient(port, "tp-sub");
         sub->subscribe({12, std::nullopt, ""});
-        std::atomic<int> received{0};
-        std::atomic<bool> done{false};
-        std::thread reader([&] {
-            while (!done) {
-                if (sub->receive({}, 20ms))
-                    ++received;
-            }
-        });
-        const auto start = Clock::now();
-        int sent = 0;
-        while (sent < settings.throughputMessages) {
-            if (!windowOpens(sent, received))
-                break;  // a message was lost: the rest would wait for ever
-            if (pub->publish(12, 0, Bytes(64, 2), Delivery::Reliable))
-                ++sent;
-        }
-        const auto deadline = Clock::now() + 3s;
-        while (received < sent && Clock::now() < deadline)
-            std::this_thread::yield();
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        done = true;
-        reader.join();
-        f.delivered = received;
-        f.sent = sent;
-        f.throughput = received / elapsed;
-        f.lossPercent = 100.0 * (sent - received) / sent;
+        setThroughput(f,
+                      throughput(
+                          settings, [&] { return sub->receive({}, 20ms).has_value(); },
+                          [&] { return pub->publish(12, 0, Bytes(64, 2), Delivery::Reliable); }));
     }
     // Images to four subscribers while a fifth is stalled, and commands meanwhile.
     {
@@ -720,58 +798,15 @@ Figures benchHub(const Settings& settings, const Bytes& jpeg, pid_t hubPid, int 
             viewers.push_back(hubClient(port, "viewer-" + std::to_string(i)));
             viewers.back()->subscribe({301, std::nullopt, ""});
         }
-        std::atomic<bool> done{false};
-        std::vector<int> frames(4, 0);
-        std::vector<std::thread> threads;
-        for (int i = 0; i < 4; ++i) {
-            threads.emplace_back([&, i] {
-                while (!done) {
-                    if (viewers[i]->receive({}, 20ms))
-                        ++frames[i];
-                }
-            });
-        }
-        std::vector<double> latencies;
-        threads.emplace_back([&] {
-            while (!done) {
-                if (auto m = rover->receive({}, 20ms)) {
-                    latencies.push_back((nowNs() - stampOf(m->payload.data())) / 1e6);
-                }
-            }
-        });
-        std::thread commander([&] {
-            while (!done) {
-                ground->send("rover", 200, 1, stamped(32), Delivery::Reliable);
-                std::this_thread::sleep_for(10ms);
-            }
-        });
-        const auto start = Clock::now();
-        const auto period = std::chrono::duration<double>(1.0 / settings.fps);
-        int offered = 0;
-        while (Clock::now() - start < std::chrono::duration<double>(settings.seconds)) {
-            camera->publish(301, 0, jpeg, Delivery::LatestOnly);
-            ++offered;
-            std::this_thread::sleep_until(
-                start + std::chrono::duration_cast<Clock::duration>(period * offered));
-        }
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        std::this_thread::sleep_for(100ms);
-        done = true;
-        commander.join();
-        for (auto& t : threads)
-            t.join();
-        f.offeredFps = offered / elapsed;
-        double sum = 0, minimum = 1e9;
-        for (int n : frames) {
-            sum += n / elapsed;
-            minimum = std::min(minimum, n / elapsed);
-        }
-        f.fpsMean = sum / 4;
-        f.fpsMin = minimum;
-        f.cmdP50ms = percentile(latencies, 0.5);
-        f.cmdP99ms = percentile(latencies, 0.99);
-        f.cmdMaxMs = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
-        f.cmdCount = latencies.size();
+        imageStream(
+            settings, f, [&] { camera->publish(301, 0, jpeg, Delivery::LatestOnly); },
+            [&](int i) { return viewers[i]->receive({}, 20ms).has_value(); },
+            [&]() -> std::optional<double> {
+                if (auto m = rover->receive({}, 20ms))
+                    return (nowNs() - stampOf(m->payload.data())) / 1e6;
+                return std::nullopt;
+            },
+            [&] { ground->send("rover", 200, 1, stamped(32), Delivery::Reliable); });
         const auto stats = ground->hubStats();
         for (const auto& m : stats["per_module"]) {
             if (m["name"] == "stalled-viewer") {
@@ -832,59 +867,32 @@ RawHubFigures benchHubRaw(const Settings& settings, int port) {
         auto b = rawHubPeer(port, "raw-rtt-b");
         if (!a->subscribe({21, std::nullopt, ""}) || !b->subscribe({20, std::nullopt, ""}))
             throw std::runtime_error("a raw peer's subscription was refused");
-        std::atomic<bool> done{false};
-        std::thread echo([&] {
-            while (!done) {
-                if (auto m = rawReceive(*b, 50ms))
-                    rawPublish(*b, 21, *m);
-            }
-        });
-        std::vector<double> rtts;
         const Bytes payload(32, 1);
-        for (int i = 0; i < settings.rttSamples + 200; ++i) {
-            const auto start = Clock::now();
-            rawPublish(*a, 20, payload);
-            if (!rawReceive(*a, 1000ms))
-                continue;
-            if (i >= 200)
-                rtts.push_back(
-                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
-        }
-        done = true;
-        echo.join();
-        f.rttP50us = percentile(rtts, 0.5);
-        f.rttP99us = percentile(rtts, 0.99);
+        setRoundTrip(f, roundTrip(
+                            settings,
+                            [&] {
+                                if (auto m = rawReceive(*b, 50ms))
+                                    rawPublish(*b, 21, *m);
+                            },
+                            [&] { rawPublish(*a, 20, payload); },
+                            [&] { return rawReceive(*a, 1000ms).has_value(); }));
     }
     {
         auto pub = rawHubPeer(port, "raw-tp-pub");
         auto sub = rawHubPeer(port, "raw-tp-sub");
         if (!sub->subscribe({22, std::nullopt, ""}))
             throw std::runtime_error("a raw peer's subscription was refused");
-        std::atomic<int> received{0};
-        std::atomic<bool> done{false};
-        std::thread reader([&] {
-            while (!done) {
-                if (auto m = rawReceive(*sub, 20ms); m && m->size() == 64)
-                    ++received;
-            }
-        });
-        const auto start = Clock::now();
-        int sent = 0;
         const Bytes payload(64, 2);
-        while (sent < settings.throughputMessages) {
-            if (!windowOpens(sent, received))
-                break;
-            rawPublish(*pub, 22, payload);
-            ++sent;
-        }
-        drain(sent, received);
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        done = true;
-        reader.join();
-        f.delivered = received;
-        f.sent = sent;
-        f.throughput = received / elapsed;
-        f.lossPercent = 100.0 * (sent - received) / sent;
+        setThroughput(f, throughput(
+                             settings,
+                             [&] {
+                                 const auto m = rawReceive(*sub, 20ms);
+                                 return m && m->size() == 64;
+                             },
+                             [&] {
+                                 rawPublish(*pub, 22, payload);
+                                 return true;
+                             }));
     }
     return f;
 }
@@ -944,11 +952,6 @@ void joinZmq(ZmqSocket& pub, ZmqSocket& sub, char topic) {
     }
 }
 
-struct Throughput {
-    double perSecond = 0, lossPercent = 0;
-    int delivered = 0, sent = 0;
-};
-
 // One publisher, one subscriber through the proxy at in/out, 64-byte messages, at most
 // kWindow in flight; only the 64-byte messages are counted (the join probes are 8 bytes).
 Throughput zmqThroughput(void* context, const std::string& in, const std::string& out,
@@ -956,27 +959,16 @@ Throughput zmqThroughput(void* context, const std::string& in, const std::string
     ZmqSocket pub(context, ZMQ_PUB, in, unlimitedHwm), sub(context, ZMQ_SUB, out, unlimitedHwm);
     sub.subscribe('T');
     joinZmq(pub, sub, 'T');
-    std::atomic<int> received{0};
-    std::atomic<bool> done{false};
-    std::thread reader([&] {
-        while (!done) {
-            if (auto m = sub.receive(20); m && m->size() == 64)
-                ++received;
-        }
-    });
-    const auto start = Clock::now();
-    int sent = 0;
-    while (sent < settings.throughputMessages) {
-        if (!windowOpens(sent, received))
-            break;  // a message was lost: the rest would wait for ever
-        pub.send('T', Bytes(64, 2));
-        ++sent;
-    }
-    drain(sent, received);
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    done = true;
-    reader.join();
-    return {received / elapsed, 100.0 * (sent - received) / sent, received.load(), sent};
+    return throughput(
+        settings,
+        [&] {
+            const auto m = sub.receive(20);
+            return m && m->size() == 64;
+        },
+        [&] {
+            pub.send('T', Bytes(64, 2));
+            return true;
+        });
 }
 
 // proxy: libzmq's default high-water marks (every row but throughput); lossFree: high-water
@@ -1006,36 +998,20 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
         bSub.subscribe('A');
         joinZmq(aPub, bSub, 'A');
         joinZmq(bPub, aSub, 'B');
-        std::atomic<bool> done{false};
-        std::thread echo([&] {
-            while (!done) {
-                if (auto m = bSub.receive(50))
-                    bPub.send('B', *m);
-            }
-        });
-        std::vector<double> rtts;
-        for (int i = 0; i < settings.rttSamples + 200; ++i) {
-            const auto start = Clock::now();
-            aPub.send('A', Bytes(32, 1));
-            if (!aSub.receive(1000))
-                continue;
-            if (i >= 200)
-                rtts.push_back(
-                    std::chrono::duration<double, std::micro>(Clock::now() - start).count());
-        }
-        done = true;
-        echo.join();
-        f.rttP50us = percentile(rtts, 0.5);
-        f.rttP99us = percentile(rtts, 0.99);
+        setRoundTrip(f, roundTrip(
+                            settings,
+                            [&] {
+                                if (auto m = bSub.receive(50))
+                                    bPub.send('B', *m);
+                            },
+                            [&] { aPub.send('A', Bytes(32, 1)); },
+                            [&] { return aSub.receive(1000).has_value(); }));
     }
     {
         const auto endpoint = [](int port) { return "tcp://127.0.0.1:" + std::to_string(port); };
         const Throughput t = zmqThroughput(context, endpoint(lossFree.ports[0]),
                                            endpoint(lossFree.ports[1]), settings, true);
-        f.throughput = t.perSecond;
-        f.lossPercent = t.lossPercent;
-        f.delivered = t.delivered;
-        f.sent = t.sent;
+        setThroughput(f, t);
         const Throughput d = zmqThroughput(context, in, out, settings, false);
         f.defaultHwmThroughput = d.perSecond;
         f.defaultHwmLossPercent = d.lossPercent;
@@ -1062,57 +1038,15 @@ Figures benchZmq(const Settings& settings, const Bytes& jpeg, const Child& proxy
             viewers.back()->subscribe('I');
             joinZmq(camera, *viewers.back(), 'I');
         }
-        std::atomic<bool> done{false};
-        std::vector<int> frames(4, 0);
-        std::vector<std::thread> threads;
-        for (int i = 0; i < 4; ++i) {
-            threads.emplace_back([&, i] {
-                while (!done) {
-                    if (viewers[i]->receive(20))
-                        ++frames[i];
-                }
-            });
-        }
-        std::vector<double> latencies;
-        threads.emplace_back([&] {
-            while (!done) {
+        imageStream(
+            settings, f, [&] { camera.send('I', jpeg, ZMQ_DONTWAIT); },
+            [&](int i) { return viewers[i]->receive(20).has_value(); },
+            [&]() -> std::optional<double> {
                 if (auto m = rover.receive(20))
-                    latencies.push_back((nowNs() - stampOf(m->data())) / 1e6);
-            }
-        });
-        std::thread commander([&] {
-            while (!done) {
-                ground.send('C', stamped(32));
-                std::this_thread::sleep_for(10ms);
-            }
-        });
-        const auto start = Clock::now();
-        const auto period = std::chrono::duration<double>(1.0 / settings.fps);
-        int offered = 0;
-        while (Clock::now() - start < std::chrono::duration<double>(settings.seconds)) {
-            camera.send('I', jpeg, ZMQ_DONTWAIT);
-            ++offered;
-            std::this_thread::sleep_until(
-                start + std::chrono::duration_cast<Clock::duration>(period * offered));
-        }
-        const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-        std::this_thread::sleep_for(100ms);
-        done = true;
-        commander.join();
-        for (auto& t : threads)
-            t.join();
-        f.offeredFps = offered / elapsed;
-        double sum = 0, minimum = 1e9;
-        for (int n : frames) {
-            sum += n / elapsed;
-            minimum = std::min(minimum, n / elapsed);
-        }
-        f.fpsMean = sum / 4;
-        f.fpsMin = minimum;
-        f.cmdP50ms = percentile(latencies, 0.5);
-        f.cmdP99ms = percentile(latencies, 0.99);
-        f.cmdMaxMs = latencies.empty() ? 0 : *std::max_element(latencies.begin(), latencies.end());
-        f.cmdCount = latencies.size();
+                    return (nowNs() - stampOf(m->data())) / 1e6;
+                return std::nullopt;
+            },
+            [&] { ground.send('C', stamped(32)); });
         zmq_close(stalled);
     }
     f.peakMiB = rssMiB(proxy.pid, "VmHWM:");

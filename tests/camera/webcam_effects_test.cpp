@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "rosa/testing/camera_world.h"
 #include "rosa/testing/thesis_calibration.h"
 
 using namespace rosa;
@@ -25,12 +26,7 @@ struct StillWorld {
     scene::RoverPose pose;
     frames::PtuAngles angles;
     camera::WorldState probe() const {
-        camera::WorldState s;
-        s.roverPresent = true;
-        s.rover = pose;
-        s.ptu = angles;
-        s.leds[Led::Middle] = {true, 0.05};
-        return s;
+        return rosa::testing::middleLedWorld(pose, angles, true, 0.05);
     }
 };
 
@@ -188,12 +184,8 @@ TEST(WebcamEffects, AFieldCameraBlursWhileThePtuPans) {
     const TimePoint start = SteadyClock::instance().now();
     // The head pans at 4 deg/s: over a 8 fps frame's 0.11 s exposure, ~0.45 deg, ~6 px.
     auto probe = [&] {
-        camera::WorldState s;
-        s.roverPresent = true;
-        s.rover = pose;
-        s.ptu = aim;
+        camera::WorldState s = rosa::testing::middleLedWorld(pose, aim, true, 0.05);
         s.ptu.panDeg += 4 * toSeconds(SteadyClock::instance().now() - start);
-        s.leds[Led::Middle] = {true, 0.05};
         return s;
     };
     camera::WorldSampler sampler(probe, SteadyClock::instance(), 5ms);

@@ -139,6 +139,19 @@ struct Replies {
     std::vector<std::array<QString, 3>> seen;
 };
 
+// The map's magenta pixels: the stereo fixes' marks and their legend entry.
+int magentaPixels(QWidget* map) {
+    const QImage image = map->grab().toImage();
+    int n = 0;
+    for (int y = 0; y < image.height(); ++y)
+        for (int x = 0; x < image.width(); ++x) {
+            const QColor px = image.pixelColor(x, y);
+            if (px.red() > 180 && px.blue() > 180 && px.green() < 120)
+                ++n;
+        }
+    return n;
+}
+
 TEST_F(GroundStationTest, ControllerDrivesTheRoverAndFollowsItsStatus) {
     Controller c;
     Replies replies(c);
@@ -505,15 +518,7 @@ TEST_F(GroundStationTest, StereoFixesAreKeptAndDrawnApartFromTheTrack) {
     EXPECT_THROW(stereoFixFromJson(nlohmann::json::parse(R"({"frame":"camera","x_mm":1})")),
                  std::invalid_argument);
     // Magenta marks (the fix, and its legend entry) beside the blue track.
-    const QImage image = w.map()->grab().toImage();
-    int magenta = 0;
-    for (int y = 0; y < image.height(); ++y)
-        for (int x = 0; x < image.width(); ++x) {
-            const QColor px = image.pixelColor(x, y);
-            if (px.red() > 180 && px.blue() > 180 && px.green() < 120)
-                ++magenta;
-        }
-    EXPECT_GT(magenta, 40);
+    EXPECT_GT(magentaPixels(w.map()), 40);
 }
 
 // Issue 22: "Last message" is what holds now: a refusal is current until a newer command
@@ -571,18 +576,7 @@ TEST_F(GroundStationTest, AStereoFixUnderAStillRoverStaysInView) {
     w.show();
     connectAndLink(c, "gs-fix-under-rover");
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status().has_value(); }, 3000));
-    auto magenta = [&] {
-        const QImage image = w.map()->grab().toImage();
-        int n = 0;
-        for (int y = 0; y < image.height(); ++y)
-            for (int x = 0; x < image.width(); ++x) {
-                const QColor px = image.pixelColor(x, y);
-                if (px.red() > 180 && px.blue() > 180 && px.green() < 120)
-                    ++n;
-            }
-        return n;
-    };
-    const int legendOnly = magenta();
+    const int legendOnly = magentaPixels(w.map());
     hub::ClientOptions o;
     o.hub = {"127.0.0.1", server->port()};
     o.secret = kSecret;
@@ -598,7 +592,7 @@ TEST_F(GroundStationTest, AStereoFixUnderAStillRoverStaysInView) {
     ASSERT_TRUE(tracker.publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
     ASSERT_TRUE(QTest::qWaitFor([&] { return !c.fixes().isEmpty(); }, 3000));
-    EXPECT_GT(magenta(), legendOnly + 30) << "the fix is hidden under the rover";
+    EXPECT_GT(magentaPixels(w.map()), legendOnly + 30) << "the fix is hidden under the rover";
 }
 
 TEST_F(GroundStationTest, TheWindowFitsA1280x800ScreenAndTheLogWraps) {

@@ -11,23 +11,10 @@
 using namespace rosa;
 using namespace rosa::mobility;
 using rosa::mobility::testing::Rig;
+using rosa::mobility::testing::straight;
+using rosa::mobility::testing::straightDistance;
 
 namespace {
-
-DriveCommand straightDistance(double v, double d) {
-    DriveCommand c;
-    c.mode = DriveMode::StraightDistance;
-    c.speed_mm_s = v;
-    c.distance_mm = d;
-    return c;
-}
-
-DriveCommand straight(double v) {
-    DriveCommand c;
-    c.mode = DriveMode::Straight;
-    c.speed_mm_s = v;
-    return c;
-}
 
 EngineConfig fence(double reach) {
     EngineConfig c;

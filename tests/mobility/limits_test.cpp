@@ -10,20 +10,14 @@
 
 using namespace rosa::mobility;
 using rosa::mobility::testing::Rig;
+using rosa::mobility::testing::straight;
+using rosa::mobility::testing::straightDistance;
 
 namespace {
 
 EngineConfig smallFence() {
     EngineConfig c;
     c.geofence.reach_mm = 2000;
-    return c;
-}
-
-DriveCommand straightDistance(double v, double d) {
-    DriveCommand c;
-    c.mode = DriveMode::StraightDistance;
-    c.speed_mm_s = v;
-    c.distance_mm = d;
     return c;
 }
 
@@ -279,13 +273,6 @@ struct FaultyRig {
     FaultyTracks faulty;
     Engine engine;
 };
-
-DriveCommand straight(double v) {
-    DriveCommand c;
-    c.mode = DriveMode::Straight;
-    c.speed_mm_s = v;
-    return c;
-}
 
 TEST(Limits, AnEncoderJumpIsAFaultNotAMotion) {
     FaultyRig rig;

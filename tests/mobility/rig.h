@@ -11,6 +11,22 @@
 
 namespace rosa::mobility::testing {
 
+// The drive commands the tests send most.
+inline DriveCommand straight(double v) {
+    DriveCommand c;
+    c.mode = DriveMode::Straight;
+    c.speed_mm_s = v;
+    return c;
+}
+
+inline DriveCommand straightDistance(double v, double d) {
+    DriveCommand c;
+    c.mode = DriveMode::StraightDistance;
+    c.speed_mm_s = v;
+    c.distance_mm = d;
+    return c;
+}
+
 struct Rig {
     explicit Rig(SimulationConfig sim = quietSimulation(), EngineConfig engineConfig = {})
         : drive(clock, sim), engine(drive, clock, engineConfig) {

@@ -372,15 +372,17 @@ TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnThe
     EXPECT_NEAR(mobility::radToDeg(s.pose.heading_rad), 179, 1e-6);
 }
 
+// The configuration is refused with an error that names `words`.
+void refused(const json& config, const std::string& words) {
+    try {
+        rosad_mobility::parseMobilityConfig(config);
+        ADD_FAILURE() << "accepted " << config.dump();
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+}
+
 TEST(MobilityModuleConfig, TheStartPoseIsValidated) {
-    auto refused = [](const json& config, const std::string& words) {
-        try {
-            rosad_mobility::parseMobilityConfig(config);
-            ADD_FAILURE() << "accepted " << config.dump();
-        } catch (const std::invalid_argument& e) {
-            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-        }
-    };
     refused({{"start_pose", {{"x_mm", -16000}, {"y_mm", 0}, {"heading_deg", 0}}}},
             "beyond the tether reach of 15000 mm");
     refused({{"start_pose", {{"x_mm", -1000}, {"y_mm", 0}}}}, "start_pose needs heading_deg");
@@ -433,14 +435,6 @@ TEST(MobilityModuleConfig, ClearErrors) {
 // Issue 22: 1e-300 ms passed the [0, 60000] check and became 0, "off". The value used is
 // checked, after conversion; "off" is a word, and no number turns the watchdog off.
 TEST(MobilityModuleConfig, DurationsAreCheckedAsUsedAndTheWatchdogIsOffOnlyByTheWord) {
-    auto refused = [](const json& config, const std::string& words) {
-        try {
-            rosad_mobility::parseMobilityConfig(config);
-            ADD_FAILURE() << "accepted " << config.dump();
-        } catch (const std::invalid_argument& e) {
-            EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-        }
-    };
     refused({{"watchdog_timeout_ms", 1e-300}}, "watchdog_timeout_ms is 1e-300 ms (used as 0 ms)");
     refused({{"watchdog_timeout_ms", 0}}, "\"off\" turns the watchdog off");
     refused({{"watchdog_timeout_ms", 99.9994}}, "must be in [100, 60000] ms");

@@ -2,6 +2,7 @@
 // and nothing of it leaks into a world without it. Noise-free renders isolate the geometry.
 #include "rosa/scene/field.h"
 #include "rosa/scene/renderer.h"
+#include "rosa/testing/scene.h"
 #include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
@@ -12,16 +13,9 @@
 using namespace rosa;
 using capture::Camera;
 using rosa::Led;
+using rosa::testing::noiseFree;
 
 namespace {
-
-scene::Realism noiseFree() {
-    scene::Realism r;
-    r.readNoiseDn = 0;
-    r.electronsPerDn = 1e12;
-    r.ambientChange = 0;
-    return r;
-}
 
 scene::FieldEffects only(void (*on)(scene::FieldEffects&), std::uint64_t seed = 7) {
     scene::FieldEffects e = scene::FieldEffects::none(seed);

@@ -3,6 +3,7 @@
 // optics; one noisy pair checks the noise. Image-heavy, so few renders.
 #include "rosa/scene/renderer.h"
 #include "rosa/testing/paths.h"
+#include "rosa/testing/scene.h"
 #include "rosa/testing/thesis_calibration.h"
 
 #include <gtest/gtest.h>
@@ -12,16 +13,9 @@
 using namespace rosa;
 using capture::Camera;
 using rosa::Led;
+using rosa::testing::noiseFree;
 
 namespace {
-
-scene::Realism noiseFree() {
-    scene::Realism r;
-    r.readNoiseDn = 0;
-    r.electronsPerDn = 1e12;
-    r.ambientChange = 0;
-    return r;
-}
 
 struct Moments {
     double flux = 0, x = 0, y = 0, varX = 0;

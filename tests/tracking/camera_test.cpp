@@ -7,6 +7,7 @@
 #include <atomic>
 
 #include "rosa/calib/calibration.h"
+#include "rosa/testing/camera_world.h"
 #include "rosa/testing/thesis_calibration.h"
 
 using namespace rosa;
@@ -19,12 +20,7 @@ struct SwitchableWorld {
     scene::RoverPose pose;
     frames::PtuAngles angles;
     camera::WorldState probe() const {
-        camera::WorldState s;
-        s.roverPresent = true;
-        s.rover = pose;
-        s.ptu = angles;
-        s.leds[Led::Middle] = {lit.load(), 1.0};
-        return s;
+        return rosa::testing::middleLedWorld(pose, angles, lit.load(), 1.0);
     }
 };
 

@@ -29,9 +29,11 @@ int BoardSimulator::poll(std::chrono::milliseconds timeout) {
         }
         spdlog::debug("marker-sim: \"{}\" -> \"{}\"", quoteBytes(received.text),
                       quoteBytes(replyBytes));
-        line_.write(replyBytes);
+        // Counted before the reply goes out: the host may read the reply and look at the
+        // count before this thread runs again (a test asserting on it raced before).
         ++answered;
         ++answered_;
+        line_.write(replyBytes);
     }
     return answered;
 }

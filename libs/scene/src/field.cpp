@@ -1,5 +1,7 @@
 #include "rosa/scene/field.h"
 
+#include "splitmix.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -14,12 +16,7 @@ namespace rosa::scene {
 
 namespace {
 
-uint64_t splitmix(uint64_t seed, uint64_t index) {
-    uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (index + 1);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
+using detail::splitmix;
 
 // Uniform in [0, 1) from a 64-bit hash.
 double unit(uint64_t h) {

@@ -2,6 +2,8 @@
 
 #include "rosa/scene/ground.h"
 
+#include "splitmix.h"
+
 #include <mutex>
 
 #include <opencv2/calib3d.hpp>
@@ -26,14 +28,6 @@ Eigen::Vector3d ledPositionBase(const RoverPose& pose, Led led) {
 }
 
 namespace {
-
-uint64_t mixSeed(uint64_t seed, uint64_t index) {
-    // splitmix64: decorrelates the per-frame streams drawn from one seed.
-    uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (index + 1);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
 
 const calib::CameraModel& model(const calib::Calibration& c, Camera camera) {
     return camera == Camera::Left ? c.left : c.right;
@@ -340,8 +334,9 @@ capture::CaptureSet Renderer::renderCaptureSet(const frames::PtuAngles& angles,
                     frame.roi = region;
                 }
                 set.manifest.frames.push_back(frame);
-                const cv::Mat image = renderOver(grounds[camera == Camera::Left ? 0 : 1], camera,
-                                                 angles, pose, states, mixSeed(seed, index++));
+                const cv::Mat image =
+                    renderOver(grounds[camera == Camera::Left ? 0 : 1], camera, angles, pose,
+                               states, detail::splitmix(seed, index++));
                 set.images.push_back(region == whole ? image : image(region).clone());
             }
         }
