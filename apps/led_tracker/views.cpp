@@ -334,11 +334,13 @@ void SiteMap::paintEvent(QPaintEvent*) {
     p.drawRect(QRectF(centre - QPointF(7, 7), QSizeF(14, 14)));
     p.setPen(QColor(40, 40, 40));
     p.setFont(font());
-    p.drawText(QRectF(6, 4, width() - 12, 20), Qt::AlignLeft,
+    // Title and legend wrap onto a second line rather than being cut in a narrow map.
+    p.drawText(QRectF(6, 4, width() - 12, 40), Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap,
                ptuLive ? tr("Site map · ahead of the lander up · grid 1 m")
                        : tr("Site map · view at the last known pan (PTU: %1)").arg(ptu.text));
     p.drawText(
-        QRectF(6, height() - 22, width() - 12, 20), Qt::AlignLeft,
+        QRectF(6, height() - 42, width() - 12, 40),
+        Qt::AlignLeft | Qt::AlignBottom | Qt::TextWordWrap,
         tr("■ lander ● fix ┈ odometry ◠ view ╌ tether %1 m").arg(kTetherMm / 1000, 0, 'f', 0));
 }
 

@@ -100,6 +100,15 @@ class GroundStationTest : public ::testing::Test {
         return s;
     }
 
+    // A hub client of the test's own (a tracker, an observer) under `name`.
+    static hub::ClientOptions clientOptions(const std::string& name) {
+        hub::ClientOptions o;
+        o.hub = {"127.0.0.1", server->port()};
+        o.secret = kSecret;
+        o.moduleName = name;
+        return o;
+    }
+
     // Connects and links; the daemon may still be starting, so retry the link request.
     void connectAndLink(Controller& c, const QString& name, const QString& rover = "rosad") {
         ASSERT_TRUE(c.connectToHub(settings(name, rover))) << c.lastError().toStdString();
@@ -291,11 +300,7 @@ TEST_F(GroundStationTest, ClosingTheGroundStationStopsTheRoverByWatchdog) {
         [&] { return watcher.status() && watcher.status()->state == "moving"; }, 3000));
     // Both ground stations go away: their keep-alives stop, and the daemon's watchdog
     // (600 ms here) stops the tracks. A plain observer, which sends no keep-alives, sees it.
-    hub::ClientOptions o;
-    o.hub = {"127.0.0.1", server->port()};
-    o.secret = kSecret;
-    o.moduleName = "observer";
-    hub::Client observer(o);
+    hub::Client observer(clientOptions("observer"));
     observer.connect();
     ASSERT_TRUE(observer.subscribe({msg::MobilityStatus, std::nullopt, "rosad"}));
     driver.disconnectFromHub();
@@ -416,11 +421,7 @@ TEST_F(GroundStationTest, StatusFreshnessFollowsTheInjectedClock) {
 // Keep-alives and reply time-outs run on the injected clock too (rosa::mobility_client):
 // against a "rover" that takes commands and never answers.
 TEST_F(GroundStationTest, KeepAlivesAndAnUnansweredCommandFollowTheInjectedClock) {
-    hub::ClientOptions o;
-    o.hub = {"127.0.0.1", server->port()};
-    o.secret = kSecret;
-    o.moduleName = "gs-mute-rover";
-    hub::Client mute(o);
+    hub::Client mute(clientOptions("gs-mute-rover"));
     mute.connect();
     ManualClock clock;
     Controller c(nullptr, &clock);
@@ -494,11 +495,7 @@ TEST_F(GroundStationTest, StereoFixesAreKeptAndDrawnApartFromTheTrack) {
     w.resize(1180, 720);
     w.show();
     connectAndLink(c, "gs-fixes");
-    hub::ClientOptions o;
-    o.hub = {"127.0.0.1", server->port()};
-    o.secret = kSecret;
-    o.moduleName = "led-tracker-test";
-    hub::Client tracker(o);
+    hub::Client tracker(clientOptions("led-tracker-test"));
     tracker.connect();
     const std::string fix =
         R"({"frame":"site","x_mm":400,"y_mm":-300,"z_mm":45,"time_ms":1234,"residual_px":0.4})";
@@ -577,11 +574,7 @@ TEST_F(GroundStationTest, AStereoFixUnderAStillRoverStaysInView) {
     connectAndLink(c, "gs-fix-under-rover");
     ASSERT_TRUE(QTest::qWaitFor([&] { return c.status().has_value(); }, 3000));
     const int legendOnly = magentaPixels(w.map());
-    hub::ClientOptions o;
-    o.hub = {"127.0.0.1", server->port()};
-    o.secret = kSecret;
-    o.moduleName = "led-tracker-under-rover";
-    hub::Client tracker(o);
+    hub::Client tracker(clientOptions("led-tracker-under-rover"));
     tracker.connect();
     const nlohmann::json fix = {{"frame", "site"},
                                 {"x_mm", c.status()->pose.x_mm},
@@ -666,11 +659,7 @@ TEST_F(GroundStationTest, NameOptionWithASpaceReachesTheHubUnderX11) {
     const std::filesystem::path build = std::getenv("ROSA_BINARY_DIR")
                                             ? rosa::testing::binaryDir()
                                             : std::filesystem::path(ROSA_GS_TEST_BUILD_DIR);
-    hub::ClientOptions o;
-    o.hub = {"127.0.0.1", server->port()};
-    o.secret = kSecret;
-    o.moduleName = "name-watcher";
-    hub::Client watcher(o);
+    hub::Client watcher(clientOptions("name-watcher"));
     watcher.connect();
     bool found = false;
     // The X server may take a moment to accept clients: start again if the program quits.

@@ -56,6 +56,20 @@ struct SimTracker {
     bool waitFixes(int stops, int ms = 30000) {
         return QTest::qWaitFor([&] { return controller.stopsTracked() >= stops; }, ms);
     }
+    // Tracks until `stops` stops have fixes, then stops tracking and waits until idle.
+    ::testing::AssertionResult trackFixesAndStop(int stops) {
+        if (!controller.startTracking())
+            return ::testing::AssertionFailure()
+                   << "tracking did not start: " << controller.lastError().toStdString();
+        if (!waitFixes(stops))
+            return ::testing::AssertionFailure()
+                   << "fewer than " << stops
+                   << " stops tracked: " << controller.lastProblem().toStdString();
+        controller.stopTracking();
+        if (!waitIdle())
+            return ::testing::AssertionFailure() << "not idle after the stop";
+        return ::testing::AssertionSuccess();
+    }
     QTemporaryDir dir;
     LedTrackerController controller;
 };
@@ -246,10 +260,7 @@ TEST(LedTracker, ThePtuTakenOverMidRouteEndsTheRouteAndStopsTheRover) {
 TEST(LedTracker, ExportsInTheBackgroundWithProgressOneAtATime) {
     SimTracker rig;
     auto& c = rig.controller;
-    ASSERT_TRUE(c.startTracking()) << c.lastError().toStdString();
-    ASSERT_TRUE(rig.waitFixes(2)) << c.lastProblem().toStdString();
-    c.stopTracking();
-    ASSERT_TRUE(rig.waitIdle());
+    ASSERT_TRUE(rig.trackFixesAndStop(2));
     const int stops = c.stopsTracked();
     QSignalSpy progress(&c, &LedTrackerController::exportProgress);
     QSignalSpy finished(&c, &LedTrackerController::exportFinished);
@@ -294,10 +305,7 @@ TEST(LedTracker, ARecordedRunOfItsOwnExportIsTrackedAgain) {
     {
         SimTracker rig;
         auto& c = rig.controller;
-        ASSERT_TRUE(c.startTracking()) << c.lastError().toStdString();
-        ASSERT_TRUE(rig.waitFixes(1)) << c.lastProblem().toStdString();
-        c.stopTracking();
-        ASSERT_TRUE(rig.waitIdle());
+        ASSERT_TRUE(rig.trackFixesAndStop(1));
         for (const FixRow& row : c.fixes())
             if (row.led == rosa::Led::Middle && row.stop == 1)
                 original = row;
@@ -451,10 +459,7 @@ TEST(LedTracker, AnIdleCameraWithoutFramesGoesStaleOnTheInjectedClock) {
 TEST(LedTracker, TheLastFixOverlaysAreTakenDownOnceThePtuTurns) {
     SimTracker rig;
     auto& c = rig.controller;
-    ASSERT_TRUE(c.startTracking()) << c.lastError().toStdString();
-    ASSERT_TRUE(rig.waitFixes(1)) << c.lastProblem().toStdString();
-    c.stopTracking();
-    ASSERT_TRUE(rig.waitIdle());
+    ASSERT_TRUE(rig.trackFixesAndStop(1));
     ASSERT_TRUE(QTest::qWaitFor(
         [&] { return c.ptu()->state() == ptu::PtuController::State::Connected; }, 5000));
     ASSERT_FALSE(c.view(Side::Left).seen.empty());

@@ -85,6 +85,14 @@ class MobilityModuleTest : public ::testing::Test {
         return s.value_or(proto::Status{});
     }
 
+    // The statuses until one says the position comes from a localization fix (at most 20).
+    proto::Status localizedStatus() {
+        proto::Status s = latestStatus();
+        for (int i = 1; i < 20 && s.position_source != "localization"; ++i)
+            s = latestStatus();
+        return s;
+    }
+
     void startRover() {
         command(proto::Start, {});
         ASSERT_TRUE(waitReply(lastId, {proto::Accepted}));
@@ -237,9 +245,7 @@ TEST_F(MobilityModuleTest, LocalizationFixesBecomeThePose) {
     const json fix{{"x_mm", 1200.0}, {"y_mm", -300.0}, {"heading_deg", 45.0}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
-    proto::Status s;
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
-        s = latestStatus();
+    proto::Status s = localizedStatus();
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, 1200, 1e-6);
     EXPECT_NEAR(s.distance_from_lander_mm, std::hypot(1200, 300), 0.01);
@@ -325,8 +331,7 @@ TEST_F(MobilityModuleTest, FixesOutOfRangeOrInAnotherFrameAreNeverApplied) {
                    {"z_mm", 5.0},     {"time_ms", 1234}, {"residual_px", 0.4}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(one.dump()),
                                 hub::Delivery::Reliable));
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
-        s = latestStatus();
+    s = localizedStatus();
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, -1500, 1e-6);
     EXPECT_NEAR(s.pose.y_mm, 20, 1e-6);
@@ -366,8 +371,7 @@ TEST_F(MobilityModuleTest, TheStartPoseIsInTheSiteFrameAndTheFenceIsCentredOnThe
                    {"heading_deg", 179}, {"time_ms", 5},    {"residual_px", 0.4}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
-        s = latestStatus();
+    s = localizedStatus();
     EXPECT_NEAR(s.pose.x_mm, -1480, 1e-6);
     EXPECT_NEAR(mobility::radToDeg(s.pose.heading_rad), 179, 1e-6);
 }
@@ -491,8 +495,7 @@ TEST_F(MobilityModuleTest, OnlyTheConfiguredLocalizersFixesAreTaken) {
     EXPECT_NEAR(s.pose.x_mm, 0, 1e-6);
     ASSERT_TRUE(tracker.publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
-        s = latestStatus();
+    s = localizedStatus();
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, 30, 1e-6);
 }
@@ -536,9 +539,7 @@ TEST_F(MobilityModuleTest, AFixThatJumpsFromTheOdometryIsRefusedUntilTheOperator
     const json fix{{"frame", "site"}, {"x_mm", 0.0}, {"y_mm", 0.0}, {"z_mm", 0.0}};
     ASSERT_TRUE(ground->publish(msg::Localization, 1, hub::Message::bytes(fix.dump()),
                                 hub::Delivery::Reliable));
-    proto::Status s;
-    for (int i = 0; i < 20 && s.position_source != "localization"; ++i)
-        s = latestStatus();
+    proto::Status s = localizedStatus();
     EXPECT_EQ(s.position_source, "localization");
     EXPECT_NEAR(s.pose.x_mm, 0, 1e-6);
 }
