@@ -16,7 +16,8 @@ constexpr const char* kSecret = "tracker-test-secret-0123456789";
 
 // The world with a rover standing at `pose`, and the tracker's end of the links.
 struct Rig : rosa::testing::WorldRig {
-    explicit Rig(rosad::SitePose pose) : WorldRig(pose, kSecret, "lander-tracker") {}
+    explicit Rig(rosad::SitePose pose, camera::SimulatedCameraOptions cameras = {})
+        : WorldRig(pose, kSecret, "lander-tracker", cameras) {}
     void aim(double panOffsetDeg, double tiltOffsetDeg) {
         const frames::PtuAngles a =
             scene::aimAt(world->calibration(), world->trueLedBase(Led::Middle));
@@ -95,6 +96,94 @@ TEST(Tracker, AnUnpluggedCameraEndsTheStopWithTheReason) {
     const tracking::StopRecord r = tracker.trackStop();
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.error.find("gone"), std::string::npos) << r.error;
+}
+
+// A real webcam's timing (docs/tracking.md, "Frame timing"): stamps jittered by ~1 ms and
+// dropped frames.
+namespace {
+camera::SimulatedCameraOptions webcamWith(double jitterMs, double dropProbability) {
+    camera::SimulatedCameraOptions c;
+    c.webcam.seed = 7;
+    c.webcam.timestampJitterMs = jitterMs;
+    c.webcam.dropProbability = dropProbability;
+    return c;
+}
+}  // namespace
+
+TEST(Tracker, StampsJitteredWithinTheMarginStillGiveAFix) {
+    // Jitter sigma 1 ms, clipped at 3 sigma: inside the 3 ms margin (without it, a stamp
+    // late by a fraction of a ms failed the stop). The margin carries it, not the retakes:
+    // without the margin half the frames seem late, and nearly every pipelined pair (3 or
+    // more a stop) would be retaken. A retake is still possible: a frame stamped early is
+    // skipped (no margin on that side), so its pair may run into the next switch.
+    Rig rig({-4000, 300, 170}, webcamWith(1.0, 0));
+    rig.aim(6, -4);  // a follow step too: more switches, more frames near them
+    tracking::TrackerSettings s;
+    s.stampJitterMs = 1.0;
+    tracking::Tracker tracker = rig.tracker(s);
+    for (int stop = 0; stop < 2; ++stop) {
+        const tracking::StopRecord r = tracker.trackStop();
+        ASSERT_TRUE(r.ok) << "stop " << stop << ": " << r.error;
+        EXPECT_LE(r.timings.retakes, 1);
+        const double error =
+            (r.localization.roverBaseMm - rig.world->trueLedBase(Led::Middle)).norm();
+        EXPECT_LT(error, 0.005 * 4000) << "error " << error << " mm";
+    }
+}
+
+TEST(Tracker, AFrameStampedPastTheMarginIsRefusedAndTheStopFailsWithoutRetakes) {
+    // Stamps off by up to 30 ms (sigma 10) against a 1.5 ms margin (sigma 0.5): a frame that
+    // seems to overlap the next switch by more than the margin is refused, not forgiven.
+    Rig rig({-4000, 300, 170}, webcamWith(10.0, 0));
+    rig.aim(6, -4);
+    tracking::TrackerSettings s;
+    s.stampJitterMs = 0.5;
+    s.maxRetakes = 0;
+    tracking::Tracker tracker = rig.tracker(s);
+    const tracking::StopRecord r = tracker.trackStop();
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("ended after the next LED switch began"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("no retake left (0 per stop)"), std::string::npos) << r.error;
+}
+
+TEST(Tracker, ADroppedFrameIsRetakenAndTheStopLocalized) {
+    // One frame in five never arrives; four exposures per state, so most pipelined pairs
+    // lose one and their last frame runs into the next switch: refused, then retaken.
+    Rig rig({-4000, 300, 170}, webcamWith(0, 0.2));
+    rig.aim(0, 0);
+    tracking::TrackerSettings s;
+    s.exposures = 4;
+    s.maxRetakes = 10;
+    tracking::Tracker tracker = rig.tracker(s);
+    const tracking::StopRecord r = tracker.trackStop();
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_GE(r.timings.retakes, 1);
+    EXPECT_LE(r.timings.retakes, 10);
+    const double error = (r.localization.roverBaseMm - rig.world->trueLedBase(Led::Middle)).norm();
+    EXPECT_LT(error, 0.005 * 4000) << "error " << error << " mm";
+}
+
+TEST(Tracker, TheStampMarginIsThreeSigmaAtMostATenthOfTheFramePeriod) {
+    Rig rig({-4000, 0, 170});  // 15 fps cameras: a period of 66.7 ms
+    tracking::TrackerSettings s;
+    EXPECT_EQ(rig.tracker(s).stampMargin(), fromSeconds(0.003));  // the default 1 ms sigma
+    s.stampJitterMs = 0;
+    EXPECT_EQ(rig.tracker(s).stampMargin(), Duration::zero());
+    s.stampJitterMs = 10;  // 30 ms would forgive half an exposure: bounded at 6.7 ms
+    EXPECT_EQ(rig.tracker(s).stampMargin(), fromSeconds(0.1 / 15));
+}
+
+TEST(Tracker, RefusesNonsenseTimingSettings) {
+    tracking::TrackerSettings s;
+    s.stampJitterMs = -1;
+    EXPECT_THROW(s.validate(), std::invalid_argument);
+    s.stampJitterMs = std::nan("");
+    EXPECT_THROW(s.validate(), std::invalid_argument);
+    s.stampJitterMs = 1;
+    s.maxRetakes = 11;
+    EXPECT_THROW(s.validate(), std::invalid_argument);
+    s.maxRetakes = -1;
+    EXPECT_THROW(s.validate(), std::invalid_argument);
 }
 
 TEST(Mission, ShortRouteEveryStopWithinHalfAPercentOfRange) {

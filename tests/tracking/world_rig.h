@@ -17,8 +17,10 @@ namespace rosa::testing {
 // `name` is the tracker's hub module name: rosad takes fixes only from its fix_sources
 // ("lander-tracker", the mission's own, by default), so the tests use that name.
 struct WorldRig {
-    WorldRig(rosad::SitePose roverStart, const std::string& secret, const std::string& name) {
+    WorldRig(rosad::SitePose roverStart, const std::string& secret, const std::string& name,
+             camera::SimulatedCameraOptions cameras = {}) {
         mission::SimWorldOptions o;
+        o.cameras = cameras;
         o.calibration = thesisCalibration();
         o.secret = secret;
         o.roverStart = roverStart;

@@ -24,6 +24,13 @@ std::string fmt1(double v) {
     return out.str();
 }
 
+// A frame of a state that ended past the next switch (beyond the stamp margin): the pair
+// may be retaken (Tracker::takeOrRetake).
+class Refused : public camera::CameraError {
+  public:
+    using camera::CameraError::CameraError;
+};
+
 }  // namespace
 
 void TrackerSettings::validate() const {
@@ -36,6 +43,10 @@ void TrackerSettings::validate() const {
         throw std::invalid_argument("tracker: the initial brightness must be 1..255");
     if (!(weakContrast > 0 && weakContrast < 1e6))
         throw std::invalid_argument("tracker: the weak-contrast level must be positive");
+    if (!(stampJitterMs >= 0 && stampJitterMs <= 10))
+        throw std::invalid_argument("tracker: the stamp jitter must be 0..10 ms");
+    if (maxRetakes < 0 || maxRetakes > 10)
+        throw std::invalid_argument("tracker: the retakes per stop must be 0..10");
 }
 
 Tracker::Tracker(const calib::Calibration& calibration, camera::FrameSource& left,
@@ -50,6 +61,15 @@ Tracker::Tracker(const calib::Calibration& calibration, camera::FrameSource& lef
       settings_(settings),
       localizer_(calibration, settings.localizer) {
     settings_.validate();
+    // 3 sigma of the stamp jitter, at most a tenth of the shorter frame period (so at most
+    // a tenth of an exposure can be of the other state).
+    const double fps = std::max(left_.framesPerSecond(), right_.framesPerSecond());
+    if (!(fps > 0 && std::isfinite(fps)))
+        throw std::invalid_argument("tracker: the cameras' frame rate must be positive");
+    stampMargin_ =
+        std::min(fromSeconds(3 * settings_.stampJitterMs / 1000), fromSeconds(0.1 / fps));
+    if (stampMargin_ < Duration::zero())
+        stampMargin_ = Duration::zero();
 }
 
 int Tracker::brightnessFor(rosa::Led led, std::optional<double> rangeMm) const {
@@ -110,13 +130,21 @@ Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings,
     Pair pair;
     for (int i = 0; i < settings_.exposures; ++i) {
         int droppedLeft = 0, droppedRight = 0;
-        // The first exposure must begin after the switch; later ones follow it.
+        // The first exposure must begin after the switch, as stamped: no margin on this side
+        // (a source with exact stamps, a replay, shows the state before the switch in a frame
+        // begun before it). A good frame stamped early is skipped; the pair may then be
+        // refused below and retaken.
         camera::Frame l = left_.frameExposedAfter(after, settings_.frameTimeout, &droppedLeft);
         camera::Frame r = right_.frameExposedAfter(after, settings_.frameTimeout, &droppedRight);
-        if (before && (l.exposureEnd > *before || r.exposureEnd > *before))
-            throw camera::CameraError(
-                "a frame of the state ended after the next LED switch began (the cameras ran "
-                "slower than their frame rate?)");
+        if (before &&
+            (l.exposureEnd > *before + stampMargin_ || r.exposureEnd > *before + stampMargin_)) {
+            const Duration over = std::max(l.exposureEnd, r.exposureEnd) - *before;
+            throw Refused("a frame of the state ended after the next LED switch began (by " +
+                          fmt1(toSeconds(over) * 1000) + " ms, the stamp margin is " +
+                          fmt1(toSeconds(stampMargin_) * 1000) +
+                          " ms: a dropped or late frame, or the cameras ran slower than their "
+                          "frame rate?)");
+        }
         if (i == 0)
             pair.midExposure = l.exposureStart();
         if (i + 1 == settings_.exposures)
@@ -128,6 +156,38 @@ Tracker::Pair Tracker::takePair(TimePoint after, StopTimings& timings,
     }
     timings.framesS += toSeconds(clock_.now() - t0);
     return pair;
+}
+
+void Tracker::switchState(const LitState& from, const LitState& to, StopTimings& timings,
+                          TimePoint& switched) {
+    if (from.led && from.led != to.led)
+        switchLed(*from.led, false, -1, timings, switched);
+    if (to.led)
+        switchLed(*to.led, true, to.level, timings, switched);
+    switched = clock_.now();
+}
+
+Tracker::Pair Tracker::takeOrRetake(const LitState& state, TimePoint after, TimePoint before,
+                                    const LitState& current, TimePoint& switched,
+                                    StopTimings& timings) {
+    try {
+        return takePair(after, timings, before);
+    } catch (const Refused& e) {
+        if (retakesLeft_ <= 0)
+            throw camera::CameraError(std::string(e.what()) + "; no retake left (" +
+                                      std::to_string(settings_.maxRetakes) + " per stop)");
+        --retakesLeft_;
+        ++timings.retakes;
+        spdlog::info("tracker: retaking a pair: {}", e.what());
+        note("retake: " + std::string(state.led ? rosa::ledName(*state.led) : "background") +
+             " pair");
+        // Not pipelined: nothing switches until the pair is read.
+        TimePoint from{};
+        switchState(current, state, timings, from);
+        Pair pair = takePair(from, timings);
+        switchState(state, current, timings, switched);
+        return pair;
+    }
 }
 
 StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
@@ -147,6 +207,7 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         if (it != predicted->end())
             rangeMm = it->second.head<2>().norm();
     }
+    retakesLeft_ = settings_.maxRetakes;
     try {
         record.before = ptu_.position();
         TimePoint switched{};
@@ -166,7 +227,8 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         const TimePoint middleSwitch = clock_.now();
         const int middleLevel = brightnessFor(rosa::Led::Middle, rangeMm);
         switchLed(rosa::Led::Middle, true, middleLevel, t, switched);
-        Pair background = takePair(backgroundFrom, t, middleSwitch);
+        const LitState off{}, middleLit{rosa::Led::Middle, middleLevel};
+        Pair background = takeOrRetake(off, backgroundFrom, middleSwitch, middleLit, switched, t);
         note("middle LED lit");
         Pair middle = takePair(switched, t);
         bool middleOn = true;
@@ -245,7 +307,7 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
             const TimePoint offSwitch = clock_.now();
             switchLed(rosa::Led::Middle, false, -1, t, switched);
             middleOn = false;
-            middle = takePair(litFrom, t, offSwitch);
+            middle = takeOrRetake(middleLit, litFrom, offSwitch, off, switched, t);
             background = takePair(switched, t);
             if (!record.limit.empty())
                 break;
@@ -263,9 +325,12 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
         // Pipelined as above: each switch goes out once the state before is exposed, and
         // that state's frames are read while the command is on the line.
         std::optional<std::pair<rosa::Led, TimePoint>> pending;
-        const auto finishPending = [&](TimePoint nextSwitch) {
-            if (pending)
-                lit[pending->first] = takePair(pending->second, t, nextSwitch);
+        const auto finishPending = [&](TimePoint nextSwitch, const LitState& now) {
+            if (pending) {
+                const LitState was{pending->first, record.brightness[pending->first]};
+                lit[pending->first] =
+                    takeOrRetake(was, pending->second, nextSwitch, now, switched, t);
+            }
             pending.reset();
         };
         for (rosa::Led led : {rosa::Led::Rear, rosa::Led::Front}) {
@@ -277,14 +342,14 @@ StopRecord Tracker::trackStop(const stereo::Predictions* predicted) {
                 switchLed(pending->first, false, -1, t, switched);
             switchLed(led, true, level, t, switched);
             note(std::string(rosa::ledName(led)) + " LED lit");
-            finishPending(switchStart);
-            pending = std::pair{led, switched};
             record.brightness[led] = level;
+            finishPending(switchStart, LitState{led, level});
+            pending = std::pair{led, switched};
         }
         awaitExposures(pending->second, t);
         const TimePoint lastSwitch = clock_.now();
         switchLed(pending->first, false, -1, t, switched);
-        finishPending(lastSwitch);
+        finishPending(lastSwitch, off);
 
         // The capture set of this stop, as a recording would hold it.
         capture::CaptureSet& set = record.captureSet;

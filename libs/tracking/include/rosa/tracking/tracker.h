@@ -40,6 +40,18 @@ struct TrackerSettings {
     bool adaptBrightness = true;
     double weakContrast = 25;  // peak over noise below this: the LED is weak
     Duration frameTimeout = std::chrono::seconds(3);
+    // The cameras' timestamp jitter, sigma in ms (USB webcam frames are stamped about 1 ms
+    // off their true exposure end). The stamp margin is 3 sigma (99.7 % of a normal jitter),
+    // at most a tenth of the shorter frame period: a frame whose stamped exposure reaches
+    // past the next LED switch by more than the margin is refused; within it, the excess is
+    // taken for stamp noise. 0..10 ms; 0: no margin. (A frame must still be stamped as
+    // begun after its own switch: a replay's exact stamps would show the state before.)
+    double stampJitterMs = 1.0;
+    // Retakes per stop of a state's frame pair that was refused (a dropped frame, a late
+    // stamp past the margin, a camera behind its rate): the state is set again and its pair
+    // taken with no switch pending, then the procedure goes on. When none is left, the stop
+    // fails with the refusal's reason. 0..10.
+    int maxRetakes = 3;
     void validate() const;  // std::invalid_argument naming the bad value
 };
 
@@ -56,6 +68,7 @@ struct StopTimings {
     double wallS = 0;
     int framesUsed = 0;
     int framesDropped = 0;  // stale frames skipped after a switch
+    int retakes = 0;        // frame pairs refused and taken again (TrackerSettings::maxRetakes)
     int ledCommands = 0;    // board commands sent (levels and on/off)
     int ledLineBytes = 0;   // their bytes and the replies' on the 2400-baud line
     double computeMs() const { return detectionMs + localizationMs + planningMs; }
@@ -99,6 +112,9 @@ class Tracker {
     // stopped; the caller switches the LEDs off). For a window's Stop key.
     void setCancellation(std::function<bool()> cancelled) { cancelled_ = std::move(cancelled); }
     const TrackerSettings& settings() const { return settings_; }
+    // The stamp margin in use: 3 sigma of TrackerSettings::stampJitterMs, at most a tenth of
+    // the shorter frame period of the two cameras.
+    Duration stampMargin() const { return stampMargin_; }
     // The remembered brightness of `led` for a range (1 m bins).
     int brightnessFor(rosa::Led led, std::optional<double> rangeMm) const;
 
@@ -107,10 +123,24 @@ class Tracker {
         std::vector<cv::Mat> left, right;
         TimePoint midExposure{};  // of the exposures taken
     };
+    // The LEDs lit in one state of the procedure: none (background) or one, at a level.
+    struct LitState {
+        std::optional<rosa::Led> led;
+        int level = -1;
+    };
     // `exposures` frames of each camera exposed wholly after `after` and, when given,
-    // ended by `before` (the next switch began then: a later frame would mix two states).
+    // ended by `before` (the next switch began then: a later frame would mix two states)
+    // within the stamp margin. Throws Refused when a frame ends past that.
     Pair takePair(TimePoint after, StopTimings& timings,
                   std::optional<TimePoint> before = std::nullopt);
+    // takePair(after, before) of the state `state`, which `current` has followed since
+    // `switched`; when refused and a retake is left, `state` is set again, its pair taken
+    // with no switch pending, and `current` set back (`switched` then says when).
+    Pair takeOrRetake(const LitState& state, TimePoint after, TimePoint before,
+                      const LitState& current, TimePoint& switched, StopTimings& timings);
+    // From the LEDs of `from` to those of `to`; `switched` says when `to` began.
+    void switchState(const LitState& from, const LitState& to, StopTimings& timings,
+                     TimePoint& switched);
     // Waits until both cameras have exposed the frames of a state lit at `switched`, so the
     // next switch can go out while those frames are still on their way.
     void awaitExposures(TimePoint switched, StopTimings& timings);
@@ -133,6 +163,8 @@ class Tracker {
     Clock& clock_;
     TrackerSettings settings_;
     stereo::Localizer localizer_;
+    Duration stampMargin_{};  // TrackerSettings::stampJitterMs, bounded by the frame periods
+    int retakesLeft_ = 0;     // of this stop
     std::map<std::pair<rosa::Led, int>, int> brightness_;  // (LED, range bin) -> level
     std::function<void(const std::string&)> observer_;
     std::function<bool()> cancelled_;  // setCancellation()
