@@ -34,14 +34,14 @@ MarkerWindow::MarkerWindow(MarkerController& controller, QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->addWidget(buildConnection());
     layout->addWidget(buildLeds());
-    // The last failure, in a space kept for it (two lines): texts of any length wrap in
-    // it and the window neither grows nor jumps.
+    // The last failure, in a space kept for it (four lines: a lost board's reason with a
+    // long port path takes three): texts wrap in it and the window neither grows nor jumps.
     error_ = new QLabel(this);
     error_->setObjectName("errorLabel");
     error_->setWordWrap(true);
     error_->setStyleSheet("color: #b00020;");
     error_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
-    error_->setFixedHeight(2 * error_->fontMetrics().lineSpacing() + 4);
+    error_->setFixedHeight(4 * error_->fontMetrics().lineSpacing() + 4);
     error_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
     error_->setTextInteractionFlags(Qt::TextSelectableByMouse);
     layout->addWidget(error_);
@@ -120,11 +120,11 @@ QWidget* MarkerWindow::buildConnection() {
     status_->setWordWrap(true);
     status_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
     status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-    // The status has the box's whole width under the buttons and a fixed space of three
-    // lines: a long reason (a lost board's) wraps in it, whole, and neither squeezes the
-    // port fields above nor moves anything.
+    // The status has the box's whole width under the buttons and a fixed space of five
+    // lines: a long reason (a lost board's, read or write error, takes four) wraps in it,
+    // whole, and neither squeezes the port fields above nor moves anything.
     status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
-    status_->setFixedHeight(3 * status_->fontMetrics().lineSpacing() + 4);
+    status_->setFixedHeight(5 * status_->fontMetrics().lineSpacing() + 4);
     actions->addWidget(connect_);
     actions->addWidget(lamp_);
     actions->addStretch(1);
